@@ -1,0 +1,1 @@
+ultron_module(common SOURCES status.cpp byte_io.cpp checksum.cpp DEPS PkgConfig::XXHASH)

@@ -1,0 +1,60 @@
+// The in-memory triangle mesh every module exchanges. Flat arrays, explicit
+// sizes: positions[3*i..3*i+2] is vertex i.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ultron/status.h"
+
+namespace ultron {
+
+struct Mesh {
+  std::vector<float> positions;     // 3 per vertex
+  std::vector<uint32_t> triangles;  // 3 vertex indices per triangle, counter-clockwise = front
+  std::vector<float> normals;       // empty, or 3 per vertex
+  std::vector<float> uvs;           // empty, or 2 per vertex
+  std::vector<uint8_t> colors;      // empty, or color_channels per vertex (0..255)
+  uint8_t color_channels = 0;       // 0, 3 (RGB) or 4 (RGBA)
+
+  size_t vertex_count() const { return positions.size() / 3; }
+  size_t triangle_count() const { return triangles.size() / 3; }
+  bool has_normals() const { return !normals.empty(); }
+  bool has_uvs() const { return !uvs.empty(); }
+  bool has_colors() const { return color_channels != 0; }
+};
+
+// A mesh of a sequence, with what the source said about it.
+struct Frame {
+  Mesh mesh;
+  std::optional<double> time_seconds;  // from the source (e.g. PLY "comment time 1.25"), if it had one
+  std::string name;                    // file name or "stdin frame 12", for messages
+  uint64_t polygons_triangulated = 0;  // faces with more than three corners, fan-split
+  uint64_t faces_skipped = 0;          // faces with fewer than three corners
+};
+
+struct MeshLimits {
+  uint64_t max_vertices = 1ull << 26;   // 67M: far above any capture frame, far below overflow
+  uint64_t max_triangles = 1ull << 27;
+  uint32_t max_face_corners = 4096;     // one polygon
+};
+
+// Checks sizes agree, indices are in range, coordinates are finite and the mesh
+// is not empty. Degenerate and duplicate triangles are legal (real captures have them).
+Status validate_mesh(const Mesh& mesh);
+
+// Axis-aligned bounds of the positions; {0,0,0},{0,0,0} for an empty mesh.
+struct Bounds {
+  double min[3] = {0, 0, 0};
+  double max[3] = {0, 0, 0};
+  double diagonal() const;
+  double max_extent() const;
+};
+Bounds compute_bounds(const Mesh& mesh);
+
+bool same_connectivity(const Mesh& a, const Mesh& b);
+
+}  // namespace ultron

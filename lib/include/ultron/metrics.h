@@ -1,0 +1,111 @@
+// Geometric error between meshes, with the one definition used everywhere
+// (design.md §6): surface samples of each mesh, point-to-surface distances both
+// ways, RMS / mean / Hausdorff, PSNR with the reference bounding-box diagonal as
+// peak. Distances are in the meshes' units.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "ultron/mesh.h"
+
+namespace ultron {
+
+// Closest points on a triangle surface (a CGAL AABB tree, built once).
+// Degenerate triangles are left out of the tree; a mesh with none left is an error.
+class SurfaceQuery {
+ public:
+  static Result<std::unique_ptr<SurfaceQuery>> build(const Mesh& mesh);
+  ~SurfaceQuery();
+
+  struct Hit {
+    std::array<double, 3> point;
+    uint32_t triangle;   // index into the mesh's triangles
+    double squared_distance;
+  };
+  Hit closest(const double query[3]) const;
+  double squared_distance(const double query[3]) const;
+
+ private:
+  SurfaceQuery();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct SamplingOptions {
+  // Area-uniform samples per triangle on average, in addition to every vertex
+  // used by a triangle.
+  double samples_per_triangle = 1.0;
+  size_t min_area_samples = 2000;
+};
+
+// Deterministic surface samples: the referenced vertices, then area-uniform
+// stratified points (the same mesh always gives the same samples).
+std::vector<double> sample_surface(const Mesh& mesh, const SamplingOptions& options = {});
+
+struct DirectionalError {
+  double mean = 0;  // mean distance
+  double mse = 0;   // mean squared distance
+  double max = 0;
+  size_t samples = 0;
+};
+
+struct FrameError {
+  DirectionalError ref_to_test;  // samples of the reference measured against the test surface
+  DirectionalError test_to_ref;
+  double mse = 0;          // max of the two directions' mse
+  double rms = 0;          // sqrt(mse)
+  double mean = 0;         // max of the two directions' means
+  double hausdorff = 0;    // max of the two directions' max
+  double peak = 0;         // bounding-box diagonal of the reference
+  double psnr_db = 0;      // 10 log10(peak^2 / mse); +inf when mse == 0
+  // Only when both meshes have the same vertex count and triangle list.
+  std::optional<double> vertex_max;
+  std::optional<double> vertex_rms;
+};
+
+// Point-to-surface distances below this fraction of the larger bounding-box
+// diagonal count as zero: they are rounding noise (float32 has ~7 digits), so
+// identical meshes measure exactly 0 and an infinite PSNR.
+constexpr double kDistanceResolution = 1e-9;
+
+// Reported in place of +inf (JSON has no infinity): identical frames.
+constexpr double kPsnrCapDb = 999.0;
+inline double capped_psnr(double psnr_db) { return psnr_db > kPsnrCapDb ? kPsnrCapDb : psnr_db; }
+
+Result<FrameError> measure_frame_error(const Mesh& reference, const Mesh& test, const SamplingOptions& options = {});
+
+// Karni-Gotsman error over a constant-connectivity sequence:
+// 100 * ||A - A~||_F / ||A - E(A)||_F with E(A) the per-frame centroid.
+class KgErrorAccumulator {
+ public:
+  // Returns false (and stops accumulating) when connectivity differs.
+  bool add(const Mesh& reference, const Mesh& test);
+  std::optional<double> value() const;
+
+ private:
+  double error_sq_ = 0;
+  double spread_sq_ = 0;
+  bool valid_ = true;
+  size_t frames_ = 0;
+};
+
+struct SequenceSummary {
+  size_t frames = 0;
+  double psnr_db_mean = 0;  // of capped per-frame values
+  double psnr_db_min = 0;
+  double rms = 0;           // sqrt of the mean of per-frame mse
+  double mean = 0;          // mean of per-frame means
+  double hausdorff_max = 0;
+  std::optional<double> vertex_max;
+  std::optional<double> vertex_rms;
+  std::optional<double> kg_error;
+};
+
+SequenceSummary summarize(const std::vector<FrameError>& frames, std::optional<double> kg_error);
+
+}  // namespace ultron

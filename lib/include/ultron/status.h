@@ -1,0 +1,97 @@
+// Errors are values: every fallible call returns a Status or a Result<T> that
+// carries a one-line reason a user can act on.
+#pragma once
+
+#include <cassert>
+#include <string>
+#include <utility>
+#include <variant>
+
+namespace ultron {
+
+enum class ErrorCode {
+  kOk = 0,
+  kInvalidArgument,  // caller passed something unusable
+  kIoError,          // the operating system refused (open, read, write)
+  kTruncated,        // input ended before a structure was complete
+  kCorrupt,          // input is complete but inconsistent (bad checksum, index out of range)
+  kUnsupported,      // well-formed but uses something this build does not implement
+  kLimitExceeded,    // a count or size is over a configured sanity limit
+  kTrailingBytes,    // a structure was followed by bytes that belong to nothing
+  kCancelled,        // stopped on request (signal, closed peer)
+};
+
+const char* error_code_name(ErrorCode code);
+
+class [[nodiscard]] Status {
+ public:
+  Status() = default;
+  Status(ErrorCode code, std::string message) : code_(code), message_(std::move(message)) {}
+
+  static Status ok_status() { return Status(); }
+
+  bool ok() const { return code_ == ErrorCode::kOk; }
+  ErrorCode code() const { return code_; }
+  const std::string& message() const { return message_; }
+
+  // Prefixes the message with where it happened ("frame_00003.ply: ...").
+  Status with_context(const std::string& where) const;
+
+ private:
+  ErrorCode code_ = ErrorCode::kOk;
+  std::string message_;
+};
+
+inline Status ok_status() { return Status(); }
+Status invalid_argument(std::string message);
+Status io_error(std::string message);  // appends strerror(errno) when errno is set
+Status truncated(std::string message);
+Status corrupt(std::string message);
+Status unsupported(std::string message);
+Status limit_exceeded(std::string message);
+Status trailing_bytes(std::string message);
+
+template <typename T>
+class [[nodiscard]] Result {
+ public:
+  Result(T value) : data_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Result(Status status) : data_(std::move(status)) {  // NOLINT(google-explicit-constructor)
+    assert(!std::get<Status>(data_).ok() && "a Result built from a Status must carry an error");
+  }
+
+  bool ok() const { return std::holds_alternative<T>(data_); }
+  const Status& status() const {
+    static const Status kOk;
+    return ok() ? kOk : std::get<Status>(data_);
+  }
+  T& value() & { return std::get<T>(data_); }
+  const T& value() const& { return std::get<T>(data_); }
+  T&& value() && { return std::get<T>(std::move(data_)); }
+  T* operator->() { return &value(); }
+  const T* operator->() const { return &value(); }
+  T& operator*() & { return value(); }
+  const T& operator*() const& { return value(); }
+
+ private:
+  std::variant<T, Status> data_;
+};
+
+}  // namespace ultron
+
+#define ULTRON_CONCAT_INNER(a, b) a##b
+#define ULTRON_CONCAT(a, b) ULTRON_CONCAT_INNER(a, b)
+
+// Returns the Status from the enclosing function when `expr` failed.
+#define ULTRON_RETURN_IF_ERROR(expr)                 \
+  do {                                               \
+    ::ultron::Status ultron_status_ = (expr);        \
+    if (!ultron_status_.ok()) return ultron_status_; \
+  } while (0)
+
+// `ULTRON_ASSIGN_OR_RETURN(auto x, f());` binds the value or returns the error.
+#define ULTRON_ASSIGN_OR_RETURN(lhs, expr) \
+  ULTRON_ASSIGN_OR_RETURN_IMPL(ULTRON_CONCAT(ultron_result_, __LINE__), lhs, expr)
+#define ULTRON_ASSIGN_OR_RETURN_IMPL(tmp, lhs, expr) \
+  auto tmp = (expr);                                 \
+  if (!tmp.ok()) return tmp.status();                \
+  lhs = std::move(tmp).value()

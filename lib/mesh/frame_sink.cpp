@@ -1,0 +1,103 @@
+#include "ultron/frame_sink.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cctype>
+#include <cstdio>
+
+#include "ultron/obj.h"
+#include "ultron/ply.h"
+
+namespace ultron {
+namespace {
+
+Status write_all(int fd, const uint8_t* data, size_t size, const std::string& name) {
+  size_t done = 0;
+  while (done < size) {
+    ssize_t n = ::write(fd, data + done, size - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return io_error(name + ": write failed");
+    }
+    done += static_cast<size_t>(n);
+  }
+  return ok_status();
+}
+
+class PatternSink : public FrameSink {
+ public:
+  PatternSink(std::string pattern, FrameSinkOptions options) : pattern_(std::move(pattern)), options_(options) {}
+  Status write(uint64_t index, const Mesh& mesh, std::optional<double> time) override {
+    char name[4096];
+    std::snprintf(name, sizeof name, pattern_.c_str(), static_cast<long long>(index));
+    std::string path = name;
+    if (path.size() >= 4 && (path.compare(path.size() - 4, 4, ".obj") == 0 || path.compare(path.size() - 4, 4, ".OBJ") == 0))
+      return write_obj_file(path, mesh);
+    PlyWriteOptions o;
+    o.format = options_.ascii ? PlyFormat::kAscii : PlyFormat::kBinaryLittleEndian;
+    o.time_seconds = time;
+    return write_ply_file(path, mesh, o);
+  }
+  std::string describe() const override { return pattern_; }
+
+ private:
+  std::string pattern_;
+  FrameSinkOptions options_;
+};
+
+class PlyStreamSink : public FrameSink {
+ public:
+  PlyStreamSink(int fd, std::string name, FrameSinkOptions options) : fd_(fd), name_(std::move(name)), options_(options) {}
+  Status write(uint64_t, const Mesh& mesh, std::optional<double> time) override {
+    PlyWriteOptions o;
+    o.format = options_.ascii ? PlyFormat::kAscii : PlyFormat::kBinaryLittleEndian;
+    o.time_seconds = time;
+    std::vector<uint8_t> bytes = write_ply(mesh, o);
+    return write_all(fd_, bytes.data(), bytes.size(), name_);
+  }
+  std::string describe() const override { return name_; }
+
+ private:
+  int fd_;
+  std::string name_;
+  FrameSinkOptions options_;
+};
+
+// "%lld" so the pattern can be fed a 64-bit frame index: rewrite the one
+// integer conversion of a user pattern (%05d) into its long long form.
+Result<std::string> widen_pattern(const std::string& pattern) {
+  size_t p = pattern.find('%');
+  if (p == std::string::npos || pattern.find('%', p + 1) != std::string::npos)
+    return invalid_argument(pattern + ": an output pattern needs exactly one conversion such as %05d");
+  size_t q = p + 1;
+  while (q < pattern.size() && (std::isdigit(static_cast<unsigned char>(pattern[q])) || pattern[q] == '0')) ++q;
+  if (q >= pattern.size() || (pattern[q] != 'd' && pattern[q] != 'i' && pattern[q] != 'u'))
+    return invalid_argument(pattern + ": the output pattern's conversion must be %d (with an optional width)");
+  return pattern.substr(0, q) + "lld" + pattern.substr(q + 1);
+}
+
+}  // namespace
+
+std::unique_ptr<FrameSink> make_ply_stream_sink(int fd, std::string name, FrameSinkOptions options) {
+  return std::make_unique<PlyStreamSink>(fd, std::move(name), options);
+}
+
+Result<std::unique_ptr<FrameSink>> open_frame_sink(const std::string& spec, FrameSinkOptions options) {
+  if (spec == "-") return make_ply_stream_sink(STDOUT_FILENO, "stdout", options);
+  if (spec.find('%') != std::string::npos) {
+    ULTRON_ASSIGN_OR_RETURN(std::string pattern, widen_pattern(spec));
+    return std::unique_ptr<FrameSink>(std::make_unique<PatternSink>(pattern, options));
+  }
+  struct stat st;
+  if (::stat(spec.c_str(), &st) != 0) {
+    errno = 0;
+    if (::mkdir(spec.c_str(), 0755) != 0) return io_error(spec + ": cannot create directory");
+  } else if (!S_ISDIR(st.st_mode)) {
+    return invalid_argument(spec + ": exists and is not a directory");
+  }
+  return std::unique_ptr<FrameSink>(std::make_unique<PatternSink>(spec + "/frame_%05lld.ply", options));
+}
+
+}  // namespace ultron

@@ -1,0 +1,72 @@
+#include "ultron/mesh.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ultron {
+
+Status validate_mesh(const Mesh& mesh) {
+  const size_t n = mesh.vertex_count();
+  if (mesh.positions.size() % 3 != 0) return invalid_argument("positions size is not a multiple of 3");
+  if (mesh.triangles.size() % 3 != 0) return invalid_argument("triangles size is not a multiple of 3");
+  if (n == 0) return invalid_argument("mesh has no vertices");
+  if (mesh.triangles.empty()) return invalid_argument("mesh has no triangles");
+  if (!mesh.normals.empty() && mesh.normals.size() != 3 * n)
+    return invalid_argument("normals: " + std::to_string(mesh.normals.size() / 3) + " for " + std::to_string(n) +
+                            " vertices");
+  if (!mesh.uvs.empty() && mesh.uvs.size() != 2 * n)
+    return invalid_argument("uvs: " + std::to_string(mesh.uvs.size() / 2) + " for " + std::to_string(n) +
+                            " vertices");
+  if (mesh.color_channels != 0 && mesh.color_channels != 3 && mesh.color_channels != 4)
+    return invalid_argument("colour channels must be 0, 3 or 4, not " + std::to_string(mesh.color_channels));
+  if (mesh.colors.size() != static_cast<size_t>(mesh.color_channels) * n)
+    return invalid_argument("colours: " + std::to_string(mesh.colors.size()) + " values for " + std::to_string(n) +
+                            " vertices of " + std::to_string(mesh.color_channels) + " channels");
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    if (!std::isfinite(mesh.positions[i]))
+      return invalid_argument("vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
+  }
+  for (size_t i = 0; i < mesh.normals.size(); ++i) {
+    if (!std::isfinite(mesh.normals[i]))
+      return invalid_argument("vertex " + std::to_string(i / 3) + " has a non-finite normal");
+  }
+  for (size_t i = 0; i < mesh.uvs.size(); ++i) {
+    if (!std::isfinite(mesh.uvs[i]))
+      return invalid_argument("vertex " + std::to_string(i / 2) + " has a non-finite texture coordinate");
+  }
+  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+    if (mesh.triangles[i] >= n)
+      return invalid_argument("triangle " + std::to_string(i / 3) + " index " + std::to_string(mesh.triangles[i]) +
+                              " out of range (" + std::to_string(n) + " vertices)");
+  }
+  return ok_status();
+}
+
+double Bounds::diagonal() const {
+  double s = 0;
+  for (int k = 0; k < 3; ++k) s += (max[k] - min[k]) * (max[k] - min[k]);
+  return std::sqrt(s);
+}
+
+double Bounds::max_extent() const {
+  return std::max({max[0] - min[0], max[1] - min[1], max[2] - min[2]});
+}
+
+Bounds compute_bounds(const Mesh& mesh) {
+  Bounds b;
+  if (mesh.positions.empty()) return b;
+  for (int k = 0; k < 3; ++k) b.min[k] = b.max[k] = mesh.positions[k];
+  for (size_t i = 0; i < mesh.positions.size(); i += 3) {
+    for (int k = 0; k < 3; ++k) {
+      b.min[k] = std::min<double>(b.min[k], mesh.positions[i + k]);
+      b.max[k] = std::max<double>(b.max[k], mesh.positions[i + k]);
+    }
+  }
+  return b;
+}
+
+bool same_connectivity(const Mesh& a, const Mesh& b) {
+  return a.vertex_count() == b.vertex_count() && a.triangles == b.triangles;
+}
+
+}  // namespace ultron

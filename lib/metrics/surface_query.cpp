@@ -1,0 +1,67 @@
+// The only CGAL in the metrics module: an AABB tree over a mesh's triangles.
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Simple_cartesian.h>
+
+#include "ultron/metrics.h"
+
+namespace ultron {
+namespace {
+using Kernel = CGAL::Simple_cartesian<double>;
+using Point = Kernel::Point_3;
+using Triangle = Kernel::Triangle_3;
+using TriangleIterator = std::vector<Triangle>::const_iterator;
+using Primitive = CGAL::AABB_triangle_primitive<Kernel, TriangleIterator>;
+using Traits = CGAL::AABB_traits<Kernel, Primitive>;
+using Tree = CGAL::AABB_tree<Traits>;
+}  // namespace
+
+struct SurfaceQuery::Impl {
+  std::vector<Triangle> triangles;
+  std::vector<uint32_t> source_index;  // tree triangle -> mesh triangle
+  Tree tree;
+};
+
+SurfaceQuery::SurfaceQuery() : impl_(std::make_unique<Impl>()) {}
+SurfaceQuery::~SurfaceQuery() = default;
+
+Result<std::unique_ptr<SurfaceQuery>> SurfaceQuery::build(const Mesh& mesh) {
+  std::unique_ptr<SurfaceQuery> q(new SurfaceQuery());
+  const size_t n = mesh.vertex_count();
+  q->impl_->triangles.reserve(mesh.triangle_count());
+  for (size_t t = 0; t < mesh.triangle_count(); ++t) {
+    const uint32_t* f = &mesh.triangles[3 * t];
+    if (f[0] >= n || f[1] >= n || f[2] >= n) return invalid_argument("triangle index out of range");
+    const float* a = &mesh.positions[3 * f[0]];
+    const float* b = &mesh.positions[3 * f[1]];
+    const float* c = &mesh.positions[3 * f[2]];
+    Triangle tri(Point(a[0], a[1], a[2]), Point(b[0], b[1], b[2]), Point(c[0], c[1], c[2]));
+    // CGAL's projection is not defined on collinear corners.
+    if (tri.is_degenerate()) continue;
+    q->impl_->triangles.push_back(tri);
+    q->impl_->source_index.push_back(static_cast<uint32_t>(t));
+  }
+  if (q->impl_->triangles.empty()) return invalid_argument("mesh has no non-degenerate triangle");
+  q->impl_->tree.insert(q->impl_->triangles.cbegin(), q->impl_->triangles.cend());
+  q->impl_->tree.build();
+  q->impl_->tree.accelerate_distance_queries();
+  return q;
+}
+
+SurfaceQuery::Hit SurfaceQuery::closest(const double query[3]) const {
+  Point p(query[0], query[1], query[2]);
+  auto hit = impl_->tree.closest_point_and_primitive(p);
+  const size_t tree_index = static_cast<size_t>(hit.second - impl_->triangles.cbegin());
+  Hit h;
+  h.point = {hit.first.x(), hit.first.y(), hit.first.z()};
+  h.triangle = impl_->source_index[tree_index];
+  h.squared_distance = CGAL::squared_distance(p, hit.first);
+  return h;
+}
+
+double SurfaceQuery::squared_distance(const double query[3]) const {
+  return impl_->tree.squared_distance(Point(query[0], query[1], query[2]));
+}
+
+}  // namespace ultron

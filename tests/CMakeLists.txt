@@ -1,0 +1,38 @@
+include(GoogleTest)
+
+# Tests that read ../shared/data skip themselves when it is absent.
+set(ULTRON_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real mesh sequences for optional tests")
+
+function(ultron_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_DEPS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE ULTRON_SHARED_DATA="${ULTRON_SHARED_DATA}"
+                                             ULTRON_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+# Command-line tests: shell scripts that drive bin/ultron like a user does.
+function(ultron_cli_test name script)
+  add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${script} $<TARGET_FILE:ultron>
+                                     ${CMAKE_CURRENT_BINARY_DIR}/cli_work/${name} ${ULTRON_SHARED_DATA})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 900)
+endfunction()
+
+ultron_test(common_test SOURCES common/byte_io_test.cpp common/status_test.cpp DEPS ultron_common)
+ultron_test(mesh_test
+  SOURCES mesh/ply_test.cpp mesh/ply_stream_test.cpp mesh/ply_errors_test.cpp mesh/obj_test.cpp
+          mesh/frame_io_test.cpp mesh/test_meshes.cpp
+  DEPS ultron_mesh)
+ultron_test(sample_test SOURCES sample/sample_test.cpp DEPS ultron_sample)
+if(ULTRON_ENCODER)
+  ultron_test(metrics_test SOURCES metrics/frame_error_test.cpp mesh/test_meshes.cpp DEPS ultron_metrics ultron_sample)
+  ultron_cli_test(cli_synth_eval synth_eval_test.sh)
+endif()
+
+foreach(module container codec decoder encoder tracking server)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

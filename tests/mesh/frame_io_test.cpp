@@ -1,0 +1,112 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "mesh/test_meshes.h"
+#include "ultron/frame_sink.h"
+#include "ultron/frame_source.h"
+#include "ultron/obj.h"
+#include "ultron/ply.h"
+
+namespace ultron {
+namespace {
+
+TEST(FrameSource, NaturalSort) {
+  std::vector<std::string> names = {"f10.ply", "f2.ply", "f1.ply", "f01.ply", "a.ply", "f100.ply"};
+  std::sort(names.begin(), names.end(), natural_less);
+  EXPECT_EQ(names, (std::vector<std::string>{"a.ply", "f1.ply", "f01.ply", "f2.ply", "f10.ply", "f100.ply"}));
+}
+
+TEST(FrameSource, DirectoryInNaturalOrderWithMixedFormats) {
+  const std::string dir = test::temp_dir("dir_source");
+  for (int i : {10, 2, 1}) {
+    Mesh m = test::grid(i, 1);
+    if (i == 2) ASSERT_TRUE(write_obj_file(dir + "/f" + std::to_string(i) + ".obj", m).ok());
+    else ASSERT_TRUE(write_ply_file(dir + "/f" + std::to_string(i) + ".ply", m).ok());
+  }
+  std::ofstream(dir + "/notes.txt") << "not a mesh";
+  auto src = open_frame_source({dir});
+  ASSERT_TRUE(src.ok()) << src.status().message();
+  EXPECT_EQ((*src)->size_hint().value_or(0), 3u);
+  std::vector<size_t> counts;
+  for (;;) {
+    auto f = (*src)->next();
+    ASSERT_TRUE(f.ok()) << f.status().message();
+    if (!*f) break;
+    counts.push_back((*f)->mesh.triangle_count());
+  }
+  EXPECT_EQ(counts, (std::vector<size_t>{2, 4, 20}));
+}
+
+TEST(FrameSource, PatternStartsAtZeroOrOne) {
+  const std::string dir = test::temp_dir("pattern_source");
+  for (int i = 1; i <= 3; ++i) {
+    char name[64];
+    std::snprintf(name, sizeof name, "/frame_%03d.ply", i);
+    ASSERT_TRUE(write_ply_file(dir + name, test::grid(i, 1)).ok());
+  }
+  auto src = open_frame_source({dir + "/frame_%03d.ply"});
+  ASSERT_TRUE(src.ok()) << src.status().message();
+  EXPECT_EQ((*src)->size_hint().value_or(0), 3u);
+  auto missing = open_frame_source({dir + "/nothing_%d.ply"});
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("no file matches"), std::string::npos);
+}
+
+TEST(FrameSource, ListOfFilesAndMissingFile) {
+  const std::string dir = test::temp_dir("list_source");
+  ASSERT_TRUE(write_ply_file(dir + "/b.ply", test::cube()).ok());
+  ASSERT_TRUE(write_ply_file(dir + "/a.ply", test::grid(1, 1)).ok());
+  auto src = open_frame_source({dir + "/b.ply", dir + "/a.ply"});
+  ASSERT_TRUE(src.ok());
+  auto first = (*src)->next();
+  ASSERT_TRUE(first.ok() && *first);
+  EXPECT_EQ((*first)->mesh.vertex_count(), 8u);  // given order, not sorted
+  auto bad = open_frame_source({dir + "/b.ply", dir + "/missing.ply"});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("missing.ply: no such file"), std::string::npos);
+}
+
+TEST(FrameSource, PlyStreamSource) {
+  std::vector<uint8_t> bytes = write_ply(test::cube());
+  std::vector<uint8_t> second = write_ply(test::grid(2, 2));
+  bytes.insert(bytes.end(), second.begin(), second.end());
+  auto src = make_ply_stream_source(std::make_unique<MemoryByteSource>(bytes.data(), bytes.size(), "pipe", 5));
+  size_t n = 0;
+  for (;;) {
+    auto f = src->next();
+    ASSERT_TRUE(f.ok()) << f.status().message();
+    if (!*f) break;
+    ++n;
+  }
+  EXPECT_EQ(n, 2u);
+}
+
+TEST(FrameSink, DirectoryAndPatternAndObj) {
+  const std::string dir = test::temp_dir("sink");
+  auto sink = open_frame_sink(dir + "/out");
+  ASSERT_TRUE(sink.ok()) << sink.status().message();
+  ASSERT_TRUE((*sink)->write(7, test::cube(), 0.25).ok());
+  auto back = read_ply_file(dir + "/out/frame_00007.ply");
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back->time_seconds.value_or(-1), 0.25);
+  auto obj_sink = open_frame_sink(dir + "/m_%03d.obj");
+  ASSERT_TRUE(obj_sink.ok());
+  ASSERT_TRUE((*obj_sink)->write(3, test::cube(), std::nullopt).ok());
+  EXPECT_TRUE(read_obj_file(dir + "/m_003.obj").ok());
+  EXPECT_FALSE(open_frame_sink(dir + "/bad_%s.ply").ok());
+}
+
+TEST(Mesh, ValidateNamesTheProblem) {
+  Mesh m = test::cube();
+  EXPECT_TRUE(validate_mesh(m).ok());
+  m.triangles[5] = 8;
+  EXPECT_NE(validate_mesh(m).message().find("index 8 out of range"), std::string::npos);
+  m = test::cube();
+  m.positions[4] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_NE(validate_mesh(m).message().find("vertex 1"), std::string::npos);
+  EXPECT_FALSE(validate_mesh(Mesh{}).ok());
+}
+
+}  // namespace
+}  // namespace ultron

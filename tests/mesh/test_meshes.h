@@ -1,0 +1,24 @@
+// Small meshes for tests, with every attribute kind.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "ultron/mesh.h"
+
+namespace ultron::test {
+
+// A unit cube, 8 vertices, 12 triangles, outward-facing.
+Mesh cube();
+// The cube with per-vertex normals, UVs and RGBA colours.
+Mesh cube_with_attributes();
+// The square [0,1]^2 at z = `z`, two triangles.
+Mesh square(float z = 0.f);
+// A w x h grid of quads in the plane z = 0 (triangulated), spacing 1/w.
+Mesh grid(int w, int h);
+
+// Bytes of a file or string.
+std::vector<uint8_t> bytes_of(const std::string& s);
+std::string temp_dir(const std::string& name);
+
+}  // namespace ultron::test

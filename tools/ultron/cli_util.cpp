@@ -1,0 +1,42 @@
+#include "cli_util.h"
+
+#include <charconv>
+#include <cstdio>
+
+namespace ultron::cli {
+
+int report(const Status& status) {
+  if (status.ok()) return 0;
+  std::fprintf(stderr, "ultron: %s\n", status.message().c_str());
+  return status.code() == ErrorCode::kInvalidArgument ? kExitUsage : kExitFailure;
+}
+
+int report_error(const std::string& message) {
+  std::fprintf(stderr, "ultron: %s\n", message.c_str());
+  return kExitFailure;
+}
+
+Result<Range> parse_range(const std::string& text) {
+  auto parse = [&](const std::string& s, uint64_t* out) {
+    auto r = std::from_chars(s.data(), s.data() + s.size(), *out);
+    return r.ec == std::errc() && r.ptr == s.data() + s.size() && !s.empty();
+  };
+  Range range;
+  const size_t colon = text.find(':');
+  if (colon == std::string::npos) {
+    if (!parse(text, &range.first)) return invalid_argument("bad range '" + text + "' (expected A:B, A: or A)");
+    range.last = range.first;
+    return range;
+  }
+  const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
+  if (!a.empty() && !parse(a, &range.first)) return invalid_argument("bad range start in '" + text + "'");
+  if (!b.empty()) {
+    uint64_t last;
+    if (!parse(b, &last)) return invalid_argument("bad range end in '" + text + "'");
+    if (last < range.first) return invalid_argument("range '" + text + "' ends before it starts");
+    range.last = last;
+  }
+  return range;
+}
+
+}  // namespace ultron::cli

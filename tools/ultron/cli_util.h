@@ -1,0 +1,32 @@
+// Shared plumbing of the subcommands: one-line errors, ranges, progress.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "ultron/status.h"
+
+namespace ultron::cli {
+
+// Prints "ultron: <message>" on stderr and returns the exit code for it.
+int report(const Status& status);
+int report_error(const std::string& message);
+
+// "A:B" (0-based, inclusive), "A:" (to the end) or "A" (one).
+struct Range {
+  uint64_t first = 0;
+  std::optional<uint64_t> last;  // nullopt: to the end
+  bool contains(uint64_t i) const { return i >= first && (!last || i <= *last); }
+};
+Result<Range> parse_range(const std::string& text);
+
+// Exit codes: 0 ok, 1 the work failed (bad input, I/O), 2 bad command line.
+constexpr int kExitFailure = 1;
+constexpr int kExitUsage = 2;
+
+// Registers one subcommand; its callback stores the exit code in `exit_code`.
+using Registrar = void (*)(CLI::App& root, int& exit_code);
+
+}  // namespace ultron::cli

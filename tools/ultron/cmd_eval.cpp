@@ -1,0 +1,131 @@
+// ultron eval REF TEST: frame-by-frame geometric error (design.md §6).
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "cli_util.h"
+#include "eval_input.h"
+#include "ultron/metrics.h"
+
+namespace ultron::cli {
+namespace {
+
+struct EvalOptions {
+  std::string reference;
+  std::string test;
+  bool json = false;
+  unsigned jobs = 0;
+  double samples_per_triangle = 1.0;
+};
+
+nlohmann::json optional_number(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
+
+int run_eval(const EvalOptions& o) {
+  auto ref = open_eval_input(o.reference);
+  if (!ref.ok()) return report(ref.status());
+  auto test = open_eval_input(o.test);
+  if (!test.ok()) return report(test.status());
+  SamplingOptions sampling;
+  sampling.samples_per_triangle = o.samples_per_triangle;
+  const unsigned jobs = o.jobs ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
+
+  std::vector<FrameError> errors;
+  KgErrorAccumulator kg;
+  std::string count_mismatch;
+  for (bool done = false; !done;) {
+    // Read a batch of frame pairs, measure them in parallel, keep going.
+    std::vector<Frame> refs, tests;
+    while (refs.size() < jobs) {
+      auto r = (*ref)->next();
+      if (!r.ok()) return report(r.status());
+      auto t = (*test)->next();
+      if (!t.ok()) return report(t.status());
+      if (!*r || !*t) {
+        if (*r || *t) {
+          count_mismatch = std::string(*r ? "TEST" : "REF") + " ends after " +
+                           std::to_string(errors.size() + refs.size()) + " frames, the other has more";
+        }
+        done = true;
+        break;
+      }
+      refs.push_back(std::move(**r));
+      tests.push_back(std::move(**t));
+    }
+    std::vector<Result<FrameError>> batch(refs.size(), Result<FrameError>(FrameError{}));
+    std::vector<std::thread> threads;
+    for (size_t i = 0; i < refs.size(); ++i) {
+      threads.emplace_back([&, i] { batch[i] = measure_frame_error(refs[i].mesh, tests[i].mesh, sampling); });
+    }
+    for (auto& th : threads) th.join();
+    for (size_t i = 0; i < refs.size(); ++i) {
+      if (!batch[i].ok())
+        return report(batch[i].status().with_context("frame " + std::to_string(errors.size())));
+      errors.push_back(*batch[i]);
+      kg.add(refs[i].mesh, tests[i].mesh);
+    }
+  }
+  if (errors.empty()) return report_error("no frames to compare");
+  const SequenceSummary s = summarize(errors, kg.value());
+
+  if (o.json) {
+    nlohmann::json out;
+    out["reference"] = o.reference;
+    out["test"] = o.test;
+    out["psnr_cap_db"] = kPsnrCapDb;
+    for (size_t i = 0; i < errors.size(); ++i) {
+      const FrameError& e = errors[i];
+      out["frames"].push_back({{"frame", i},
+                               {"psnr_db", capped_psnr(e.psnr_db)},
+                               {"rms", e.rms},
+                               {"mean", e.mean},
+                               {"hausdorff", e.hausdorff},
+                               {"peak", e.peak},
+                               {"vertex_max", optional_number(e.vertex_max)},
+                               {"vertex_rms", optional_number(e.vertex_rms)}});
+    }
+    out["summary"] = {{"frames", s.frames},
+                      {"psnr_db_mean", s.psnr_db_mean},
+                      {"psnr_db_min", s.psnr_db_min},
+                      {"rms", s.rms},
+                      {"mean", s.mean},
+                      {"hausdorff_max", s.hausdorff_max},
+                      {"vertex_max", optional_number(s.vertex_max)},
+                      {"vertex_rms", optional_number(s.vertex_rms)},
+                      {"kg_error", optional_number(s.kg_error)}};
+    std::printf("%s\n", out.dump(1).c_str());
+  } else {
+    std::printf("%6s %10s %12s %12s %12s %12s\n", "frame", "psnr_db", "rms", "mean", "hausdorff", "vertex_max");
+    for (size_t i = 0; i < errors.size(); ++i) {
+      const FrameError& e = errors[i];
+      char vmax[32] = "-";
+      if (e.vertex_max) std::snprintf(vmax, sizeof vmax, "%.6g", *e.vertex_max);
+      std::printf("%6zu %10.3f %12.6g %12.6g %12.6g %12s\n", i, capped_psnr(e.psnr_db), e.rms, e.mean, e.hausdorff,
+                  vmax);
+    }
+    std::printf("summary: %zu frames, PSNR mean %.3f dB, min %.3f dB, RMS %.6g, Hausdorff max %.6g", s.frames,
+                s.psnr_db_mean, s.psnr_db_min, s.rms, s.hausdorff_max);
+    if (s.vertex_max) std::printf(", vertex max %.6g, vertex RMS %.6g", *s.vertex_max, *s.vertex_rms);
+    if (s.kg_error) std::printf(", KG error %.4f%%", *s.kg_error);
+    std::printf("\n(PSNR peak = bounding-box diagonal of the reference frame; identical frames report %.0f dB)\n",
+                kPsnrCapDb);
+  }
+  if (!count_mismatch.empty()) return report_error(count_mismatch);
+  return 0;
+}
+
+}  // namespace
+
+void register_eval(CLI::App& root, int& exit_code) {
+  auto o = std::make_shared<EvalOptions>();
+  CLI::App* c = root.add_subcommand("eval", "Geometric error of TEST frames against REF frames (any connectivity)");
+  c->add_option("REF", o->reference, "Reference frames: directory, pattern, or .ult")->required();
+  c->add_option("TEST", o->test, "Frames to measure: directory, pattern, or .ult")->required();
+  c->add_flag("--json", o->json, "Print JSON instead of a table");
+  c->add_option("-j,--jobs", o->jobs, "Frames measured in parallel (default: one per core)");
+  c->add_option("--samples-per-triangle", o->samples_per_triangle,
+                "Area-uniform surface samples per triangle, besides the vertices")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 64.0));
+  c->callback([o, &exit_code] { exit_code = run_eval(*o); });
+}
+
+}  // namespace ultron::cli

@@ -1,0 +1,32 @@
+// ultron: the command-line front end. Each subcommand lives in cmd_<name>.cpp.
+#include <CLI/CLI.hpp>
+#include <csignal>
+
+#include "cli_util.h"
+
+namespace ultron::cli {
+void register_synth(CLI::App& root, int& exit_code);
+#ifdef ULTRON_HAVE_ENCODER
+void register_eval(CLI::App& root, int& exit_code);
+#endif
+}  // namespace ultron::cli
+
+int main(int argc, char** argv) {
+  // A reader that goes away (head, a closed socket) is an error value from write(), not a signal.
+  std::signal(SIGPIPE, SIG_IGN);
+  CLI::App app{"Ultron: streaming codec for 3D mesh sequences", "ultron"};
+  app.set_version_flag("--version", std::string("ultron ") + ULTRON_VERSION);
+  app.require_subcommand(1);
+  int exit_code = 0;
+  ultron::cli::register_synth(app, exit_code);
+#ifdef ULTRON_HAVE_ENCODER
+  ultron::cli::register_eval(app, exit_code);
+#endif
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : ultron::cli::kExitUsage;
+  }
+  return exit_code;
+}
