@@ -1,0 +1,206 @@
+// The .ult container (normative text: format-spec/ult.md). A file is an
+// 8-byte signature, then chunks `length | type | payload | checksum`:
+// a stream header, optional metadata, segment packets (opaque codec payloads
+// with the frame numbers and times the container needs for seeking), and at
+// close an index and a fixed-size footer. The writer only appends; any
+// stream header + run of consecutive segments is itself a valid file.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ultron/status.h"
+
+namespace ultron {
+
+// What the whole stream shares. The container reads the time base; the codec
+// owns `codec_config` (quantization, attribute coding) and never sees bytes
+// the container needs.
+struct StreamHeader {
+  uint32_t timebase_num = 1;        // a tick lasts timebase_num / timebase_den seconds
+  uint32_t timebase_den = 1000000;  // default: microseconds
+  uint32_t codec_id = 0;            // four-character code of the segment codec
+  uint16_t codec_version = 0;
+  uint32_t attributes = 0;          // kAttribute* bits: what the frames carry
+  std::vector<uint8_t> codec_config;
+};
+
+enum : uint32_t {
+  kAttributeNormals = 1u << 0,
+  kAttributeUvs = 1u << 1,
+  kAttributeColors = 1u << 2,  // colour_channels in the codec config
+};
+
+// The container's view of a segment: enough to index and seek it.
+struct SegmentInfo {
+  uint64_t number = 0;               // 0, 1, 2, ... in the original stream
+  uint64_t first_frame = 0;          // index of its first frame in the original stream
+  std::vector<int64_t> timestamps;   // ticks, one per frame, non-decreasing
+  uint32_t frame_count() const { return static_cast<uint32_t>(timestamps.size()); }
+};
+
+struct SegmentPacket {
+  SegmentInfo info;
+  std::vector<uint8_t> payload;  // the codec's bytes
+};
+
+// One row of the index (and of `ultron info`).
+struct IndexEntry {
+  uint64_t number = 0;
+  uint64_t offset = 0;       // byte offset of the segment chunk in the file
+  uint64_t size = 0;         // bytes of the whole chunk (header, payload, checksum)
+  uint64_t first_frame = 0;
+  uint32_t frame_count = 0;
+  int64_t first_timestamp = 0;
+};
+
+// Limits every reader enforces before allocating (format-spec/ult.md, "Limits").
+struct ContainerLimits {
+  uint32_t max_chunk_payload = 1u << 30;  // 1 GiB
+  uint32_t max_frames_per_segment = 1u << 20;
+  uint64_t max_segments = 1ull << 32;
+  uint32_t max_metadata = 1u << 24;
+};
+
+// Where the writer's bytes go. Each write is complete when it returns; flush
+// pushes them to the operating system (a pipe reader or a tailing server sees
+// them).
+class ByteSink {
+ public:
+  virtual ~ByteSink() = default;
+  virtual Status write(const uint8_t* data, size_t size) = 0;
+  virtual Status flush() = 0;
+};
+
+// Writes to a file descriptor (a file, stdout, a socket); owns it if asked.
+class FdByteSink : public ByteSink {
+ public:
+  FdByteSink(int fd, std::string name, bool owns = false) : fd_(fd), name_(std::move(name)), owns_(owns) {}
+  ~FdByteSink() override;
+  FdByteSink(const FdByteSink&) = delete;
+  FdByteSink& operator=(const FdByteSink&) = delete;
+  Status write(const uint8_t* data, size_t size) override;
+  Status flush() override;
+
+ private:
+  int fd_;
+  std::string name_;
+  bool owns_;
+};
+// Creates (truncates) a file for writing.
+Result<std::unique_ptr<FdByteSink>> create_file_sink(const std::string& path);
+
+class MemoryByteSink : public ByteSink {
+ public:
+  Status write(const uint8_t* data, size_t size) override {
+    bytes.insert(bytes.end(), data, data + size);
+    return ok_status();
+  }
+  Status flush() override { return ok_status(); }
+  std::vector<uint8_t> bytes;
+};
+
+class UltWriter {
+ public:
+  // Writes the signature and the stream header, and flushes them.
+  static Result<std::unique_ptr<UltWriter>> create(ByteSink& sink, const StreamHeader& header);
+
+  // A metadata chunk (UTF-8 JSON that readers may ignore).
+  Status write_metadata(const std::string& json);
+  // Appends a segment and flushes it, so it is readable as soon as this returns.
+  // Numbers must follow each other (0, 1, 2, ...) and frames must follow on.
+  Status write_segment(const SegmentPacket& packet);
+  // Appends the index and the footer. Nothing can be written after.
+  Status close();
+
+  uint64_t bytes_written() const;
+  const std::vector<IndexEntry>& index() const;
+  ~UltWriter();
+
+ private:
+  UltWriter();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// What a reader found wrong with one chunk, while it kept going.
+struct ChunkProblem {
+  uint64_t offset = 0;
+  std::string message;
+};
+
+// Random access to a complete or growing file (or a byte buffer).
+class UltReader {
+ public:
+  // Uses the index when the footer is valid, else rebuilds it by walking
+  // chunk headers, stopping cleanly at the first incomplete chunk.
+  static Result<std::unique_ptr<UltReader>> open_file(const std::string& path, ContainerLimits limits = {});
+  static Result<std::unique_ptr<UltReader>> open_bytes(std::vector<uint8_t> bytes, ContainerLimits limits = {});
+  ~UltReader();
+
+  const StreamHeader& header() const;
+  const std::vector<IndexEntry>& segments() const;
+  std::vector<std::string> metadata() const;
+  bool has_footer() const;          // false: live, crashed or cut without one
+  uint64_t total_frames() const;
+  // Problems met while opening (a bad chunk skipped during a scan, an index
+  // that disagrees with the chunks).
+  const std::vector<ChunkProblem>& problems() const;
+
+  // Reads and verifies segment `i` (position in segments()).
+  Result<SegmentPacket> read_segment(size_t i) const;
+  // The raw bytes of segment chunk `i`, verified: what a splice copies.
+  Result<std::vector<uint8_t>> read_segment_chunk(size_t i) const;
+  // The raw bytes of the signature + stream header chunk (+ metadata), the
+  // prefix of every spliced file.
+  Result<std::vector<uint8_t>> read_prefix() const;
+
+  // Re-reads the file to pick up segments appended since open (live tail).
+  Status refresh();
+
+ private:
+  UltReader();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Push parser: feed bytes in any chunking, take events out. The same events
+// come out whether the bytes arrive whole or one at a time; each segment is
+// available as soon as its last byte has been fed.
+class Demuxer {
+ public:
+  explicit Demuxer(ContainerLimits limits = {});
+  ~Demuxer();
+
+  struct Event {
+    enum class Kind { kHeader, kMetadata, kSegment, kIndex, kEnd, kError } kind;
+    StreamHeader header;          // kHeader
+    std::string metadata;         // kMetadata
+    SegmentPacket segment;        // kSegment
+    std::vector<IndexEntry> index;  // kIndex
+    Status error;                 // kError: a bad chunk that was skipped (parsing goes on)
+    uint64_t offset = 0;          // stream offset of the chunk
+  };
+
+  // Consumes all of `data`; fatal errors (not a .ult, unsupported version)
+  // are returned, recoverable ones come out as kError events.
+  Status feed(const uint8_t* data, size_t size);
+  // Call at end of input: an incomplete trailing chunk becomes a kTruncated error.
+  Status finish();
+  std::optional<Event> next();
+
+  uint64_t bytes_fed() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Serializes a complete file in memory (tests, cut): prefix + chunks + index + footer.
+Result<std::vector<uint8_t>> splice_segments(const UltReader& reader, size_t first, size_t last);
+
+}  // namespace ultron
