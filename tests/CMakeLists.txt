@@ -1,4 +1,5 @@
 include(GoogleTest)
+set(ULTRON_TESTS_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 
 # Tests that read ../shared/data skip themselves when it is absent.
 set(ULTRON_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real mesh sequences for optional tests")
@@ -7,7 +8,7 @@ function(ultron_test name)
   cmake_parse_arguments(T "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_DEPS} GTest::gtest GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${ULTRON_TESTS_ROOT})
   target_compile_definitions(${name} PRIVATE ULTRON_SHARED_DATA="${ULTRON_SHARED_DATA}"
                                              ULTRON_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
@@ -15,7 +16,7 @@ endfunction()
 
 # Command-line tests: shell scripts that drive bin/ultron like a user does.
 function(ultron_cli_test name script)
-  add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/${script} $<TARGET_FILE:ultron>
+  add_test(NAME ${name} COMMAND bash ${ULTRON_TESTS_ROOT}/cli/${script} $<TARGET_FILE:ultron>
                                      ${CMAKE_CURRENT_BINARY_DIR}/cli_work/${name} ${ULTRON_SHARED_DATA})
   set_tests_properties(${name} PROPERTIES TIMEOUT 900)
 endfunction()

@@ -1,0 +1,229 @@
+#include "draco_key_frame.h"
+
+#include "point_matching.h"
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+
+#include "draco/compression/config/compression_shared.h"
+#include "draco/compression/config/encoder_options.h"
+#include "draco/compression/decode.h"
+#include "draco/compression/mesh/mesh_edgebreaker_encoder.h"
+#include "draco/compression/mesh/mesh_sequential_encoder.h"
+#include "draco/mesh/mesh.h"
+
+namespace ultron::codec {
+namespace {
+
+struct DracoMesh {
+  draco::Mesh mesh;
+  int position_id = -1, normal_id = -1, uv_id = -1, color_id = -1;
+  std::vector<uint32_t> kept_triangles;  // source triangles Draco is given, 3 per face
+};
+
+int add_attribute(draco::Mesh& m, draco::GeometryAttribute::Type type, int components, draco::DataType dt,
+                  size_t bytes_per_component, const void* values, size_t count) {
+  draco::GeometryAttribute ga;
+  ga.Init(type, nullptr, static_cast<uint8_t>(components), dt, dt == draco::DT_UINT8 && type == draco::GeometryAttribute::COLOR,
+          static_cast<int64_t>(components * bytes_per_component), 0);
+  const int id = m.AddAttribute(ga, true, static_cast<uint32_t>(count));
+  const auto* p = static_cast<const uint8_t*>(values);
+  for (size_t i = 0; i < count; ++i)
+    m.attribute(id)->SetAttributeValue(draco::AttributeValueIndex(static_cast<uint32_t>(i)),
+                                       p + i * components * bytes_per_component);
+  return id;
+}
+
+// Every source vertex is its own point (identity mapping, no deduplication),
+// so coincident vertices stay distinct and can move apart in later frames.
+std::unique_ptr<DracoMesh> build_draco_mesh(const Mesh& key, const KeyFrameContent& content) {
+  auto d = std::make_unique<DracoMesh>();
+  const size_t n = key.vertex_count();
+  d->mesh.set_num_points(static_cast<uint32_t>(n));
+  d->position_id = add_attribute(d->mesh, draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32, 4,
+                                 key.positions.data(), n);
+  if (content.normals)
+    d->normal_id = add_attribute(d->mesh, draco::GeometryAttribute::NORMAL, 3, draco::DT_FLOAT32, 4, key.normals.data(), n);
+  if (content.uvs)
+    d->uv_id = add_attribute(d->mesh, draco::GeometryAttribute::TEX_COORD, 2, draco::DT_FLOAT32, 4, key.uvs.data(), n);
+  if (content.colors)
+    d->color_id = add_attribute(d->mesh, draco::GeometryAttribute::COLOR, content.color_channels, draco::DT_UINT8, 1,
+                                key.colors.data(), n);
+  for (size_t t = 0; t < key.triangle_count(); ++t) {
+    const uint32_t* f = &key.triangles[3 * t];
+    // A face that repeats a vertex stays degenerate whatever the vertices do: Draco drops it, so do we.
+    if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
+    draco::Mesh::Face face;
+    for (int k = 0; k < 3; ++k) face[k] = draco::PointIndex(f[k]);
+    d->mesh.AddFace(face);
+    d->kept_triangles.insert(d->kept_triangles.end(), f, f + 3);
+  }
+  return d;
+}
+
+draco::EncoderOptions encoder_options(const DracoMesh& d, const SegmentGrid& grid, const KeyFrameContent& content,
+                                      int compression_level, int method) {
+  draco::EncoderOptions o = draco::EncoderOptions::CreateDefaultOptions();
+  const int speed = 10 - std::clamp(compression_level, 0, 10);
+  o.SetSpeed(speed, speed);
+  o.SetGlobalInt("encoding_method", method);
+  o.SetAttributeInt(d.position_id, "quantization_bits", grid.bits);
+  o.SetAttributeVector(d.position_id, "quantization_origin", 3, grid.origin);
+  o.SetAttributeFloat(d.position_id, "quantization_range", grid.range);
+  if (d.normal_id >= 0) o.SetAttributeInt(d.normal_id, "quantization_bits", content.normal_bits);
+  if (d.uv_id >= 0) o.SetAttributeInt(d.uv_id, "quantization_bits", content.uv_bits);
+  return o;
+}
+
+// A triangle rotated so that its smallest index comes first (orientation kept).
+std::array<uint32_t, 3> canonical(uint32_t a, uint32_t b, uint32_t c) {
+  if (b < a && b < c) return {b, c, a};
+  if (c < a && c < b) return {c, a, b};
+  return {a, b, c};
+}
+
+// Checks that the decoded key frame, read through `source`, is the key frame:
+// the same faces (as a multiset, orientation kept) and each point on the grid
+// cell of its source vertex (Draco's float quantization may round the other way
+// at a cell boundary).
+Status verify_mapping(const Mesh& key, const SegmentGrid& grid, const DracoMesh& d, const DecodedKeyFrame& decoded,
+                      const std::vector<uint32_t>& source) {
+  if (source.size() != decoded.point_count()) return corrupt("key frame: point map has the wrong size");
+  for (size_t p = 0; p < source.size(); ++p) {
+    if (source[p] >= key.vertex_count()) return corrupt("key frame: point maps outside the mesh");
+    for (int k = 0; k < 3; ++k) {
+      const int32_t mine = grid.quantize(key.positions[3 * source[p] + k], k);
+      if (std::abs(mine - decoded.positions[3 * p + k]) > 1) return corrupt("key frame: decoded point off its vertex");
+    }
+  }
+  if (decoded.triangles.size() != d.kept_triangles.size()) return corrupt("key frame: Draco changed the face count");
+  std::vector<std::array<uint32_t, 3>> want, got;
+  for (size_t t = 0; t < d.kept_triangles.size(); t += 3)
+    want.push_back(canonical(d.kept_triangles[t], d.kept_triangles[t + 1], d.kept_triangles[t + 2]));
+  for (size_t t = 0; t < decoded.triangles.size(); t += 3)
+    got.push_back(canonical(source[decoded.triangles[t]], source[decoded.triangles[t + 1]], source[decoded.triangles[t + 2]]));
+  std::sort(want.begin(), want.end());
+  std::sort(got.begin(), got.end());
+  if (want != got) return corrupt("key frame: decoded faces differ from the source faces");
+  return ok_status();
+}
+
+}  // namespace
+
+Result<EncodedKeyFrame> encode_key_frame(const Mesh& key, const SegmentGrid& grid, const KeyFrameContent& content,
+                                         int compression_level) {
+  std::unique_ptr<DracoMesh> d = build_draco_mesh(key, content);
+  if (d->kept_triangles.empty()) return invalid_argument("key frame has no non-degenerate triangle");
+  Status last;
+  // Edgebreaker first (the compact one); the sequential method keeps point
+  // order and is the fallback should a mesh ever defeat the point map.
+  for (int method : {draco::MESH_EDGEBREAKER_ENCODING, draco::MESH_SEQUENTIAL_ENCODING}) {
+    std::unique_ptr<draco::MeshEncoder> encoder;
+    if (method == draco::MESH_EDGEBREAKER_ENCODING) encoder = std::make_unique<draco::MeshEdgebreakerEncoder>();
+    else encoder = std::make_unique<draco::MeshSequentialEncoder>();
+    encoder->SetMesh(d->mesh);
+    draco::EncoderBuffer buffer;
+    const draco::Status st = encoder->Encode(encoder_options(*d, grid, content, compression_level, method), &buffer);
+    if (!st.ok()) {
+      last = corrupt(std::string("Draco could not encode the key frame: ") + st.error_msg());
+      continue;
+    }
+    EncodedKeyFrame out;
+    out.bytes.assign(buffer.data(), buffer.data() + buffer.size());
+    KeyFrameLimits limits;
+    auto decoded = decode_key_frame(out.bytes.data(), out.bytes.size(), grid, content, limits);
+    if (!decoded.ok()) {
+      last = decoded.status();
+      continue;
+    }
+    out.decoded = std::move(*decoded);
+    if (method == draco::MESH_EDGEBREAKER_ENCODING) {
+      std::vector<int32_t> source_q(3 * key.vertex_count());
+      for (size_t i = 0; i < source_q.size(); ++i)
+        source_q[i] = grid.draco_quantize(key.positions[i], static_cast<int>(i % 3));
+      auto match = match_decoded_points(source_q, d->kept_triangles, out.decoded.positions, out.decoded.triangles);
+      if (!match.ok()) {
+        last = match.status();
+        continue;
+      }
+      out.source_vertex = std::move(*match);
+    } else {
+      // The sequential method keeps the points in input order.
+      for (uint32_t p = 0; p < out.decoded.point_count(); ++p) out.source_vertex.push_back(p);
+    }
+    last = verify_mapping(key, grid, *d, out.decoded, out.source_vertex);
+    if (getenv("ULTRON_DEBUG_KEY")) fprintf(stderr, "method %d: %s\n", method, last.message().c_str());
+    if (last.ok()) return out;
+  }
+  return last;
+}
+
+Result<DecodedKeyFrame> decode_key_frame(const uint8_t* data, size_t size, const SegmentGrid& grid,
+                                         const KeyFrameContent& content, const KeyFrameLimits& limits) {
+  draco::DecoderBuffer buffer;
+  buffer.Init(reinterpret_cast<const char*>(data), size);
+  draco::Decoder decoder;
+  decoder.SetSkipAttributeTransform(draco::GeometryAttribute::POSITION);
+  auto result = decoder.DecodeMeshFromBuffer(&buffer);
+  if (!result.ok()) return corrupt(std::string("key frame: Draco: ") + result.status().error_msg());
+  const std::unique_ptr<draco::Mesh> m = std::move(result).value();
+  if (m->num_points() > limits.max_points) return limit_exceeded("key frame: too many points");
+  if (m->num_faces() > limits.max_triangles) return limit_exceeded("key frame: too many faces");
+  if (m->num_points() == 0 || m->num_faces() == 0) return corrupt("key frame: empty mesh");
+  if (m->num_attributes() != 1 + int(content.normals) + int(content.uvs) + int(content.colors))
+    return corrupt("key frame: Draco attributes do not match the segment header");
+  const draco::PointAttribute* pos = m->GetNamedAttribute(draco::GeometryAttribute::POSITION);
+  if (!pos || pos->num_components() != 3 || pos->data_type() != draco::DT_INT32)
+    return corrupt("key frame: positions are not quantized on the segment grid");
+  DecodedKeyFrame out;
+  const uint32_t n = m->num_points();
+  out.positions.resize(3 * size_t(n));
+  for (uint32_t p = 0; p < n; ++p) {
+    int32_t q[3];
+    if (!pos->ConvertValue<int32_t, 3>(pos->mapped_index(draco::PointIndex(p)), q))
+      return corrupt("key frame: unreadable position");
+    for (int k = 0; k < 3; ++k) {
+      if (q[k] < 0 || static_cast<uint32_t>(q[k]) > grid.max_value()) return corrupt("key frame: position off the grid");
+      out.positions[3 * size_t(p) + k] = q[k];
+    }
+  }
+  out.triangles.reserve(3 * size_t(m->num_faces()));
+  for (uint32_t f = 0; f < m->num_faces(); ++f) {
+    const auto& face = m->face(draco::FaceIndex(f));
+    for (int k = 0; k < 3; ++k) {
+      if (face[k].value() >= n) return corrupt("key frame: face index out of range");
+      out.triangles.push_back(face[k].value());
+    }
+  }
+  auto read_floats = [&](draco::GeometryAttribute::Type type, int comps, std::vector<float>* dst) -> Status {
+    const draco::PointAttribute* a = m->GetNamedAttribute(type);
+    if (!a || a->num_components() != comps) return corrupt("key frame: attribute missing or malformed");
+    dst->resize(size_t(comps) * n);
+    for (uint32_t p = 0; p < n; ++p) {
+      float v[3] = {0, 0, 0};
+      if (!a->ConvertValue<float>(a->mapped_index(draco::PointIndex(p)), static_cast<int8_t>(comps), v))
+        return corrupt("key frame: unreadable attribute");
+      for (int k = 0; k < comps; ++k) (*dst)[size_t(comps) * p + k] = v[k];
+    }
+    return ok_status();
+  };
+  if (content.normals) ULTRON_RETURN_IF_ERROR(read_floats(draco::GeometryAttribute::NORMAL, 3, &out.normals));
+  if (content.uvs) ULTRON_RETURN_IF_ERROR(read_floats(draco::GeometryAttribute::TEX_COORD, 2, &out.uvs));
+  if (content.colors) {
+    const draco::PointAttribute* a = m->GetNamedAttribute(draco::GeometryAttribute::COLOR);
+    if (!a || a->num_components() != content.color_channels) return corrupt("key frame: colour attribute malformed");
+    out.colors.resize(size_t(content.color_channels) * n);
+    for (uint32_t p = 0; p < n; ++p) {
+      uint8_t v[4] = {0, 0, 0, 255};
+      if (!a->ConvertValue<uint8_t>(a->mapped_index(draco::PointIndex(p)), static_cast<int8_t>(content.color_channels), v))
+        return corrupt("key frame: unreadable colour");
+      for (int k = 0; k < content.color_channels; ++k) out.colors[size_t(content.color_channels) * p + k] = v[k];
+    }
+  }
+  return out;
+}
+
+}  // namespace ultron::codec

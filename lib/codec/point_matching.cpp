@@ -1,0 +1,170 @@
+#include "point_matching.h"
+
+#include <algorithm>
+#include <climits>
+#include <cstdlib>
+#include <deque>
+#include <unordered_map>
+
+namespace ultron::codec {
+namespace {
+
+uint64_t cell_key(int32_t x, int32_t y, int32_t z) {
+  // Grid values are below 2^22 (kMaxGridBits), offset by one for the -1 neighbour.
+  return (uint64_t(uint32_t(x + 1)) << 42) | (uint64_t(uint32_t(y + 1)) << 21) | uint64_t(uint32_t(z + 1));
+}
+uint64_t edge_key(uint32_t a, uint32_t b) { return (uint64_t(a) << 32) | b; }
+
+}  // namespace
+
+Result<std::vector<uint32_t>> match_decoded_points(const std::vector<int32_t>& source_q,
+                                                   const std::vector<uint32_t>& source_triangles,
+                                                   const std::vector<int32_t>& decoded_q,
+                                                   const std::vector<uint32_t>& decoded_triangles) {
+  const size_t points = decoded_q.size() / 3;
+  std::unordered_map<uint64_t, std::vector<uint32_t>> by_cell;
+  by_cell.reserve(source_q.size() / 3);
+  for (uint32_t v = 0; v < source_q.size() / 3; ++v)
+    by_cell[cell_key(source_q[3 * v], source_q[3 * v + 1], source_q[3 * v + 2])].push_back(v);
+  // Directed edge of a source face -> the face's third vertex.
+  std::unordered_map<uint64_t, std::vector<uint32_t>> third;
+  third.reserve(source_triangles.size());
+  for (size_t t = 0; t + 2 < source_triangles.size(); t += 3) {
+    const uint32_t* f = &source_triangles[t];
+    for (int k = 0; k < 3; ++k) third[edge_key(f[k], f[(k + 1) % 3])].push_back(f[(k + 2) % 3]);
+  }
+
+  // Candidates: the source vertices in the point's cell; Draco's float
+  // rounding can put a point one cell away, so look around when the cell is empty.
+  std::vector<std::vector<uint32_t>> candidates(points);
+  for (size_t p = 0; p < points; ++p) {
+    const int32_t* q = &decoded_q[3 * p];
+    auto it = by_cell.find(cell_key(q[0], q[1], q[2]));
+    if (it != by_cell.end()) {
+      candidates[p] = it->second;
+      continue;
+    }
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto near = by_cell.find(cell_key(q[0] + dx, q[1] + dy, q[2] + dz));
+          if (near != by_cell.end()) candidates[p].insert(candidates[p].end(), near->second.begin(), near->second.end());
+        }
+    if (candidates[p].empty()) return corrupt("key frame: a decoded point has no source vertex near it");
+  }
+
+  std::vector<std::vector<uint32_t>> faces_of(points);
+  for (uint32_t t = 0; t < decoded_triangles.size() / 3; ++t)
+    for (int k = 0; k < 3; ++k) faces_of[decoded_triangles[3 * t + k]].push_back(t);
+
+  // A point and its true vertex have the same ring: the grid cells of their
+  // neighbours. Where coincident candidates remain to be guessed (a double
+  // layer, a sliver collapsed into one cell) ring agreement breaks ties.
+  std::vector<std::vector<uint32_t>> source_ring(source_q.size() / 3);
+  for (size_t t = 0; t + 2 < source_triangles.size(); t += 3)
+    for (int k = 0; k < 3; ++k) source_ring[source_triangles[t + k]].push_back(source_triangles[t + (k + 1) % 3]);
+  auto ring_agreement = [&](uint32_t p, uint32_t v) {
+    std::vector<uint64_t> ours, theirs, common;
+    for (uint32_t t : faces_of[p]) {
+      const uint32_t* f = &decoded_triangles[3 * t];
+      for (int k = 0; k < 3; ++k) {
+        if (f[k] != p) continue;
+        const uint32_t next = f[(k + 1) % 3];
+        ours.push_back(cell_key(decoded_q[3 * next], decoded_q[3 * next + 1], decoded_q[3 * next + 2]));
+      }
+    }
+    for (uint32_t u : source_ring[v]) theirs.push_back(cell_key(source_q[3 * u], source_q[3 * u + 1], source_q[3 * u + 2]));
+    std::sort(ours.begin(), ours.end());
+    std::sort(theirs.begin(), theirs.end());
+    std::set_intersection(ours.begin(), ours.end(), theirs.begin(), theirs.end(), std::back_inserter(common));
+    return 2 * long(common.size()) - long(ours.size()) - long(theirs.size());
+  };
+
+  std::vector<uint32_t> match(points, UINT32_MAX);
+  std::vector<char> used(source_q.size() / 3, 0);
+  std::deque<uint32_t> pending_faces;
+  auto resolve = [&](uint32_t p, uint32_t v) {
+    match[p] = v;
+    used[v] = 1;
+    for (uint32_t t : faces_of[p]) pending_faces.push_back(t);
+  };
+  // Keeps the candidates of an unresolved point that pass `keep` (never all
+  // of them: a contradiction is left for the final check to report).
+  auto narrow = [&](uint32_t p, auto&& keep) {
+    if (match[p] != UINT32_MAX) return;
+    std::vector<uint32_t>& c = candidates[p];
+    if (c.size() == 1) return;
+    std::vector<uint32_t> kept;
+    for (uint32_t v : c)
+      if (keep(v)) kept.push_back(v);
+    if (kept.empty() || kept.size() == c.size()) return;
+    c.swap(kept);
+    if (c.size() == 1) resolve(p, c[0]);
+  };
+  for (uint32_t p = 0; p < points; ++p)
+    if (candidates[p].size() == 1) resolve(p, candidates[p][0]);
+
+  size_t next_guess = 0;
+  size_t guesses = 0;
+  // Past this many guesses (a pathological mesh), stop looking for the best point to guess.
+  constexpr size_t kCarefulGuesses = 4096;
+  for (;;) {
+    while (!pending_faces.empty()) {
+      const uint32_t t = pending_faces.front();
+      pending_faces.pop_front();
+      const uint32_t* f = &decoded_triangles[3 * t];
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t a = f[k], b = f[(k + 1) % 3], c = f[(k + 2) % 3];
+        if (match[a] == UINT32_MAX) continue;
+        const uint32_t A = match[a];
+        // Corner b follows A around the face: edge A->b must exist in the
+        // source; corner c precedes it: edge c->A. With b known too, c is the
+        // third vertex of the source face on edge A->B.
+        narrow(b, [&](uint32_t v) { return third.count(edge_key(A, v)) != 0; });
+        if (match[b] != UINT32_MAX) {
+          auto it = third.find(edge_key(A, match[b]));
+          if (it != third.end())
+            narrow(c, [&](uint32_t v) { return std::find(it->second.begin(), it->second.end(), v) != it->second.end(); });
+        } else {
+          narrow(c, [&](uint32_t v) { return third.count(edge_key(v, A)) != 0; });
+        }
+      }
+    }
+    // Nothing left to deduce from certainties. Guess the most constrained
+    // point (the most resolved neighbours) with the candidate that agrees
+    // with most of them, then deduce again. The final check catches a wrong
+    // guess (the encoder then falls back to a method that keeps point order).
+    while (next_guess < points && match[next_guess] != UINT32_MAX) ++next_guess;
+    if (next_guess == points) break;
+    uint32_t p = static_cast<uint32_t>(next_guess);
+    if (guesses++ < kCarefulGuesses) {
+      long most = -1;
+      for (uint32_t q = static_cast<uint32_t>(next_guess); q < points; ++q) {
+        if (match[q] != UINT32_MAX) continue;
+        long resolved = 0;
+        for (uint32_t t : faces_of[q])
+          for (int k = 0; k < 3; ++k) resolved += match[decoded_triangles[3 * t + k]] != UINT32_MAX;
+        if (resolved > most) most = resolved, p = q;
+      }
+    }
+    long best = LONG_MIN;
+    uint32_t choice = candidates[p][0];
+    for (uint32_t v : candidates[p]) {
+      // Faces first (they are certain), then the ring, then an unused vertex.
+      long score = 4 * ring_agreement(p, v) + (used[v] ? -1 : 0);
+      for (uint32_t t : faces_of[p]) {
+        const uint32_t* f = &decoded_triangles[3 * t];
+        int k = 0;
+        while (f[k] != p) ++k;
+        const uint32_t b = match[f[(k + 1) % 3]], c = match[f[(k + 2) % 3]];
+        if (b != UINT32_MAX) score += 1024 * (third.count(edge_key(v, b)) != 0);
+        if (c != UINT32_MAX) score += 1024 * (third.count(edge_key(c, v)) != 0);
+      }
+      if (score > best) best = score, choice = v;
+    }
+    resolve(p, choice);
+  }
+  return match;
+}
+
+}  // namespace ultron::codec

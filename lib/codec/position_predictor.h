@@ -1,0 +1,163 @@
+// Prediction of a segment's positions, frame after frame, in integer
+// arithmetic so that every decoder computes exactly what the encoder did.
+//
+// Each coded vertex keeps a *state*: its position in 1/256 grid steps, the
+// prediction pulled into the grid cell the decoded value says it lies in
+// (at most kStateMargin from the cell edge). States are closer to the true
+// positions than the rounded grid values, and predictions are made from them.
+//
+// The prediction of vertex v at frame t is  S[t-1](v) + sum_j w_j f_j / 4096
+// with features (means over the causal neighbours D, already coded in
+// frame t, and over all neighbours A; frames before 0 read as frame 0):
+//   f0 = mean_D (S[t](u) - S[t-1](u))      the neighbours' motion now
+//   f1 = S[t-1](v) - S[t-2](v)             own last motion
+//   f2 = mean_D (S[t-1](u) - S[t-2](u))
+//   f3 = S[t-2](v) - S[t-3](v)
+//   f4 = mean_D (S[t-2](u) - S[t-3](u))
+//   f5 = mean_A (S[t-1](u) - S[t-2](u))
+//   f6 = mean_A (S[t-2](u) - S[t-3](u))
+//   f7 = w x (S[t-1](v) - c)               the causal neighbourhood's rotation
+// (without causal neighbours f0, f2 fall back to f1, f4 to f3 and f7 is 0).
+// f7: c is the causal neighbours' centroid at t-1 and w the small rotation
+// (rotation vector) that best carries their offsets from c at t-1 to those
+// from their centroid at t, regularised towards no rotation; it is computed
+// in IEEE binary64 without fused multiply-add and rounded to 1/256 step.
+// The weights are fitted by the encoder for each segment and coordinate.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "residual_model.h"
+#include "traversal.h"
+
+namespace ultron::codec {
+
+constexpr int kFeatures = 8;
+constexpr int kWeightShift = 12;
+constexpr int kStateShift = 8;
+constexpr int32_t kDefaultStateMargin = 77;  // 0.3 of a step
+constexpr int32_t kMaxWeight = 4 << kWeightShift;
+
+struct PredictorParams {
+  int32_t weights[3][kFeatures] = {};
+  int32_t state_margin = kDefaultStateMargin;  // in 1/256 step, 0..128
+};
+
+// Reciprocals for means: mean = (sum * reciprocal(k) + 2^23) >> 24.
+inline int64_t reciprocal(uint32_t k) { return ((int64_t(1) << 24) + k / 2) / k; }
+inline int64_t mean_of(int64_t sum, int64_t recip) { return (sum * recip + (int64_t(1) << 23)) >> 24; }
+
+// f7 of one vertex (3 coordinates, 1/256 step). `neighbours` are positions in
+// traversal order of the causal neighbours; s1/s0 the states at t-1 and t.
+void rotation_feature(const uint32_t* neighbours, uint32_t count, const int32_t* s1, const int32_t* s0,
+                      const int32_t* own_s1, int64_t out[3]);
+
+// What a frame's coding sees of one coordinate of one vertex.
+struct Prediction {
+  int64_t value;        // predicted state, 1/256 step
+  int32_t rounded;      // nearest grid value
+  int fraction;         // 0..7: where the prediction fell in its cell
+  int activity;         // 0..kActivityContexts-1
+  int64_t features[kFeatures];
+  int64_t base;         // S[t-1](v)
+};
+
+class PositionPredictor {
+ public:
+  // grid values of frame 0 (in traversal order, 3 per vertex) start the states.
+  PositionPredictor(const Traversal& traversal, uint32_t frame_count, const std::vector<int32_t>& frame0);
+
+  // Codes frame t >= 1 vertex by vertex: `decide(i, c, prediction)` returns
+  // the grid value of coordinate c of the i-th vertex (the encoder knows it,
+  // the decoder reads it), or INT32_MIN to stop (bad input).
+  template <class Decide>
+  bool code_frame(uint32_t t, const PredictorParams& params, Decide&& decide);
+
+  const std::vector<int32_t>& values(uint32_t t) const { return values_[t]; }
+  std::vector<std::vector<int32_t>> take_values() { return std::move(values_); }
+
+ private:
+  const Traversal& tr_;
+  std::vector<std::vector<int32_t>> values_;  // grid values per frame
+  std::vector<std::vector<int32_t>> states_;  // per frame
+  std::vector<int32_t> residual_prev_, residual_cur_;
+};
+
+template <class Decide>
+bool PositionPredictor::code_frame(uint32_t t, const PredictorParams& params, Decide&& decide) {
+  const size_t n = tr_.size();
+  const std::vector<int32_t>& s1 = states_[t - 1];
+  const std::vector<int32_t>& s2 = states_[t >= 2 ? t - 2 : 0];
+  const std::vector<int32_t>& s3 = states_[t >= 3 ? t - 3 : 0];
+  std::vector<int32_t>& s0 = states_[t];
+  std::vector<int32_t>& x0 = values_[t];
+  const int32_t half = 1 << (kStateShift - 1);
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t cb = tr_.causal_begin[i], ce = tr_.causal_begin[i + 1];
+    const uint32_t ab = tr_.all_begin[i], ae = tr_.all_begin[i + 1];
+    int64_t sum_now[3] = {0, 0, 0}, sum_d1[3] = {0, 0, 0}, sum_d2[3] = {0, 0, 0};
+    int64_t sum_act[3] = {0, 0, 0};
+    for (uint32_t e = cb; e < ce; ++e) {
+      const size_t u = 3 * size_t(tr_.causal[e]);
+      for (int c = 0; c < 3; ++c) {
+        sum_now[c] += s0[u + c] - s1[u + c];
+        sum_d1[c] += s1[u + c] - s2[u + c];
+        sum_d2[c] += s2[u + c] - s3[u + c];
+        const int32_t r = residual_cur_[u + c];
+        sum_act[c] += r < 0 ? -r : r;
+      }
+    }
+    int64_t sum_a1[3] = {0, 0, 0}, sum_a2[3] = {0, 0, 0};
+    for (uint32_t e = ab; e < ae; ++e) {
+      const size_t u = 3 * size_t(tr_.all[e]);
+      for (int c = 0; c < 3; ++c) {
+        sum_a1[c] += s1[u + c] - s2[u + c];
+        sum_a2[c] += s2[u + c] - s3[u + c];
+      }
+    }
+    const uint32_t k = ce - cb, ka = ae - ab;
+    const int64_t rk = k ? reciprocal(k) : 0, rka = ka ? reciprocal(ka) : 0;
+    int32_t previous_coordinate_residual = 0;
+    const size_t v = 3 * i;
+    int64_t rotation[3] = {0, 0, 0};
+    if (k) rotation_feature(&tr_.causal[cb], k, s1.data(), s0.data(), &s1[v], rotation);
+    for (int c = 0; c < 3; ++c) {
+      Prediction p;
+      const int64_t own1 = s1[v + c] - s2[v + c], own2 = s2[v + c] - s3[v + c];
+      p.features[0] = k ? mean_of(sum_now[c], rk) : own1;
+      p.features[1] = own1;
+      p.features[2] = k ? mean_of(sum_d1[c], rk) : own1;
+      p.features[3] = own2;
+      p.features[4] = k ? mean_of(sum_d2[c], rk) : own2;
+      p.features[5] = ka ? mean_of(sum_a1[c], rka) : own1;
+      p.features[6] = ka ? mean_of(sum_a2[c], rka) : own2;
+      p.features[7] = rotation[c];
+      int64_t acc = 0;
+      for (int j = 0; j < kFeatures; ++j) acc += params.weights[c][j] * p.features[j];
+      p.base = s1[v + c];
+      p.value = p.base + ((acc + (int64_t(1) << (kWeightShift - 1))) >> kWeightShift);
+      const int64_t rounded = (p.value + half) >> kStateShift;
+      p.rounded = static_cast<int32_t>(rounded);
+      p.fraction = static_cast<int>((p.value + half - (rounded << kStateShift)) >> (kStateShift - 3));
+      const int32_t rprev = residual_prev_[v + c];
+      const uint32_t activity4 = static_cast<uint32_t>(
+          (k ? mean_of(4 * sum_act[c], rk) : 0) + 2 * int64_t(rprev < 0 ? -rprev : rprev) +
+          2 * int64_t(previous_coordinate_residual < 0 ? -previous_coordinate_residual : previous_coordinate_residual));
+      p.activity = activity_context(activity4);
+      const int32_t x = decide(i, c, p);
+      if (x == INT32_MIN) return false;
+      x0[v + c] = x;
+      const int32_t r = x - p.rounded;
+      residual_cur_[v + c] = r;
+      previous_coordinate_residual = r;
+      const int64_t centre = int64_t(x) << kStateShift;
+      const int64_t lo = centre - half + params.state_margin, hi = centre + half - params.state_margin;
+      s0[v + c] = static_cast<int32_t>(p.value < lo ? lo : p.value > hi ? hi : p.value);
+    }
+  }
+  residual_prev_.swap(residual_cur_);
+  return true;
+}
+
+}  // namespace ultron::codec

@@ -1,0 +1,58 @@
+// The segment payload's header (format-spec/codec.md, "Segment payload"),
+// written by the encoder and checked field by field by the decoder.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "position_predictor.h"
+#include "segment_grid.h"
+#include "ultron/byte_io.h"
+
+namespace ultron::codec {
+
+constexpr uint8_t kPayloadVersion = 1;
+constexpr int kMaxGridBits = 22;  // states are grid values * 256 in 32 bits
+
+enum : uint8_t {
+  kFlagKeyNormals = 1 << 0,     // normals in the Draco key frame (constant in the segment)
+  kFlagKeyUvs = 1 << 1,         // texture coordinates in the Draco key frame
+  kFlagKeyColors = 1 << 2,      // colours in the Draco key frame (constant in the segment)
+  kFlagFrameNormals = 1 << 3,   // normals coded for every frame
+  kFlagFrameColors = 1 << 4,    // colours coded for every frame
+  kFlagsReserved = 0xE0,
+};
+
+struct SegmentHeader {
+  uint8_t flags = 0;
+  uint8_t color_channels = 0;
+  uint8_t normal_bits = 0;  // quantization of per-frame normals
+  SegmentGrid grid;
+  uint32_t frame_count = 0;
+  uint32_t key_points = 0;
+  uint32_t key_triangles = 0;
+  PredictorParams predictor;  // frame_count > 1
+};
+
+// Sections follow the header, each a varint byte length then bytes: the
+// Draco key frame, then (frame_count > 1) positions, then per-frame normals
+// and colours when flagged.
+struct SegmentSections {
+  const uint8_t* key = nullptr;
+  size_t key_size = 0;
+  const uint8_t* positions = nullptr;
+  size_t positions_size = 0;
+  const uint8_t* normals = nullptr;
+  size_t normals_size = 0;
+  const uint8_t* colors = nullptr;
+  size_t colors_size = 0;
+};
+
+void write_segment(std::vector<uint8_t>& out, const SegmentHeader& header, const std::vector<uint8_t>& key,
+                   const std::vector<uint8_t>& positions, const std::vector<uint8_t>& normals,
+                   const std::vector<uint8_t>& colors);
+
+// Parses and checks the header and section boundaries (no trailing bytes).
+Status parse_segment(const uint8_t* data, size_t size, SegmentHeader* header, SegmentSections* sections);
+
+}  // namespace ultron::codec

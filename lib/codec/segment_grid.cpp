@@ -1,0 +1,84 @@
+#include "segment_grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+namespace ultron::codec {
+
+namespace {
+
+float through_draco_options(float x) { return static_cast<float>(std::atof(std::to_string(x).c_str())); }
+
+// The largest value not above x that Draco's options keep as it is.
+float draco_value_at_most(double x) {
+  float f = through_draco_options(static_cast<float>(x));
+  for (int i = 0; i < 64 && f > x; ++i) {
+    const float down = std::min(static_cast<float>(double(f) - 1e-6), std::nextafter(f, -INFINITY));
+    f = through_draco_options(down);
+  }
+  return f;
+}
+
+}  // namespace
+
+int32_t SegmentGrid::draco_quantize(float x, int axis) const {
+  float v = x - origin[axis];
+  v *= static_cast<float>(max_value()) / range;
+  return static_cast<int32_t>(std::floor(v + 0.5f));
+}
+
+int32_t SegmentGrid::quantize(float x, int axis) const {
+  const double q = std::floor((static_cast<double>(x) - origin[axis]) / delta() + 0.5);
+  return static_cast<int32_t>(std::clamp(q, 0.0, static_cast<double>(max_value())));
+}
+
+Result<SegmentGrid> choose_grid(const std::vector<const Mesh*>& frames, int position_bits, GridMode mode) {
+  if (frames.empty()) return invalid_argument("no frames");
+  if (position_bits < 1 || position_bits > 24) return invalid_argument("--qp must be in 1..24");
+  const double levels = static_cast<double>((1u << position_bits) - 1);
+  double lo[3], hi[3];
+  double finest = INFINITY;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const Bounds b = compute_bounds(*frames[f]);
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = f ? std::min(lo[k], b.min[k]) : b.min[k];
+      hi[k] = f ? std::max(hi[k], b.max[k]) : b.max[k];
+    }
+    // Draco's per-frame step at this qp: its largest extent over 2^qp - 1.
+    if (b.max_extent() > 0) finest = std::min(finest, b.max_extent() / levels);
+  }
+  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  double step = mode == GridMode::kSegmentBox ? extent / levels : finest;
+  if (!(step > 0) || !std::isfinite(step)) step = 1.0 / levels;  // every vertex in one place
+
+  SegmentGrid g;
+  double reach = 0;  // farthest coordinate from the origin
+  for (int k = 0; k < 3; ++k) {
+    g.origin[k] = draco_value_at_most(lo[k]);
+    reach = std::max(reach, hi[k] - g.origin[k]);
+  }
+  // Enough bits that the grid spans the segment's box, never fewer than asked
+  // for. The far corner may lie a quarter step past the last grid value: it
+  // still rounds to it with less than half a step of error.
+  for (g.bits = position_bits; g.bits <= 30; ++g.bits) {
+    if (step * double(g.max_value()) < reach - 0.25 * step) continue;
+    g.range = draco_value_at_most(step * double(g.max_value()));
+    if (double(g.range) >= reach - 0.25 * double(g.delta())) break;
+  }
+  if (g.bits > 30) return invalid_argument("segment too large for a 30-bit grid");
+  // Six decimals cannot hold the step of a tiny model precisely.
+  if (!(g.range > 0) || std::fabs(double(g.delta()) - step) > 0.01 * step)
+    return invalid_argument("coordinates span less than Draco's six-decimal options can quantize at this --qp; "
+                            "scale the model up");
+  return g;
+}
+
+std::vector<int32_t> quantize_positions(const Mesh& mesh, const SegmentGrid& grid) {
+  std::vector<int32_t> q(mesh.positions.size());
+  for (size_t i = 0; i < q.size(); ++i) q[i] = grid.quantize(mesh.positions[i], static_cast<int>(i % 3));
+  return q;
+}
+
+}  // namespace ultron::codec

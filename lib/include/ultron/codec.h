@@ -1,0 +1,87 @@
+// The segment codec (normative text: format-spec/codec.md). A segment is a
+// key frame and the frames that share its connectivity. Its payload holds
+// the key frame as one Draco bitstream (connectivity and key attributes,
+// positions on the segment's grid) and every other frame's positions as
+// integers on the same grid, predicted from what the decoder already has and
+// range coded. Decoding is exact on the grid: every decoded position equals
+// the encoder's quantized position.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "ultron/mesh.h"
+#include "ultron/status.h"
+
+namespace ultron {
+
+// Four-character code of this codec in the .ult stream header ("USC1").
+constexpr uint32_t kSegmentCodecId = 0x31435355u;
+constexpr uint16_t kSegmentCodecVersion = 1;
+
+enum class GridMode {
+  // Step = the finest of Draco's per-frame steps at --qp over the segment's
+  // frames, so no frame has a larger error than per-frame Draco at that qp.
+  kFinestFrame,
+  // Step = --qp bits over the segment's bounding box (the paper's choice).
+  kSegmentBox,
+};
+
+struct CodecOptions {
+  int position_bits = 10;     // --qp
+  int uv_bits = 11;           // --qt
+  int normal_bits = 8;        // --qn
+  int compression_level = 7;  // Draco's -cl for the key frame (0..10)
+  GridMode grid = GridMode::kFinestFrame;
+};
+
+struct SegmentStats {
+  uint32_t frames = 0;
+  uint32_t key_vertices = 0;   // decoded key frame (Draco may split or drop vertices)
+  uint32_t key_triangles = 0;
+  size_t key_bytes = 0;        // the Draco bitstream
+  size_t position_bytes = 0;   // frames 1.. positions
+  size_t attribute_bytes = 0;  // per-frame normals and colours
+  int grid_bits = 0;
+  double grid_step = 0;
+};
+
+struct EncodedSegment {
+  std::vector<uint8_t> payload;
+  SegmentStats stats;
+  // Which input vertex each decoded vertex is (decoded vertex order is
+  // Draco's; several decoded vertices may share an input vertex when Draco
+  // splits a non-manifold vertex).
+  std::vector<uint32_t> source_vertex;
+};
+
+// frames[0] is the key frame. All frames must have its vertex count and
+// triangle list (and its UVs, when it has UVs); attributes present in the key
+// must be present in every frame.
+Result<EncodedSegment> encode_segment(const std::vector<const Mesh*>& frames, const CodecOptions& options);
+
+struct SegmentDecodeLimits {
+  uint32_t max_frames = 1u << 16;
+  uint32_t max_vertices = 1u << 24;
+  uint32_t max_triangles = 1u << 25;
+};
+
+// Decodes a payload of `frame_count` frames (the container's count; a
+// payload that disagrees is corrupt). Rejects truncated payloads and trailing
+// bytes.
+Result<std::vector<Mesh>> decode_segment(const uint8_t* payload, size_t size, uint32_t frame_count,
+                                         const SegmentDecodeLimits& limits = {});
+
+// What a payload's header says, without decoding it (for `ultron info`).
+Result<SegmentStats> inspect_segment(const uint8_t* payload, size_t size);
+
+// The key frame's Draco bitstream: a plain .drc that stock draco_decoder reads.
+Result<std::vector<uint8_t>> extract_key_frame(const uint8_t* payload, size_t size);
+
+// Stream-level codec configuration (the .ult stream header's codec config).
+std::vector<uint8_t> encode_codec_config(const CodecOptions& options);
+Result<CodecOptions> decode_codec_config(const uint8_t* data, size_t size);
+
+}  // namespace ultron

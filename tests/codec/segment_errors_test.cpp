@@ -1,0 +1,80 @@
+// A damaged payload is an error, never a crash or a wrong-sized result.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "ultron/codec.h"
+#include "ultron/sample.h"
+
+namespace ultron {
+namespace {
+
+EncodedSegment small_segment(size_t frames) {
+  SampleOptions o;
+  o.detail = 0.05;
+  std::vector<Mesh> meshes;
+  for (size_t i = 0; i < frames; ++i) meshes.push_back(make_sample_frame(o, i));
+  std::vector<const Mesh*> p;
+  for (const Mesh& m : meshes) p.push_back(&m);
+  auto e = encode_segment(p, CodecOptions{});
+  EXPECT_TRUE(e.ok()) << e.status().message();
+  return std::move(*e);
+}
+
+TEST(SegmentErrors, EveryTruncationFailsCleanly) {
+  EncodedSegment e = small_segment(4);
+  ASSERT_TRUE(decode_segment(e.payload.data(), e.payload.size(), 4).ok());
+  for (size_t n = 0; n < e.payload.size(); ++n) {
+    auto d = decode_segment(e.payload.data(), n, 4);
+    ASSERT_FALSE(d.ok()) << "accepted a payload cut at byte " << n << " of " << e.payload.size();
+  }
+}
+
+TEST(SegmentErrors, TrailingBytesAndWrongFrameCount) {
+  EncodedSegment e = small_segment(3);
+  std::vector<uint8_t> longer = e.payload;
+  longer.push_back(0);
+  auto d = decode_segment(longer.data(), longer.size(), 3);
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.status().code(), ErrorCode::kTrailingBytes);
+  auto wrong = decode_segment(e.payload.data(), e.payload.size(), 4);
+  ASSERT_FALSE(wrong.ok());
+  EXPECT_NE(wrong.status().message().find("the container says 4"), std::string::npos);
+}
+
+TEST(SegmentErrors, BadHeaderFields) {
+  EncodedSegment e = small_segment(2);
+  std::vector<uint8_t> b = e.payload;
+  b[0] = 2;  // version
+  auto d = decode_segment(b.data(), b.size(), 2);
+  ASSERT_FALSE(d.ok());
+  EXPECT_EQ(d.status().code(), ErrorCode::kUnsupported);
+  b = e.payload;
+  b[1] |= 0x80;  // reserved flag
+  EXPECT_NE(decode_segment(b.data(), b.size(), 2).status().message().find("reserved"), std::string::npos);
+  b = e.payload;
+  b[4] = 40;  // grid bits
+  EXPECT_NE(decode_segment(b.data(), b.size(), 2).status().message().find("grid bits"), std::string::npos);
+}
+
+TEST(SegmentErrors, RandomDamageNeverCrashes) {
+  EncodedSegment e = small_segment(4);
+  std::mt19937 rng(11);
+  int rejected = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<uint8_t> b = e.payload;
+    for (int k = 0; k < 1 + trial % 4; ++k) b[rng() % b.size()] ^= static_cast<uint8_t>(1u << (rng() % 8));
+    auto d = decode_segment(b.data(), b.size(), 4);
+    if (!d.ok()) {
+      ++rejected;
+      continue;
+    }
+    // Accepted damage still yields well-formed frames.
+    ASSERT_EQ(d->size(), 4u);
+    for (const Mesh& m : *d) ASSERT_TRUE(validate_mesh(m).ok());
+  }
+  EXPECT_GT(rejected, 0);
+}
+
+}  // namespace
+}  // namespace ultron
