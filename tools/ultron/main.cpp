@@ -6,7 +6,10 @@
 
 namespace ultron::cli {
 void register_synth(CLI::App& root, int& exit_code);
+void register_decode(CLI::App& root, int& exit_code);
+void register_extract_key(CLI::App& root, int& exit_code);
 #ifdef ULTRON_HAVE_ENCODER
+void register_encode(CLI::App& root, int& exit_code);
 void register_eval(CLI::App& root, int& exit_code);
 #endif
 }  // namespace ultron::cli
@@ -19,6 +22,11 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
   ultron::cli::register_synth(app, exit_code);
+#ifdef ULTRON_HAVE_ENCODER
+  ultron::cli::register_encode(app, exit_code);
+#endif
+  ultron::cli::register_decode(app, exit_code);
+  ultron::cli::register_extract_key(app, exit_code);
 #ifdef ULTRON_HAVE_ENCODER
   ultron::cli::register_eval(app, exit_code);
 #endif

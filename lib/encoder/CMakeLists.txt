@@ -1,0 +1,1 @@
+ultron_module(encoder SOURCES keyframe_machine.cpp stream_encoder.cpp DEPS ultron_codec ultron_container)

@@ -1,0 +1,72 @@
+#include "ultron/keyframe_machine.h"
+
+#include <cstdio>
+
+namespace ultron {
+
+const char* role_name(FrameRole role) {
+  switch (role) {
+    case FrameRole::kKey: return "key";
+    case FrameRole::kSameConnectivity: return "same";
+    case FrameRole::kTracked: return "tracked";
+  }
+  return "?";
+}
+
+bool KeyframeMachine::has_room(double time_seconds) const {
+  if (open_length_ == 0) return false;
+  if (open_length_ >= options_.max_segment_frames) return false;
+  // A segment lasts from its first frame's time to its last one's, so a
+  // frame fits while it is less than the bound after the first frame.
+  if (options_.max_segment_seconds && time_seconds - segment_start_ >= *options_.max_segment_seconds) return false;
+  return true;
+}
+
+Decision KeyframeMachine::on_frame(const FrameFacts& facts) {
+  Decision d;
+  d.closes_previous = open_length_ > 0;
+  char buf[160];
+  if (open_length_ == 0) {
+    d.reason = "first frame";
+  } else if (open_length_ >= options_.max_segment_frames) {
+    std::snprintf(buf, sizeof buf, "segment full (%u frames)", options_.max_segment_frames);
+    d.reason = buf;
+  } else if (!has_room(facts.time_seconds)) {
+    std::snprintf(buf, sizeof buf, "segment duration reached (%.3f s)", *options_.max_segment_seconds);
+    d.reason = buf;
+  } else if (!facts.compatible) {
+    d.reason = "attributes differ from the key frame";
+  } else if (facts.same_connectivity) {
+    d.role = FrameRole::kSameConnectivity;
+    d.closes_previous = false;
+    d.reason = "same connectivity as the key frame";
+  } else if (!options_.tolerance) {
+    d.reason = "connectivity changed";
+  } else if (!facts.distortion) {
+    d.reason = "connectivity changed and the frame was not tracked";
+  } else if (*facts.distortion <= *options_.tolerance) {
+    d.role = FrameRole::kTracked;
+    d.closes_previous = false;
+    std::snprintf(buf, sizeof buf, "tracked: distortion %.6g within tolerance %.6g", *facts.distortion,
+                  *options_.tolerance);
+    d.reason = buf;
+  } else {
+    std::snprintf(buf, sizeof buf, "distortion %.6g over tolerance %.6g", *facts.distortion, *options_.tolerance);
+    d.reason = buf;
+  }
+  if (d.role == FrameRole::kKey) {
+    open_length_ = 1;
+    segment_start_ = facts.time_seconds;
+  } else {
+    ++open_length_;
+  }
+  return d;
+}
+
+bool KeyframeMachine::finish() {
+  const bool was_open = open_length_ > 0;
+  open_length_ = 0;
+  return was_open;
+}
+
+}  // namespace ultron

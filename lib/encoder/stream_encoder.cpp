@@ -1,0 +1,175 @@
+#include "ultron/stream_encoder.h"
+
+#include <chrono>
+#include <cmath>
+
+namespace ultron {
+namespace {
+
+double milliseconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+bool compatible_attributes(const Mesh& key, const Mesh& m) {
+  return key.has_normals() == m.has_normals() && key.color_channels == m.color_channels &&
+         key.has_uvs() == m.has_uvs() && (!key.has_uvs() || key.uvs == m.uvs);
+}
+
+uint64_t ply_size_estimate(const Mesh& m) {
+  const uint64_t per_vertex = 12 + (m.has_normals() ? 12 : 0) + (m.has_uvs() ? 8 : 0) + m.color_channels;
+  return 200 + m.vertex_count() * per_vertex + m.triangle_count() * 13;
+}
+
+}  // namespace
+
+struct StreamEncoder::Impl {
+  StreamEncoderOptions options;
+  FrameTracker* tracker = nullptr;
+  std::unique_ptr<UltWriter> writer;
+  KeyframeMachine machine{MachineOptions{}};
+  std::vector<Mesh> open_frames;  // key first; tracked frames as deformed keys
+  std::vector<int64_t> open_ticks;
+  uint64_t open_first_frame = 0;
+  int64_t last_ticks = INT64_MIN;
+  double ticks_per_second = 1e6;
+  EncoderTotals totals;
+  bool finished = false;
+  std::function<void(const DecisionRecord&)> on_decision;
+  std::function<void(const SegmentWritten&)> on_segment;
+
+  Status close_segment() {
+    if (open_frames.empty()) return ok_status();
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<const Mesh*> frames;
+    for (const Mesh& m : open_frames) frames.push_back(&m);
+    auto encoded = encode_segment(frames, options.codec);
+    if (!encoded.ok()) return encoded.status().with_context("segment " + std::to_string(totals.segments));
+    SegmentPacket packet;
+    packet.info.number = totals.segments;
+    packet.info.first_frame = open_first_frame;
+    packet.info.timestamps = open_ticks;
+    packet.payload = std::move(encoded->payload);
+    const uint64_t before = writer->bytes_written();
+    ULTRON_RETURN_IF_ERROR(writer->write_segment(packet));
+    SegmentWritten report;
+    report.number = totals.segments;
+    report.first_frame = open_first_frame;
+    report.frames = static_cast<uint32_t>(open_frames.size());
+    report.bytes = writer->bytes_written() - before;
+    report.stats = encoded->stats;
+    report.encode_milliseconds = milliseconds_since(t0);
+    ++totals.segments;
+    totals.bytes_written = writer->bytes_written();
+    open_first_frame += open_frames.size();
+    open_frames.clear();
+    open_ticks.clear();
+    if (on_segment) on_segment(report);
+    return ok_status();
+  }
+};
+
+StreamEncoder::StreamEncoder() : impl_(std::make_unique<Impl>()) {}
+StreamEncoder::~StreamEncoder() = default;
+
+Result<std::unique_ptr<StreamEncoder>> StreamEncoder::create(ByteSink& sink, const StreamEncoderOptions& options,
+                                                             FrameTracker* tracker) {
+  if (options.machine.max_segment_frames < 1) return invalid_argument("--max-segment must be at least 1 frame");
+  std::unique_ptr<StreamEncoder> e(new StreamEncoder());
+  Impl& s = *e->impl_;
+  s.options = options;
+  s.tracker = tracker;
+  s.machine = KeyframeMachine(options.machine);
+  StreamHeader header;
+  header.codec_id = kSegmentCodecId;
+  header.codec_version = kSegmentCodecVersion;
+  header.codec_config = encode_codec_config(options.codec);
+  s.ticks_per_second = double(header.timebase_den) / double(header.timebase_num);
+  ULTRON_ASSIGN_OR_RETURN(s.writer, UltWriter::create(sink, header));
+  if (!options.metadata_json.empty()) ULTRON_RETURN_IF_ERROR(s.writer->write_metadata(options.metadata_json));
+  s.totals.bytes_written = s.writer->bytes_written();
+  return e;
+}
+
+Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
+  Impl& s = *impl_;
+  if (s.finished) return invalid_argument("stream already finished");
+  ULTRON_RETURN_IF_ERROR(validate_mesh(mesh).with_context("frame " + std::to_string(s.totals.frames)));
+  if (!std::isfinite(time_seconds)) return invalid_argument("frame " + std::to_string(s.totals.frames) + ": time is not finite");
+  const auto t0 = std::chrono::steady_clock::now();
+
+  FrameFacts facts;
+  facts.time_seconds = time_seconds;
+  DecisionRecord record;
+  record.frame = s.totals.frames;
+  std::optional<FrameTracker::Tracked> tracked;
+  if (!s.open_frames.empty()) {
+    const Mesh& key = s.open_frames.front();
+    facts.same_connectivity = same_connectivity(key, mesh);
+    facts.compatible = compatible_attributes(key, mesh);
+    if (!facts.same_connectivity && facts.compatible && s.tracker && s.options.machine.tolerance &&
+        s.machine.has_room(time_seconds)) {
+      auto t = s.tracker->track(mesh);
+      if (!t.ok()) return t.status().with_context("frame " + std::to_string(s.totals.frames) + ": tracking");
+      facts.distortion = t->distortion;
+      record.distortion = t->distortion;
+      record.registration_iterations = t->iterations;
+      tracked = std::move(*t);
+    }
+  }
+  const Decision d = s.machine.on_frame(facts);
+  if (d.closes_previous) ULTRON_RETURN_IF_ERROR(s.close_segment());
+
+  int64_t ticks = std::llround(time_seconds * s.ticks_per_second);
+  if (ticks < s.last_ticks) ticks = s.last_ticks;  // times never go back
+  s.last_ticks = ticks;
+  switch (d.role) {
+    case FrameRole::kKey:
+      s.open_frames.push_back(mesh);
+      if (s.tracker) s.tracker->start_segment(mesh);
+      ++s.totals.key_frames;
+      break;
+    case FrameRole::kSameConnectivity:
+      s.open_frames.push_back(mesh);
+      break;
+    case FrameRole::kTracked:
+      s.open_frames.push_back(std::move(tracked->deformed));
+      ++s.totals.tracked_frames;
+      break;
+  }
+  s.open_ticks.push_back(ticks);
+  ++s.totals.frames;
+  s.totals.input_vertices += mesh.vertex_count();
+  s.totals.input_bytes_estimate += ply_size_estimate(mesh);
+
+  record.segment = s.totals.segments;
+  record.role = d.role;
+  record.reason = d.reason;
+  record.milliseconds = milliseconds_since(t0);
+  if (s.on_decision) s.on_decision(record);
+  // A full segment is written now, not when the next frame arrives: that is
+  // the latency bound a live viewer waits for.
+  if (s.machine.open_length() >= s.options.machine.max_segment_frames) {
+    s.machine.finish();
+    ULTRON_RETURN_IF_ERROR(s.close_segment());
+  }
+  return ok_status();
+}
+
+Status StreamEncoder::finish() {
+  Impl& s = *impl_;
+  if (s.finished) return ok_status();
+  s.finished = true;
+  s.machine.finish();
+  Status st = s.close_segment();
+  // The index and footer go out even when the last segment failed, so that
+  // everything written before stays indexed.
+  Status closed = s.writer->close();
+  s.totals.bytes_written = s.writer->bytes_written();
+  return st.ok() ? closed : st;
+}
+
+void StreamEncoder::on_decision(std::function<void(const DecisionRecord&)> callback) { impl_->on_decision = std::move(callback); }
+void StreamEncoder::on_segment(std::function<void(const SegmentWritten&)> callback) { impl_->on_segment = std::move(callback); }
+const EncoderTotals& StreamEncoder::totals() const { return impl_->totals; }
+
+}  // namespace ultron

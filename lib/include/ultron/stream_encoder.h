@@ -1,0 +1,94 @@
+// The encoder side of a stream: frames in, self-contained segments out to a
+// .ult writer the moment each closes. Holds only the open segment, so memory
+// is bounded by --max-segment whatever the stream's length.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "ultron/codec.h"
+#include "ultron/container.h"
+#include "ultron/keyframe_machine.h"
+#include "ultron/mesh.h"
+
+namespace ultron {
+
+// Deforms the open segment's key frame onto new frames (lib/tracking).
+class FrameTracker {
+ public:
+  virtual ~FrameTracker() = default;
+  // A new segment starts with `key` (as given to the encoder).
+  virtual void start_segment(const Mesh& key) = 0;
+  struct Tracked {
+    Mesh deformed;       // the key frame's connectivity, moved onto the target
+    double distortion;   // in the units of MachineOptions::tolerance
+    int iterations = 0;
+  };
+  virtual Result<Tracked> track(const Mesh& target) = 0;
+};
+
+struct StreamEncoderOptions {
+  CodecOptions codec;
+  MachineOptions machine;
+  std::string metadata_json;  // written as a metadata chunk when not empty
+};
+
+// One line of --log-decisions.
+struct DecisionRecord {
+  uint64_t frame = 0;
+  uint64_t segment = 0;
+  FrameRole role = FrameRole::kKey;
+  std::string reason;
+  std::optional<double> distortion;
+  int registration_iterations = 0;
+  double milliseconds = 0;  // spent on this frame (tracking; coding is counted on the frame that closes)
+};
+
+// Reported when a segment's bytes have been written and flushed.
+struct SegmentWritten {
+  uint64_t number = 0;
+  uint64_t first_frame = 0;
+  uint32_t frames = 0;
+  size_t bytes = 0;
+  SegmentStats stats;
+  double encode_milliseconds = 0;
+};
+
+struct EncoderTotals {
+  uint64_t frames = 0;
+  uint64_t segments = 0;
+  uint64_t key_frames = 0;
+  uint64_t tracked_frames = 0;
+  uint64_t input_vertices = 0;  // sum over the input frames (for bits/vertex/frame)
+  uint64_t input_bytes_estimate = 0;  // as binary PLY, for the ratio vs input
+  uint64_t bytes_written = 0;
+};
+
+class StreamEncoder {
+ public:
+  // Writes the stream header (and metadata) at once: a reader sees a valid
+  // .ult before the first segment closes.
+  static Result<std::unique_ptr<StreamEncoder>> create(ByteSink& sink, const StreamEncoderOptions& options,
+                                                       FrameTracker* tracker = nullptr);
+  ~StreamEncoder();
+
+  // Adds a frame (time in seconds; times are kept non-decreasing). A frame
+  // that is not a valid mesh is refused with the reason, the stream is left as
+  // it was: finish() still writes everything before it.
+  Status add_frame(const Mesh& mesh, double time_seconds);
+  // Closes the open segment and writes the index and footer.
+  Status finish();
+
+  void on_decision(std::function<void(const DecisionRecord&)> callback);
+  void on_segment(std::function<void(const SegmentWritten&)> callback);
+  const EncoderTotals& totals() const;
+
+ private:
+  StreamEncoder();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ultron

@@ -1,0 +1,1 @@
+ultron_test(encoder_test SOURCES keyframe_machine_test.cpp stream_encoder_test.cpp DEPS ultron_encoder ultron_decoder ultron_sample)

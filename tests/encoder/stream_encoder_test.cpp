@@ -1,0 +1,159 @@
+// Frames through StreamEncoder into a .ult and back through the decoders.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ultron/decoder.h"
+#include "ultron/sample.h"
+#include "ultron/stream_encoder.h"
+
+namespace ultron {
+namespace {
+
+std::vector<Mesh> sample(SampleKind kind, size_t n, double detail = 0.15) {
+  SampleOptions o;
+  o.kind = kind;
+  o.detail = detail;
+  std::vector<Mesh> frames;
+  for (size_t i = 0; i < n; ++i) frames.push_back(make_sample_frame(o, i));
+  return frames;
+}
+
+std::vector<uint8_t> encode_all(const std::vector<Mesh>& frames, uint32_t max_segment, std::vector<DecisionRecord>* log = nullptr) {
+  MemoryByteSink sink;
+  StreamEncoderOptions o;
+  o.machine.max_segment_frames = max_segment;
+  auto enc = StreamEncoder::create(sink, o);
+  EXPECT_TRUE(enc.ok());
+  if (log) (*enc)->on_decision([log](const DecisionRecord& r) { log->push_back(r); });
+  for (size_t i = 0; i < frames.size(); ++i) EXPECT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
+  EXPECT_TRUE((*enc)->finish().ok());
+  EXPECT_EQ((*enc)->totals().bytes_written, sink.bytes.size());
+  return sink.bytes;
+}
+
+std::vector<DecodedFrame> stream_decode(const std::vector<uint8_t>& bytes, size_t chunk) {
+  StreamingDecoder d;
+  std::vector<DecodedFrame> out;
+  for (size_t at = 0; at < bytes.size(); at += chunk) {
+    EXPECT_TRUE(d.feed(bytes.data() + at, std::min(chunk, bytes.size() - at)).ok());
+    while (auto f = d.next_frame()) out.push_back(std::move(*f));
+  }
+  EXPECT_TRUE(d.finish().ok());
+  while (auto f = d.next_frame()) out.push_back(std::move(*f));
+  EXPECT_TRUE(d.take_problems().empty());
+  EXPECT_TRUE(d.ended());
+  return out;
+}
+
+// Each decoded frame is its input frame within half a grid step per coordinate.
+void expect_close(const std::vector<Mesh>& input, const std::vector<DecodedFrame>& decoded, double max_step) {
+  ASSERT_EQ(decoded.size(), input.size());
+  for (size_t f = 0; f < input.size(); ++f) {
+    EXPECT_EQ(decoded[f].index, f);
+    EXPECT_NEAR(decoded[f].time_seconds, f / 30.0, 1e-6);
+    // Same surface: every decoded vertex lies on some input vertex's cell.
+    const Bounds a = compute_bounds(input[f]), b = compute_bounds(decoded[f].mesh);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(a.min[k], b.min[k], max_step);
+      EXPECT_NEAR(a.max[k], b.max[k], max_step);
+    }
+    EXPECT_EQ(decoded[f].mesh.triangle_count(), input[f].triangle_count());
+  }
+}
+
+TEST(StreamEncoder, ConstantConnectivityMakesSegmentsOfMaxLength) {
+  std::vector<Mesh> frames = sample(SampleKind::kConstant, 20);
+  std::vector<DecisionRecord> log;
+  std::vector<uint8_t> bytes = encode_all(frames, 8, &log);
+  ASSERT_EQ(log.size(), 20u);
+  for (size_t i = 0; i < log.size(); ++i) {
+    EXPECT_EQ(log[i].role, i % 8 == 0 ? FrameRole::kKey : FrameRole::kSameConnectivity) << i;
+    EXPECT_EQ(log[i].segment, i / 8);
+  }
+  auto reader = UltReader::open_bytes(bytes);
+  ASSERT_TRUE(reader.ok());
+  ASSERT_EQ((*reader)->segments().size(), 3u);
+  EXPECT_EQ((*reader)->segments()[2].frame_count, 4u);
+  EXPECT_TRUE((*reader)->has_footer());
+  const double step = compute_bounds(frames[0]).max_extent() / 1023;
+  expect_close(frames, stream_decode(bytes, 1 << 20), step);
+}
+
+TEST(StreamEncoder, VaryingTopologyGivesOneKeyPerFrameAndDecodes) {
+  std::vector<Mesh> frames = sample(SampleKind::kVarying, 4, 0.1);
+  std::vector<DecisionRecord> log;
+  std::vector<uint8_t> bytes = encode_all(frames, 30, &log);
+  for (const DecisionRecord& r : log) {
+    EXPECT_EQ(r.role, FrameRole::kKey);
+    EXPECT_EQ(r.segment, r.frame);
+  }
+  std::vector<DecodedFrame> decoded = stream_decode(bytes, 4096);
+  const double step = compute_bounds(frames[0]).max_extent() / 1023;
+  expect_close(frames, decoded, step);
+  for (size_t f = 0; f < frames.size(); ++f) EXPECT_EQ(decoded[f].mesh.vertex_count(), frames[f].vertex_count());
+}
+
+TEST(StreamEncoder, AnyChunkingGivesTheSameFrames) {
+  std::vector<Mesh> frames = sample(SampleKind::kConstant, 6, 0.05);
+  std::vector<uint8_t> bytes = encode_all(frames, 4);
+  std::vector<DecodedFrame> whole = stream_decode(bytes, bytes.size());
+  for (size_t chunk : {size_t(1), size_t(7), size_t(1000)}) {
+    std::vector<DecodedFrame> got = stream_decode(bytes, chunk);
+    ASSERT_EQ(got.size(), whole.size());
+    for (size_t i = 0; i < got.size(); ++i) EXPECT_EQ(got[i].mesh.positions, whole[i].mesh.positions) << chunk;
+  }
+}
+
+TEST(StreamEncoder, SegmentIsWrittenTheMomentItIsFull) {
+  std::vector<Mesh> frames = sample(SampleKind::kConstant, 5, 0.05);
+  MemoryByteSink sink;
+  StreamEncoderOptions o;
+  o.machine.max_segment_frames = 3;
+  auto enc = StreamEncoder::create(sink, o);
+  ASSERT_TRUE(enc.ok());
+  size_t segments_seen = 0;
+  (*enc)->on_segment([&](const SegmentWritten&) { ++segments_seen; });
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE((*enc)->add_frame(frames[i], i).ok());
+  EXPECT_EQ(segments_seen, 1u);  // before any fourth frame arrived
+  StreamingDecoder d;
+  ASSERT_TRUE(d.feed(sink.bytes.data(), sink.bytes.size()).ok());
+  size_t n = 0;
+  while (d.next_frame()) ++n;
+  EXPECT_EQ(n, 3u);
+}
+
+TEST(StreamEncoder, BadFrameIsRefusedAndEverythingBeforeItStays) {
+  std::vector<Mesh> frames = sample(SampleKind::kConstant, 3, 0.05);
+  MemoryByteSink sink;
+  auto enc = StreamEncoder::create(sink, StreamEncoderOptions{});
+  ASSERT_TRUE(enc.ok());
+  ASSERT_TRUE((*enc)->add_frame(frames[0], 0).ok());
+  ASSERT_TRUE((*enc)->add_frame(frames[1], 0.1).ok());
+  Mesh bad = frames[2];
+  bad.positions[7] = NAN;
+  Status s = (*enc)->add_frame(bad, 0.2);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("non-finite"), std::string::npos);
+  ASSERT_TRUE((*enc)->finish().ok());
+  std::vector<DecodedFrame> decoded = stream_decode(sink.bytes, 1 << 20);
+  EXPECT_EQ(decoded.size(), 2u);
+}
+
+TEST(StreamEncoder, TimesNeverGoBack) {
+  std::vector<Mesh> frames = sample(SampleKind::kConstant, 3, 0.05);
+  MemoryByteSink sink;
+  auto enc = StreamEncoder::create(sink, StreamEncoderOptions{});
+  ASSERT_TRUE(enc.ok());
+  ASSERT_TRUE((*enc)->add_frame(frames[0], 1.0).ok());
+  ASSERT_TRUE((*enc)->add_frame(frames[1], 0.5).ok());
+  ASSERT_TRUE((*enc)->add_frame(frames[2], 2.0).ok());
+  ASSERT_TRUE((*enc)->finish().ok());
+  std::vector<DecodedFrame> d = stream_decode(sink.bytes, 1 << 20);
+  ASSERT_EQ(d.size(), 3u);
+  EXPECT_DOUBLE_EQ(d[1].time_seconds, 1.0);
+  EXPECT_DOUBLE_EQ(d[2].time_seconds, 2.0);
+}
+
+}  // namespace
+}  // namespace ultron

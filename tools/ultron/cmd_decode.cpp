@@ -1,0 +1,185 @@
+// ultron decode: a .ult (file, stdin, or a file still being written) to frames.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <thread>
+
+#include "cli_util.h"
+#include "ultron/decoder.h"
+#include "ultron/frame_sink.h"
+
+namespace ultron::cli {
+namespace {
+
+std::atomic<bool> g_stop{false};
+void request_stop(int) { g_stop = true; }
+
+struct DecodeOptions {
+  std::string input;
+  std::string output;
+  std::string segments;
+  std::string frames;
+  uint64_t from_segment = 0;
+  bool follow = false;
+  double idle_timeout = 0;
+  bool ascii = false;
+};
+
+struct Selection {
+  Range segments{0, std::nullopt};
+  Range frames{0, std::nullopt};
+  uint64_t from_segment = 0;
+  bool wants_segment(uint64_t number, uint64_t first_frame, uint32_t count) const {
+    if (number < from_segment || !segments.contains(number)) return false;
+    const uint64_t last = first_frame + count - 1;
+    return last >= frames.first && (!frames.last || first_frame <= *frames.last);
+  }
+};
+
+// Frames out as their segment is decoded; the first problem is kept for the exit status.
+struct Writer {
+  FrameSink& sink;
+  const Selection& selection;
+  uint64_t written = 0;
+  Status first_problem;
+  Status write(const DecodedFrame& f) {
+    if (!selection.frames.contains(f.index)) return ok_status();
+    ULTRON_RETURN_IF_ERROR(sink.write(f.index, f.mesh, f.time_seconds));
+    ++written;
+    return ok_status();
+  }
+  void problem(const Status& s) {
+    std::fprintf(stderr, "ultron: %s\n", s.message().c_str());
+    if (first_problem.ok()) first_problem = s;
+  }
+};
+
+int decode_file(const DecodeOptions& o, Writer& w) {
+  DecoderOptions options;
+  auto reader = SegmentReader::open(o.input, options);
+  if (!reader.ok()) return report(reader.status());
+  for (const ChunkProblem& p : (*reader)->container().problems())
+    w.problem(corrupt(o.input + ": byte " + std::to_string(p.offset) + ": " + p.message));
+  const auto& segs = (*reader)->container().segments();
+  for (size_t i = 0; i < segs.size(); ++i) {
+    if (!w.selection.wants_segment(segs[i].number, segs[i].first_frame, segs[i].frame_count)) continue;
+    auto frames = (*reader)->decode(i);
+    if (!frames.ok()) {
+      w.problem(frames.status().with_context(o.input));
+      continue;
+    }
+    for (const DecodedFrame& f : *frames) {
+      Status s = w.write(f);
+      if (!s.ok()) return report(s);
+    }
+  }
+  return 0;
+}
+
+// A stream (stdin) or a file still growing (--follow): bytes are fed as they
+// come, frames are written as soon as their segment is complete.
+int decode_stream(const DecodeOptions& o, Writer& w) {
+  int fd = STDIN_FILENO;
+  if (o.input != "-") {
+    errno = 0;
+    fd = ::open(o.input.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return report(io_error(o.input + ": cannot open"));
+  }
+  DecoderOptions options;
+  options.from_segment = w.selection.from_segment;
+  StreamingDecoder decoder(options);
+  std::vector<uint8_t> buf(1 << 16);
+  auto last_growth = std::chrono::steady_clock::now();
+  bool ended = false;
+  while (!g_stop && !ended) {
+    ssize_t n = ::read(fd, buf.data(), buf.size());
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      w.problem(io_error(o.input + ": read failed"));
+      break;
+    }
+    if (n == 0) {
+      if (!o.follow) break;
+      if (o.idle_timeout > 0 &&
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - last_growth).count() > o.idle_timeout) {
+        w.problem(truncated(o.input + ": no new bytes for " + std::to_string(o.idle_timeout) + " s"));
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      continue;
+    }
+    last_growth = std::chrono::steady_clock::now();
+    Status s = decoder.feed(buf.data(), static_cast<size_t>(n));
+    for (const Status& p : decoder.take_problems()) w.problem(p.with_context(o.input == "-" ? "stdin" : o.input));
+    while (auto f = decoder.next_frame()) {
+      if (!w.selection.wants_segment(f->segment, f->index, 1)) continue;
+      Status ws = w.write(*f);
+      if (!ws.ok()) return report(ws);
+    }
+    if (!s.ok()) {
+      w.problem(s.with_context(o.input == "-" ? "stdin" : o.input));
+      break;
+    }
+    ended = decoder.ended();
+  }
+  if (fd != STDIN_FILENO) ::close(fd);
+  Status end = decoder.finish();
+  for (const Status& p : decoder.take_problems()) w.problem(p);
+  while (auto f = decoder.next_frame()) {
+    if (!w.selection.wants_segment(f->segment, f->index, 1)) continue;
+    Status ws = w.write(*f);
+    if (!ws.ok()) return report(ws);
+  }
+  if (!end.ok() && !g_stop) w.problem(end.with_context(o.input == "-" ? "stdin" : o.input));
+  return 0;
+}
+
+int run_decode(const DecodeOptions& o) {
+  Selection sel;
+  if (!o.segments.empty()) {
+    auto r = parse_range(o.segments);
+    if (!r.ok()) return report(r.status());
+    sel.segments = *r;
+  }
+  if (!o.frames.empty()) {
+    auto r = parse_range(o.frames);
+    if (!r.ok()) return report(r.status());
+    sel.frames = *r;
+  }
+  sel.from_segment = o.from_segment;
+  FrameSinkOptions sink_options;
+  sink_options.ascii = o.ascii;
+  auto sink = open_frame_sink(o.output, sink_options);
+  if (!sink.ok()) return report(sink.status());
+  std::signal(SIGINT, request_stop);
+  std::signal(SIGTERM, request_stop);
+  Writer w{**sink, sel};
+  const bool streaming = o.input == "-" || o.follow;
+  const int code = streaming ? decode_stream(o, w) : decode_file(o, w);
+  if (code != 0) return code;
+  if (o.output != "-") std::fprintf(stderr, "ultron decode: wrote %llu frames to %s\n", (unsigned long long)w.written, o.output.c_str());
+  if (!w.first_problem.ok()) return kExitFailure;  // already printed
+  return 0;
+}
+
+}  // namespace
+
+void register_decode(CLI::App& root, int& exit_code) {
+  auto o = std::make_shared<DecodeOptions>();
+  CLI::App* c = root.add_subcommand("decode", "Decode a .ult into frames");
+  c->add_option("-i,--input", o->input, "A .ult file, or - for a stream on stdin")->required();
+  c->add_option("-o,--output", o->output, "Directory (frame_%05d.ply), pattern (.ply/.obj), or - for a PLY stream")->required();
+  c->add_option("--segments", o->segments, "Only these segments, A:B (0-based, inclusive)");
+  c->add_option("--frames", o->frames, "Only these frames, A:B (0-based, inclusive)");
+  c->add_option("--from-segment", o->from_segment, "Start at segment N (skip the earlier ones undecoded)");
+  c->add_flag("--follow", o->follow, "The file is still being written: decode segments as they are appended, until its footer");
+  c->add_option("--idle-timeout", o->idle_timeout, "With --follow: give up after this many seconds without new bytes");
+  c->add_flag("--ascii", o->ascii, "Write ascii PLY");
+  c->callback([o, &exit_code] { exit_code = run_decode(*o); });
+}
+
+}  // namespace ultron::cli

@@ -1,0 +1,45 @@
+// ultron extract-key: a segment's key frame as a plain Draco file.
+#include "cli_util.h"
+#include "ultron/byte_source.h"
+#include "ultron/codec.h"
+#include "ultron/container.h"
+
+namespace ultron::cli {
+namespace {
+
+struct ExtractOptions {
+  std::string input;
+  uint64_t segment = 0;
+  std::string output;
+};
+
+int run_extract(const ExtractOptions& o) {
+  auto reader = UltReader::open_file(o.input);
+  if (!reader.ok()) return report(reader.status());
+  const auto& segs = (*reader)->segments();
+  for (size_t i = 0; i < segs.size(); ++i) {
+    if (segs[i].number != o.segment) continue;
+    auto packet = (*reader)->read_segment(i);
+    if (!packet.ok()) return report(packet.status());
+    auto key = extract_key_frame(packet->payload.data(), packet->payload.size());
+    if (!key.ok()) return report(key.status().with_context(o.input + ": segment " + std::to_string(o.segment)));
+    Status s = write_file_bytes(o.output, key->data(), key->size());
+    if (!s.ok()) return report(s);
+    return 0;
+  }
+  return report(invalid_argument(o.input + ": no segment " + std::to_string(o.segment) + " (" +
+                                 std::to_string(segs.size()) + " segments)"));
+}
+
+}  // namespace
+
+void register_extract_key(CLI::App& root, int& exit_code) {
+  auto o = std::make_shared<ExtractOptions>();
+  CLI::App* c = root.add_subcommand("extract-key", "Write a segment's key frame as a Draco file (.drc) for draco_decoder");
+  c->add_option("FILE", o->input, "The .ult")->required();
+  c->add_option("--segment", o->segment, "Segment number")->required();
+  c->add_option("-o,--output", o->output, "Output .drc")->required();
+  c->callback([o, &exit_code] { exit_code = run_extract(*o); });
+}
+
+}  // namespace ultron::cli
