@@ -17,6 +17,14 @@
 
 namespace ultron {
 
+// A four-character code as stored in the file: the first character in the low byte.
+constexpr uint32_t make_fourcc(char a, char b, char c, char d) {
+  return static_cast<uint32_t>(static_cast<uint8_t>(a)) | static_cast<uint32_t>(static_cast<uint8_t>(b)) << 8 |
+         static_cast<uint32_t>(static_cast<uint8_t>(c)) << 16 | static_cast<uint32_t>(static_cast<uint8_t>(d)) << 24;
+}
+// "SEGM" for printable codes, else "0x4d474553" (for messages and `ultron info`).
+std::string fourcc_name(uint32_t code);
+
 // What the whole stream shares. The container reads the time base; the codec
 // owns `codec_config` (quantization, attribute coding) and never sees bytes
 // the container needs.
@@ -33,6 +41,8 @@ enum : uint32_t {
   kAttributeNormals = 1u << 0,
   kAttributeUvs = 1u << 1,
   kAttributeColors = 1u << 2,  // colour_channels in the codec config
+  // Bits 3-31 are reserved (zero) in format version 1.
+  kAttributesKnown = kAttributeNormals | kAttributeUvs | kAttributeColors,
 };
 
 // The container's view of a segment: enough to index and seek it.
@@ -42,6 +52,9 @@ struct SegmentInfo {
   std::vector<int64_t> timestamps;   // ticks, one per frame, non-decreasing
   uint32_t frame_count() const { return static_cast<uint32_t>(timestamps.size()); }
 };
+
+bool operator==(const StreamHeader& a, const StreamHeader& b);
+bool operator==(const SegmentInfo& a, const SegmentInfo& b);
 
 struct SegmentPacket {
   SegmentInfo info;
@@ -57,6 +70,7 @@ struct IndexEntry {
   uint32_t frame_count = 0;
   int64_t first_timestamp = 0;
 };
+bool operator==(const IndexEntry& a, const IndexEntry& b);
 
 // Limits every reader enforces before allocating (format-spec/ult.md, "Limits").
 struct ContainerLimits {
@@ -64,6 +78,7 @@ struct ContainerLimits {
   uint32_t max_frames_per_segment = 1u << 20;
   uint64_t max_segments = 1ull << 32;
   uint32_t max_metadata = 1u << 24;
+  uint32_t max_codec_config = 1u << 24;
 };
 
 // Where the writer's bytes go. Each write is complete when it returns; flush
@@ -114,7 +129,9 @@ class UltWriter {
   // Appends a segment and flushes it, so it is readable as soon as this returns.
   // Numbers must follow each other (0, 1, 2, ...) and frames must follow on.
   Status write_segment(const SegmentPacket& packet);
-  // Appends the index and the footer. Nothing can be written after.
+  // Appends the index and the footer. Nothing can be written after. A writer
+  // destroyed without close() leaves a file without them, like a crash:
+  // readers scan it and `ultron verify --repair` completes it.
   Status close();
 
   uint64_t bytes_written() const;
@@ -133,20 +150,35 @@ struct ChunkProblem {
   std::string message;
 };
 
+// kFast: use the index when the footer is valid (reads the header, the footer
+// and the index, not the payloads), else walk chunk headers. kVerify: walk
+// every chunk and check every checksum, and compare the index with the chunks
+// (what `ultron verify` reports).
+enum class OpenMode { kFast, kVerify };
+
 // Random access to a complete or growing file (or a byte buffer).
 class UltReader {
  public:
   // Uses the index when the footer is valid, else rebuilds it by walking
-  // chunk headers, stopping cleanly at the first incomplete chunk.
-  static Result<std::unique_ptr<UltReader>> open_file(const std::string& path, ContainerLimits limits = {});
-  static Result<std::unique_ptr<UltReader>> open_bytes(std::vector<uint8_t> bytes, ContainerLimits limits = {});
+  // chunk headers, stopping cleanly at the first incomplete chunk. Fails only
+  // when the file cannot be read as a .ult at all (signature, stream header,
+  // an unknown critical chunk); everything else is a problem().
+  static Result<std::unique_ptr<UltReader>> open_file(const std::string& path, ContainerLimits limits = {},
+                                                      OpenMode mode = OpenMode::kFast);
+  static Result<std::unique_ptr<UltReader>> open_bytes(std::vector<uint8_t> bytes, ContainerLimits limits = {},
+                                                       OpenMode mode = OpenMode::kFast);
   ~UltReader();
 
   const StreamHeader& header() const;
   const std::vector<IndexEntry>& segments() const;
+  // The metadata chunks before the first segment (those every splice keeps).
   std::vector<std::string> metadata() const;
   bool has_footer() const;          // false: live, crashed or cut without one
   uint64_t total_frames() const;
+  uint64_t size() const;            // bytes of the file when last opened or refreshed
+  // End of the last complete, valid chunk that is neither index nor footer:
+  // where `verify --repair` appends the index.
+  uint64_t data_end() const;
   // Problems met while opening (a bad chunk skipped during a scan, an index
   // that disagrees with the chunks).
   const std::vector<ChunkProblem>& problems() const;
@@ -189,7 +221,10 @@ class Demuxer {
   // Consumes all of `data`; fatal errors (not a .ult, unsupported version)
   // are returned, recoverable ones come out as kError events.
   Status feed(const uint8_t* data, size_t size);
-  // Call at end of input: an incomplete trailing chunk becomes a kTruncated error.
+  // Call at end of input: returns kTruncated when it ended inside a chunk
+  // (whose bytes are searched for a valid chunk first, in case it was its
+  // length that was damaged). kEnd means the footer arrived: the stream was
+  // closed by its writer; more streams may follow (chained files).
   Status finish();
   std::optional<Event> next();
 
@@ -200,7 +235,26 @@ class Demuxer {
   std::unique_ptr<Impl> impl_;
 };
 
-// Serializes a complete file in memory (tests, cut): prefix + chunks + index + footer.
+// Writes a complete file: prefix + segment chunks first..last (positions in
+// reader.segments(), copied byte for byte after verification) + a new index
+// and footer. The segments must be consecutive (no number missing between).
+Status splice_segments(const UltReader& reader, size_t first, size_t last, ByteSink& out);
+// The same in memory (tests, the server).
 Result<std::vector<uint8_t>> splice_segments(const UltReader& reader, size_t first, size_t last);
+
+// What repair_file did.
+struct RepairOutcome {
+  bool changed = false;        // false: the file was already complete
+  uint64_t kept_bytes = 0;     // the file was cut to this size before the index was appended
+  uint64_t dropped_bytes = 0;  // the incomplete or bad tail that was cut off
+  size_t segments = 0;
+  uint64_t frames = 0;
+};
+// Makes a file without a valid index and footer (crashed writer, torn tail)
+// valid: cuts the tail after the last complete chunk and appends index and
+// footer. Refuses (and leaves the file untouched) when a problem lies before
+// that point (a corrupt segment, a gap), since appending cannot fix it. Never
+// run it on a file a writer is still appending to.
+Result<RepairOutcome> repair_file(const std::string& path, ContainerLimits limits = {});
 
 }  // namespace ultron

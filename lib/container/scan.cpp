@@ -1,0 +1,251 @@
+// The chunk walk ("Reading without an index" in format-spec/ult.md). Segment
+// payloads are skipped unless asked for; a segment chunk is verified anyway
+// when anything about it looks wrong (its header, its place in the sequence,
+// or what follows it), so a flipped length or number is caught here and not
+// only when the segment is read.
+#include "scan.h"
+
+#include <algorithm>
+
+namespace ultron::ult {
+namespace {
+
+class Scanner {
+ public:
+  Scanner(const RandomAccess& src, ScanState& st, const ScanOptions& opt) : src_(src), st_(st), opt_(opt) {}
+
+  Status run() {
+    ULTRON_RETURN_IF_ERROR(start());
+    while (!st_.done && st_.pos < src_.size()) {
+      ULTRON_ASSIGN_OR_RETURN(const bool more, step());
+      if (!more) break;
+    }
+    return ok_status();
+  }
+
+ private:
+  uint64_t size() const { return src_.size(); }
+  static std::string at_byte(uint64_t at) { return " at byte " + std::to_string(at); }
+  void problem(uint64_t at, std::string message) { st_.problems.push_back(ChunkProblem{at, std::move(message)}); }
+
+  // The signature and the stream header: without them nothing else means anything.
+  Status start() {
+    if (st_.pos == 0) {
+      if (size() < kSignatureSize)
+        return truncated("the file has " + std::to_string(size()) + " bytes, fewer than the 8-byte .ult signature");
+      uint8_t sig[kSignatureSize];
+      ULTRON_RETURN_IF_ERROR(src_.read(0, kSignatureSize, sig));
+      if (!is_signature(sig)) {
+        const bool damaged = std::equal(sig, sig + 4, kSignature);
+        return corrupt(damaged ? "the .ult signature at byte 0 is damaged (a text-mode transfer?)"
+                               : "not a .ult file (bad signature at byte 0)");
+      }
+      st_.pos = kSignatureSize;
+    }
+    if (st_.have_header) return ok_status();
+    const uint64_t at = st_.pos;
+    const std::string what = "stream header" + at_byte(at);
+    if (size() - at < kChunkHeaderSize)
+      return truncated(what + ": incomplete (the file ends at byte " + std::to_string(size()) + ")");
+    uint8_t raw[kChunkHeaderSize];
+    ULTRON_RETURN_IF_ERROR(src_.read(at, kChunkHeaderSize, raw));
+    const ChunkHeader h = parse_chunk_header(raw);
+    if (h.type != kTypeStreamHeader)
+      return corrupt("the first chunk" + at_byte(at) + " is '" + fourcc_name(h.type) + "', not a stream header (SHDR)");
+    if (!plausible_header(h, opt_.limits)) return corrupt(what + ": impossible length " + std::to_string(h.length));
+    if (h.total() > size() - at)
+      return truncated(what + ": incomplete (" + std::to_string(size() - at) + " of " + std::to_string(h.total()) +
+                       " bytes)");
+    ULTRON_ASSIGN_OR_RETURN(const std::vector<uint8_t> chunk, src_.read_bytes(at, h.total()));
+    if (!checksum_matches(chunk.data(), chunk.size())) return corrupt(what + ": checksum mismatch");
+    ULTRON_ASSIGN_OR_RETURN(st_.header,
+                            decode_stream_header(chunk.data() + kChunkHeaderSize, h.length, opt_.limits, what));
+    st_.have_header = true;
+    st_.prefix_chunks.emplace_back(at, h.total());
+    st_.pos = st_.data_end = at + h.total();
+    return ok_status();
+  }
+
+  // A chunk boundary is expected here: is one?
+  bool looks_like_boundary(uint64_t at) {
+    if (at == size()) return true;
+    if (size() - at < kChunkHeaderSize) return false;
+    uint8_t raw[kChunkHeaderSize];
+    if (!src_.read(at, kChunkHeaderSize, raw).ok()) return false;
+    return is_signature(raw) || plausible_header(parse_chunk_header(raw), opt_.limits);
+  }
+
+  // The chunk at `at` is unusable: carry on at the next valid chunk, or stop
+  // with an unusable tail (which a growing file may still complete).
+  Result<bool> skip_bad(uint64_t at, const std::string& what, const std::string& reason) {
+    ULTRON_ASSIGN_OR_RETURN(const std::optional<uint64_t> next, resync(src_, at + 1, opt_.limits));
+    if (next) {
+      problem(at,
+              what + ": " + reason + "; bytes " + std::to_string(at) + "-" + std::to_string(*next - 1) + " skipped");
+      st_.pos = *next;
+      st_.skipped = true;
+      return true;
+    }
+    st_.tail = ChunkProblem{at, what + ": " + reason + "; the file ends at byte " + std::to_string(size())};
+    return false;
+  }
+
+  Result<bool> step() {
+    const uint64_t at = st_.pos;
+    const uint64_t avail = size() - at;
+    if (avail < kChunkHeaderSize)
+      return skip_bad(at, "chunk" + at_byte(at), "incomplete chunk header (" + std::to_string(avail) + " bytes)");
+    std::vector<uint8_t> chunk(static_cast<size_t>(std::min<uint64_t>(avail, kChunkHeaderSize + kSegmentFixedSize)));
+    ULTRON_RETURN_IF_ERROR(src_.read(at, chunk.size(), chunk.data()));
+    if (is_signature(chunk.data())) {
+      problem(at, "another stream begins" + at_byte(at) + " (concatenated files): only the first is read");
+      st_.done = true;
+      return false;
+    }
+    const ChunkHeader h = parse_chunk_header(chunk.data());
+    const std::string what = chunk_label(h, chunk.data() + kChunkHeaderSize, chunk.size() - kChunkHeaderSize, at);
+    if (!plausible_header(h, opt_.limits))
+      return skip_bad(at, "chunk" + at_byte(at),
+                      "bad chunk header (type '" + fourcc_name(h.type) + "', length " + std::to_string(h.length) + ")");
+    if (h.total() > avail)
+      return skip_bad(at, what,
+                      "incomplete chunk (" + std::to_string(avail) + " of " + std::to_string(h.total()) + " bytes)");
+    if (chunk.size() > h.total()) chunk.resize(h.total());  // a small chunk: keep only its own bytes
+    const bool segment = h.type == kTypeSegment;
+    if (opt_.stop_at_data && (segment || h.type == kTypeIndex || h.type == kTypeFooter)) return false;
+
+    bool verified = false;
+    auto verify = [&]() -> Result<bool> {
+      if (chunk.size() < h.total()) {
+        ULTRON_ASSIGN_OR_RETURN(chunk, src_.read_bytes(at, h.total()));
+      }
+      verified = true;
+      return checksum_matches(chunk.data(), chunk.size());
+    };
+    if (!segment || opt_.verify_all) {
+      ULTRON_ASSIGN_OR_RETURN(const bool good, verify());
+      if (!good) return skip_bad(at, what, "checksum mismatch");
+    }
+    if (segment) return on_segment(at, h, what, chunk, verified, verify);
+    if (st_.expect_footer && h.type != kTypeFooter) {
+      problem(*st_.index_offset, "index" + at_byte(*st_.index_offset) + " is not followed by the footer");
+      st_.expect_footer = false;
+    }
+    const uint64_t end = at + h.total();
+    switch (h.type) {
+      case kTypeIndex: on_index(at, h, what, chunk); break;
+      case kTypeFooter: on_footer(at, h, what, chunk); break;
+      case kTypeStreamHeader: problem(at, what + ": a second stream header inside the stream (ignored)"); break;
+      case kTypeMetadata:
+        if (st_.in_prefix) st_.metadata.emplace_back(chunk.begin() + kChunkHeaderSize, chunk.end() - kChecksumSize);
+        break;
+      default:
+        if (is_critical(h.type))
+          return unsupported(what + ": unknown critical chunk (a later version of the format; it cannot be skipped)");
+        break;  // ancillary: skipped
+    }
+    if (h.type != kTypeIndex && h.type != kTypeFooter) {
+      if (st_.in_prefix && h.type != kTypeStreamHeader) st_.prefix_chunks.emplace_back(at, h.total());
+      st_.data_end = end;
+    }
+    st_.pos = end;
+    return !st_.done;
+  }
+
+  template <typename Verify>
+  Result<bool> on_segment(uint64_t at, const ChunkHeader& h, const std::string& what, std::vector<uint8_t>& chunk,
+                          bool verified, Verify& verify) {
+    const uint64_t end = at + h.total();
+    Result<SegmentFixed> fixed = decode_segment_fixed(chunk.data() + kChunkHeaderSize, h.length, opt_.limits, what);
+    std::string sequence;
+    if (fixed.ok() && !st_.segments.empty())
+      sequence = sequence_error(st_.segments.back(), entry_for(*fixed, at, h.total()));
+    if (!verified && (!fixed.ok() || !sequence.empty() || !looks_like_boundary(end))) {
+      ULTRON_ASSIGN_OR_RETURN(const bool good, verify());
+      if (!good) return skip_bad(at, what, "checksum mismatch");
+    }
+    if (st_.expect_footer) {
+      problem(*st_.index_offset, "index" + at_byte(*st_.index_offset) + " is not followed by the footer");
+      st_.expect_footer = false;
+    }
+    st_.in_prefix = false;
+    st_.pos = end;
+    // A valid checksum over a bad header: the writer was wrong, the chunk is unusable.
+    if (!fixed.ok()) return skip_segment(at, fixed.status().message());
+    if (opt_.verify_all) {
+      Result<SegmentPacket> packet = decode_segment(chunk.data() + kChunkHeaderSize, h.length, opt_.limits, what);
+      if (!packet.ok()) return skip_segment(at, packet.status().message());
+      const std::vector<int64_t>& t = packet->info.timestamps;
+      if (!st_.segments.empty() && t.front() < st_.last_timestamp)
+        problem(at, what + ": starts at time " + std::to_string(t.front()) +
+                        ", before the last frame of the previous segment (" + std::to_string(st_.last_timestamp) + ")");
+      st_.last_timestamp = t.back();
+    }
+    if (!sequence.empty() && !st_.skipped) problem(at, what + ": " + sequence);
+    st_.segments.push_back(entry_for(*fixed, at, h.total()));
+    st_.skipped = false;
+    st_.data_end = end;
+    return true;
+  }
+
+  bool skip_segment(uint64_t at, const std::string& message) {
+    problem(at, message + " (segment skipped)");
+    st_.skipped = true;
+    return true;
+  }
+
+  void on_index(uint64_t at, const ChunkHeader& h, const std::string& what, const std::vector<uint8_t>& chunk) {
+    st_.in_prefix = false;
+    if (st_.index_offset) problem(at, what + ": a second index");
+    Result<std::vector<IndexEntry>> entries =
+        decode_index(chunk.data() + kChunkHeaderSize, h.length, opt_.limits, what);
+    if (!entries.ok()) {
+      problem(at, entries.status().message());
+      st_.index_offset.reset();
+      return;
+    }
+    st_.index = std::move(entries).value();
+    st_.index_offset = at;
+    st_.index_end = at + h.total();
+    st_.expect_footer = true;
+  }
+
+  void on_footer(uint64_t at, const ChunkHeader& h, const std::string& what, const std::vector<uint8_t>& chunk) {
+    st_.in_prefix = false;
+    st_.done = true;
+    const uint64_t end = at + h.total();
+    bool valid = false;
+    Result<uint64_t> index_at = decode_footer(chunk.data() + kChunkHeaderSize, h.length, what);
+    if (!index_at.ok()) {
+      problem(at, index_at.status().message());
+    } else if (!st_.expect_footer || *st_.index_offset != *index_at || st_.index_end != at) {
+      problem(at,
+              what + ": points to byte " + std::to_string(*index_at) + ", which is not an index chunk just before it");
+    } else {
+      const std::string mismatch = index_mismatch(st_.index, st_.segments, st_.problems.empty());
+      if (!mismatch.empty())
+        problem(*index_at, "index" + at_byte(*index_at) + " disagrees with the chunks: " + mismatch);
+      valid = mismatch.empty();
+    }
+    st_.expect_footer = false;
+    st_.footer_valid = valid && end == size();
+    if (end == size()) return;
+    uint8_t next[kSignatureSize] = {};
+    if (size() - end >= kSignatureSize && src_.read(end, kSignatureSize, next).ok() && is_signature(next))
+      problem(end, "another stream begins" + at_byte(end) + " (concatenated files): only the first is read");
+    else
+      problem(end, std::to_string(size() - end) + " trailing byte(s) after the footer" + at_byte(at));
+  }
+
+  const RandomAccess& src_;
+  ScanState& st_;
+  const ScanOptions& opt_;
+};
+
+}  // namespace
+
+Status scan_chunks(const RandomAccess& src, ScanState& st, const ScanOptions& options) {
+  return Scanner(src, st, options).run();
+}
+
+}  // namespace ultron::ult
