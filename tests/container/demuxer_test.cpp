@@ -1,0 +1,197 @@
+// Demuxer: the same events whatever the chunking, segments as soon as their
+// last byte arrives, and recovery from damage.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "ult_test_util.h"
+
+namespace ultron {
+namespace {
+
+using test::demux_events;
+using test::make_file;
+using test::TestFile;
+
+std::string join(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const std::string& l : lines) s += l + "\n";
+  return s;
+}
+
+// Streams worth splitting: clean, damaged, torn, garbage-laden, chained.
+std::vector<std::pair<std::string, std::vector<uint8_t>>> streams() {
+  const TestFile f = make_file();
+  std::vector<std::pair<std::string, std::vector<uint8_t>>> out;
+  out.emplace_back("clean", f.bytes);
+  std::vector<uint8_t> b = f.bytes;
+  b[f.index[1].offset + 30] ^= 0x04;
+  out.emplace_back("flipped payload", b);
+  b = f.bytes;
+  b[f.index[2].offset + 1] ^= 0x02;
+  out.emplace_back("flipped length", b);
+  b = f.bytes;
+  b.resize(f.index[3].offset + 20);
+  out.emplace_back("torn", b);
+  b = f.bytes;
+  const std::vector<uint8_t> junk = test::test_payload(7, 123);
+  b.insert(b.begin() + static_cast<ptrdiff_t>(f.index[1].offset), junk.begin(), junk.end());
+  out.emplace_back("garbage between chunks", b);
+  b = f.bytes;
+  b.insert(b.end(), f.bytes.begin(), f.bytes.end());
+  out.emplace_back("chained", b);
+  b = f.bytes;
+  b.push_back('x');
+  out.emplace_back("trailing", b);
+  return out;
+}
+
+TEST(Demuxer, SameEventsWhateverTheChunking) {
+  std::mt19937 rng(1234);
+  for (const auto& [name, bytes] : streams()) {
+    const auto whole = demux_events(bytes, {});
+    EXPECT_EQ(demux_events(bytes, {1}), whole) << name;
+    EXPECT_EQ(demux_events(bytes, {2, 3, 5, 7, 11}), whole) << name;
+    for (int trial = 0; trial < 20; ++trial) {
+      std::vector<size_t> pieces(13);
+      for (size_t& p : pieces) p = 1 + rng() % 97;
+      ASSERT_EQ(demux_events(bytes, pieces), whole) << name << " trial " << trial;
+    }
+  }
+}
+
+TEST(Demuxer, CleanStreamGivesEverythingInOrder) {
+  const TestFile f = make_file();
+  const auto events = demux_events(f.bytes, {1});
+  ASSERT_EQ(events.size(), 1 + 2 + 4 + 2 + 1u) << join(events);
+  EXPECT_EQ(events[0], "@8 header TEST");
+  EXPECT_EQ(events[1], R"(@59 metadata {"source":"test","licence":"CC0"})");
+  EXPECT_EQ(events[2], "@108 metadata {}");
+  for (size_t i = 0; i < 4; ++i)
+    EXPECT_EQ(events[3 + i].rfind("@" + std::to_string(f.index[i].offset) + " segment " + std::to_string(i), 0), 0u)
+        << events[3 + i];
+  EXPECT_EQ(events[7], "@" + std::to_string(f.data_end) + " index of 4");
+  EXPECT_EQ(events[8], "@" + std::to_string(f.bytes.size() - 32) + " end");
+  EXPECT_EQ(events[9], "status ok ");
+}
+
+TEST(Demuxer, EachSegmentArrivesWithItsLastByte) {
+  const TestFile f = make_file();
+  Demuxer d;
+  size_t next = 0;
+  for (size_t i = 0; i < f.bytes.size(); ++i) {
+    ASSERT_TRUE(d.feed(&f.bytes[i], 1).ok());
+    while (auto e = d.next()) {
+      if (e->kind != Demuxer::Event::Kind::kSegment) continue;
+      ASSERT_LT(next, f.index.size());
+      EXPECT_EQ(i + 1, f.index[next].offset + f.index[next].size) << "segment " << next;
+      EXPECT_EQ(e->segment.info, f.segments[next].info);
+      EXPECT_EQ(e->segment.payload, f.segments[next].payload);
+      ++next;
+    }
+  }
+  EXPECT_EQ(next, 4u);
+  EXPECT_EQ(d.bytes_fed(), f.bytes.size());
+  EXPECT_TRUE(d.finish().ok());
+}
+
+TEST(Demuxer, ACorruptSegmentIsReportedAndSkipped) {
+  const TestFile f = make_file();
+  std::vector<uint8_t> b = f.bytes;
+  b[f.index[2].offset + 50] ^= 0x80;
+  const auto events = demux_events(b, {3});
+  const std::string at = std::to_string(f.index[2].offset);
+  const std::string end = std::to_string(f.index[2].offset + f.index[2].size - 1);
+  EXPECT_EQ(events[5], "@" + at + " error segment 2 at byte " + at + ": checksum mismatch; bytes " + at + "-" + end +
+                           " skipped")
+      << join(events);
+  size_t segments = 0;
+  for (const std::string& e : events) segments += e.find(" segment ") != std::string::npos && e.find("error") == std::string::npos;
+  EXPECT_EQ(segments, 3u);
+  EXPECT_EQ(events.back(), "status ok ");  // the index still lists segment 2, which is right
+}
+
+TEST(Demuxer, ResynchronisesAfterGarbage) {
+  const TestFile f = make_file();
+  std::vector<uint8_t> b = f.bytes;
+  const std::vector<uint8_t> junk = test::test_payload(3, 500);
+  const uint64_t at = f.index[3].offset;
+  b.insert(b.begin() + static_cast<ptrdiff_t>(at), junk.begin(), junk.end());
+  const auto events = demux_events(b, {});
+  bool reported = false;
+  size_t segments = 0;
+  for (const std::string& e : events) {
+    if (e.find("error chunk at byte " + std::to_string(at) + ": bad chunk header") != std::string::npos &&
+        e.find("bytes " + std::to_string(at) + "-" + std::to_string(at + 499) + " skipped") != std::string::npos)
+      reported = true;
+    segments += e.find(" segment ") != std::string::npos && e.find("error") == std::string::npos;
+  }
+  EXPECT_TRUE(reported) << join(events);
+  EXPECT_EQ(segments, 4u) << join(events);
+}
+
+TEST(Demuxer, GarbageInsteadOfAStreamIsAnError) {
+  const std::string text = "GET / HTTP/1.1\r\n\r\n";
+  Demuxer d;
+  Status s = d.feed(reinterpret_cast<const uint8_t*>(text.data()), text.size());
+  EXPECT_EQ(s.code(), ErrorCode::kCorrupt);
+  EXPECT_EQ(s.message(), "not a .ult stream (bad signature at byte 0)");
+  EXPECT_EQ(d.feed(reinterpret_cast<const uint8_t*>("x"), 1).message(), s.message()) << "errors are sticky";
+  EXPECT_FALSE(d.next().has_value());
+  Demuxer empty;
+  EXPECT_EQ(empty.finish().code(), ErrorCode::kTruncated);
+}
+
+TEST(Demuxer, EveryTruncationGivesTheCompleteSegments) {
+  const TestFile f = make_file();
+  const uint64_t shdr_end = 8 + 16 + 32 + 3;
+  for (size_t cut = 0; cut <= f.bytes.size(); ++cut) {
+    const std::vector<uint8_t> b(f.bytes.begin(), f.bytes.begin() + static_cast<ptrdiff_t>(cut));
+    const auto events = demux_events(b, {});
+    size_t segments = 0, errors = 0;
+    for (const std::string& e : events) {
+      segments += e.find(" segment ") != std::string::npos;
+      errors += e.find(" error ") != std::string::npos;
+    }
+    size_t complete = 0;
+    bool boundary = cut == shdr_end || cut == shdr_end + 16 + 33 || cut == f.bytes.size() - 32 || cut == f.bytes.size();
+    for (const IndexEntry& e : f.index) {
+      complete += e.offset + e.size <= cut;
+      boundary = boundary || cut == e.offset || cut == e.offset + e.size;
+    }
+    EXPECT_EQ(segments, complete) << cut << "\n" << join(events);
+    EXPECT_EQ(errors, 0u) << cut << "\n" << join(events);
+    const bool ok = events.back() == "status ok ";
+    EXPECT_EQ(ok, cut >= shdr_end && boundary) << cut << ": " << events.back();
+  }
+}
+
+TEST(Demuxer, AHugeLengthDoesNotMakeItWaitForever) {
+  // A bit flipped high in a length makes it impossible, not just long.
+  const TestFile f = make_file();
+  std::vector<uint8_t> b = f.bytes;
+  b[f.index[1].offset + 3] ^= 0x80;  // length >= 2^31
+  Demuxer d;
+  ASSERT_TRUE(d.feed(b.data(), f.index[3].offset + f.index[3].size).ok());
+  size_t segments = 0;
+  while (auto e = d.next()) segments += e->kind == Demuxer::Event::Kind::kSegment;
+  EXPECT_EQ(segments, 3u) << "segments 2 and 3 come out before the stream ends";
+}
+
+TEST(Demuxer, LimitsAreEnforced) {
+  const TestFile f = make_file();
+  ContainerLimits limits;
+  limits.max_frames_per_segment = 2;
+  const auto events = demux_events(f.bytes, {}, limits);
+  size_t segments = 0, errors = 0;
+  for (const std::string& e : events) {
+    segments += e.find(" segment ") != std::string::npos && e.find(" error ") == std::string::npos;
+    errors += e.find("frame count 5 exceeds the limit 2") != std::string::npos ||
+              e.find("frame count 3 exceeds the limit 2") != std::string::npos;
+  }
+  EXPECT_EQ(segments, 2u) << join(events);
+  EXPECT_EQ(errors, 2u) << join(events);
+}
+
+}  // namespace
+}  // namespace ultron
