@@ -28,6 +28,7 @@ struct Demuxer::Impl {
 
   // The current stream (a byte stream may chain several .ult files).
   uint64_t stream_start = 0;
+  uint16_t file_minor = 0;
   std::optional<IndexEntry> last;
   int64_t last_timestamp = 0;
   bool skipped = false;          // a bad range since the last segment explains a gap
@@ -141,8 +142,8 @@ Status Demuxer::Impl::stream_header(bool eof, bool* progress) {
   if (avail() < h.total()) return wait();
   if (!ult::checksum_matches(at(chunk_at), h.total())) return corrupt(what + ": checksum mismatch");
   Event e;
-  ULTRON_ASSIGN_OR_RETURN(e.header,
-                          ult::decode_stream_header(at(chunk_at) + ult::kChunkHeaderSize, h.length, limits, what));
+  ULTRON_ASSIGN_OR_RETURN(
+      e.header, ult::decode_stream_header(at(chunk_at) + ult::kChunkHeaderSize, h.length, limits, what, &file_minor));
   emit(Event::Kind::kHeader, chunk_at, std::move(e));
   consume_to(chunk_at + h.total());
   state = State::kChunks;
@@ -175,7 +176,9 @@ Status Demuxer::Impl::chunks(bool eof, bool* progress) {
         false);
   } else if (avail() < h.total()) {
     if (!eof) return ok_status();  // wait for the rest of the chunk
-    begin_resync(chunk_at, what + ": incomplete chunk", true);
+    begin_resync(
+        chunk_at,
+        what + ": incomplete chunk (" + std::to_string(avail()) + " of " + std::to_string(h.total()) + " bytes)", true);
   } else if (!ult::checksum_matches(at(chunk_at), h.total())) {
     begin_resync(chunk_at, what + ": checksum mismatch", false);
   } else {
@@ -288,7 +291,8 @@ Status Demuxer::Impl::on_chunk(const ult::ChunkHeader& h, uint64_t chunk_at, con
 }
 
 void Demuxer::Impl::on_segment(const ult::ChunkHeader& h, uint64_t chunk_at, const std::string& what) {
-  Result<SegmentPacket> packet = ult::decode_segment(at(chunk_at) + ult::kChunkHeaderSize, h.length, limits, what);
+  Result<SegmentPacket> packet =
+      ult::decode_segment(at(chunk_at) + ult::kChunkHeaderSize, h.length, limits, file_minor, what);
   if (!packet.ok()) {
     error(chunk_at, Status(packet.status().code(), packet.status().message() + " (segment skipped)"));
     skipped = true;

@@ -76,11 +76,17 @@ void append_chunk(std::vector<uint8_t>& out, uint32_t type, const uint8_t* paylo
 // "segment 3 at byte 81234", "stream header at byte 8", "chunk 'abcd' at byte 90".
 std::string chunk_label(const ChunkHeader& h, const uint8_t* payload, size_t available, uint64_t offset);
 
+// A reserved field must be zero. In a file of a minor version this reader
+// implements a set bit is damage (kCorrupt); in a newer one it is a feature
+// this reader does not know (kUnsupported).
+Status check_reserved(const std::string& what, const char* name, uint64_t value, uint16_t file_minor);
+
 // ---- stream_header.cpp ----
 Status check_stream_header(const StreamHeader& header, const ContainerLimits& limits);
 std::vector<uint8_t> encode_stream_header(const StreamHeader& header);
+// Also returns the file's minor format version, which later checks need.
 Result<StreamHeader> decode_stream_header(const uint8_t* payload, size_t size, const ContainerLimits& limits,
-                                          const std::string& what);
+                                          const std::string& what, uint16_t* file_minor);
 
 // ---- segment_header.cpp ----
 // The fixed part of a segment chunk's payload: enough to index it.
@@ -92,12 +98,12 @@ struct SegmentFixed {
 };
 // `fixed` holds the first kSegmentFixedSize bytes of a payload of `payload_size` bytes.
 Result<SegmentFixed> decode_segment_fixed(const uint8_t* fixed, uint64_t payload_size, const ContainerLimits& limits,
-                                          const std::string& what);
+                                          uint16_t file_minor, const std::string& what);
 Status check_segment_info(const SegmentInfo& info, const ContainerLimits& limits);
 // Appends the container header of a segment payload (fixed part and deltas).
 void encode_segment_header(const SegmentInfo& info, std::vector<uint8_t>& out);
 Result<SegmentPacket> decode_segment(const uint8_t* payload, size_t size, const ContainerLimits& limits,
-                                     const std::string& what);
+                                     uint16_t file_minor, const std::string& what);
 IndexEntry entry_for(const SegmentFixed& s, uint64_t offset, uint64_t chunk_size);
 
 // ---- index.cpp ----

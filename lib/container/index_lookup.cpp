@@ -18,7 +18,8 @@ IndexLookup invalid(uint64_t at, std::string why) {
 }
 
 // Empty when the segment chunk at e.offset starts as the entry says.
-Result<std::string> entry_disagreement(const RandomAccess& src, const IndexEntry& e, const ContainerLimits& limits) {
+Result<std::string> entry_disagreement(const RandomAccess& src, const IndexEntry& e, const ContainerLimits& limits,
+                                       uint16_t file_minor) {
   const std::string what = "segment at byte " + std::to_string(e.offset);
   ULTRON_ASSIGN_OR_RETURN(const std::vector<uint8_t> head,
                           src.read_bytes(e.offset, kChunkHeaderSize + kSegmentFixedSize));
@@ -26,7 +27,7 @@ Result<std::string> entry_disagreement(const RandomAccess& src, const IndexEntry
   if (h.type != kTypeSegment || h.total() != e.size)
     return "the chunk at byte " + std::to_string(e.offset) + " is '" + fourcc_name(h.type) + "' of " +
            std::to_string(h.total()) + " bytes, not a segment of " + std::to_string(e.size);
-  Result<SegmentFixed> fixed = decode_segment_fixed(head.data() + kChunkHeaderSize, h.length, limits, what);
+  Result<SegmentFixed> fixed = decode_segment_fixed(head.data() + kChunkHeaderSize, h.length, limits, file_minor, what);
   if (!fixed.ok()) return fixed.status().message();
   if (!(entry_for(*fixed, e.offset, h.total()) == e))
     return what + " holds segment " + std::to_string(fixed->number) + " (frames from " +
@@ -37,7 +38,8 @@ Result<std::string> entry_disagreement(const RandomAccess& src, const IndexEntry
 
 }  // namespace
 
-Result<IndexLookup> lookup_index(const RandomAccess& src, uint64_t data_begin, const ContainerLimits& limits) {
+Result<IndexLookup> lookup_index(const RandomAccess& src, uint64_t data_begin, const ContainerLimits& limits,
+                                 uint16_t file_minor) {
   const uint64_t size = src.size();
   if (size < data_begin || size - data_begin < kFooterChunkSize) return IndexLookup{};
   const uint64_t footer_at = size - kFooterChunkSize;
@@ -73,10 +75,10 @@ Result<IndexLookup> lookup_index(const RandomAccess& src, uint64_t data_begin, c
     why = "the first segment is at byte " + std::to_string(data_begin) + ", the index says byte " +
           std::to_string(entries->front().offset);
   if (why.empty() && !entries->empty()) {
-    ULTRON_ASSIGN_OR_RETURN(why, entry_disagreement(src, entries->front(), limits));
+    ULTRON_ASSIGN_OR_RETURN(why, entry_disagreement(src, entries->front(), limits, file_minor));
   }
   if (why.empty() && entries->size() > 1) {
-    ULTRON_ASSIGN_OR_RETURN(why, entry_disagreement(src, entries->back(), limits));
+    ULTRON_ASSIGN_OR_RETURN(why, entry_disagreement(src, entries->back(), limits, file_minor));
   }
   if (!why.empty()) return invalid(at, what + " disagrees with the file: " + why);
   IndexLookup found;

@@ -21,7 +21,7 @@ struct UltReader::Impl {
     if (mode == OpenMode::kFast) {
       ULTRON_RETURN_IF_ERROR(ult::scan_chunks(*src, st, {limits, false, true}));
       if (!st.tail && !st.done) {
-        ULTRON_ASSIGN_OR_RETURN(ult::IndexLookup found, ult::lookup_index(*src, st.pos, limits));
+        ULTRON_ASSIGN_OR_RETURN(ult::IndexLookup found, ult::lookup_index(*src, st.pos, limits, st.file_minor));
         if (found.kind == ult::IndexLookup::Kind::kFound) {
           st.segments = std::move(found.entries);
           st.done = true;
@@ -92,6 +92,7 @@ bool UltReader::has_footer() const { return impl_->has_footer; }
 const std::vector<ChunkProblem>& UltReader::problems() const { return impl_->problems; }
 uint64_t UltReader::size() const { return impl_->src->size(); }
 uint64_t UltReader::data_end() const { return impl_->data_end; }
+uint16_t UltReader::format_minor_version() const { return impl_->st.file_minor; }
 
 uint64_t UltReader::total_frames() const {
   uint64_t n = 0;
@@ -115,8 +116,9 @@ Result<std::vector<uint8_t>> UltReader::read_segment_chunk(size_t i) const {
     return corrupt(what + ": the chunk there is '" + fourcc_name(h.type) + "' of " + std::to_string(h.total()) +
                    " bytes, the index says a segment of " + std::to_string(e.size));
   if (!ult::checksum_matches(chunk.data(), chunk.size())) return corrupt(what + ": checksum mismatch");
-  ULTRON_ASSIGN_OR_RETURN(const ult::SegmentFixed fixed, ult::decode_segment_fixed(chunk.data() + ult::kChunkHeaderSize,
-                                                                                   h.length, impl_->limits, what));
+  ULTRON_ASSIGN_OR_RETURN(const ult::SegmentFixed fixed,
+                          ult::decode_segment_fixed(chunk.data() + ult::kChunkHeaderSize, h.length, impl_->limits,
+                                                    impl_->st.file_minor, what));
   if (!(ult::entry_for(fixed, e.offset, e.size) == e))
     return corrupt(what + ": the chunk holds segment " + std::to_string(fixed.number) + " with " +
                    std::to_string(fixed.frame_count) + " frames from frame " + std::to_string(fixed.first_frame) +
@@ -128,6 +130,7 @@ Result<SegmentPacket> UltReader::read_segment(size_t i) const {
   ULTRON_ASSIGN_OR_RETURN(const std::vector<uint8_t> chunk, read_segment_chunk(i));
   const IndexEntry& e = impl_->st.segments[i];
   return ult::decode_segment(chunk.data() + ult::kChunkHeaderSize, chunk.size() - ult::kChunkOverhead, impl_->limits,
+                             impl_->st.file_minor,
                              "segment " + std::to_string(e.number) + " at byte " + std::to_string(e.offset));
 }
 

@@ -58,8 +58,8 @@ class Scanner {
                        " bytes)");
     ULTRON_ASSIGN_OR_RETURN(const std::vector<uint8_t> chunk, src_.read_bytes(at, h.total()));
     if (!checksum_matches(chunk.data(), chunk.size())) return corrupt(what + ": checksum mismatch");
-    ULTRON_ASSIGN_OR_RETURN(st_.header,
-                            decode_stream_header(chunk.data() + kChunkHeaderSize, h.length, opt_.limits, what));
+    ULTRON_ASSIGN_OR_RETURN(st_.header, decode_stream_header(chunk.data() + kChunkHeaderSize, h.length, opt_.limits,
+                                                             what, &st_.file_minor));
     st_.have_header = true;
     st_.prefix_chunks.emplace_back(at, h.total());
     st_.pos = st_.data_end = at + h.total();
@@ -156,7 +156,8 @@ class Scanner {
   Result<bool> on_segment(uint64_t at, const ChunkHeader& h, const std::string& what, std::vector<uint8_t>& chunk,
                           bool verified, Verify& verify) {
     const uint64_t end = at + h.total();
-    Result<SegmentFixed> fixed = decode_segment_fixed(chunk.data() + kChunkHeaderSize, h.length, opt_.limits, what);
+    Result<SegmentFixed> fixed =
+        decode_segment_fixed(chunk.data() + kChunkHeaderSize, h.length, opt_.limits, st_.file_minor, what);
     std::string sequence;
     if (fixed.ok() && !st_.segments.empty())
       sequence = sequence_error(st_.segments.back(), entry_for(*fixed, at, h.total()));
@@ -173,7 +174,8 @@ class Scanner {
     // A valid checksum over a bad header: the writer was wrong, the chunk is unusable.
     if (!fixed.ok()) return skip_segment(at, fixed.status().message());
     if (opt_.verify_all) {
-      Result<SegmentPacket> packet = decode_segment(chunk.data() + kChunkHeaderSize, h.length, opt_.limits, what);
+      Result<SegmentPacket> packet =
+          decode_segment(chunk.data() + kChunkHeaderSize, h.length, opt_.limits, st_.file_minor, what);
       if (!packet.ok()) return skip_segment(at, packet.status().message());
       const std::vector<int64_t>& t = packet->info.timestamps;
       if (!st_.segments.empty() && t.front() < st_.last_timestamp)

@@ -15,6 +15,7 @@ struct ScanState {
   uint64_t pos = 0;  // the next chunk boundary to look at (0: the signature)
   bool have_header = false;
   StreamHeader header;
+  uint16_t file_minor = 0;                                   // the file's minor format version
   std::vector<std::pair<uint64_t, uint64_t>> prefix_chunks;  // offset, size: the stream header, then ancillary chunks
   std::vector<std::string> metadata;                         // of the prefix
   bool in_prefix = true;                                     // no segment, index or footer yet
@@ -59,6 +60,7 @@ struct IndexLookup {
 };
 // `data_begin` is where the prefix ends (the first segment, or the index).
 // Reads the footer, the index and the headers of the first and last segment.
-Result<IndexLookup> lookup_index(const RandomAccess& src, uint64_t data_begin, const ContainerLimits& limits);
+Result<IndexLookup> lookup_index(const RandomAccess& src, uint64_t data_begin, const ContainerLimits& limits,
+                                 uint16_t file_minor);
 
 }  // namespace ultron::ult

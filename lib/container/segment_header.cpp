@@ -23,7 +23,7 @@ size_t varint_size(uint64_t v) {
 }  // namespace
 
 Result<SegmentFixed> decode_segment_fixed(const uint8_t* fixed, uint64_t payload_size, const ContainerLimits& limits,
-                                          const std::string& what) {
+                                          uint16_t file_minor, const std::string& what) {
   if (payload_size < kSegmentFixedSize)
     return truncated(what + ": " + std::to_string(payload_size) + " payload bytes, a segment needs at least " +
                      std::to_string(kSegmentFixedSize));
@@ -42,7 +42,7 @@ Result<SegmentFixed> decode_segment_fixed(const uint8_t* fixed, uint64_t payload
     return truncated(what + ": " + std::to_string(s.frame_count) + " frames need at least " +
                      std::to_string(s.frame_count - 1) + " bytes of timestamp deltas, the payload has " +
                      std::to_string(payload_size - kSegmentFixedSize) + " after the fixed fields");
-  if (flags != 0) return corrupt(what + ": flags " + std::to_string(flags) + " use reserved bits (must be zero)");
+  ULTRON_RETURN_IF_ERROR(check_reserved(what, "flags", flags, file_minor));
   if (s.first_frame > std::numeric_limits<uint64_t>::max() - s.frame_count)
     return corrupt(what + ": first frame " + std::to_string(s.first_frame) + " overflows");
   return s;
@@ -75,8 +75,8 @@ void encode_segment_header(const SegmentInfo& info, std::vector<uint8_t>& out) {
 }
 
 Result<SegmentPacket> decode_segment(const uint8_t* payload, size_t size, const ContainerLimits& limits,
-                                     const std::string& what) {
-  ULTRON_ASSIGN_OR_RETURN(const SegmentFixed s, decode_segment_fixed(payload, size, limits, what));
+                                     uint16_t file_minor, const std::string& what) {
+  ULTRON_ASSIGN_OR_RETURN(const SegmentFixed s, decode_segment_fixed(payload, size, limits, file_minor, what));
   ByteReader r(payload, size, what);
   r.skip(kSegmentFixedSize);
   SegmentPacket p;

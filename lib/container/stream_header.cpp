@@ -11,6 +11,14 @@ bool operator==(const StreamHeader& a, const StreamHeader& b) {
 
 namespace ult {
 
+Status check_reserved(const std::string& what, const char* name, uint64_t value, uint16_t file_minor) {
+  if (value == 0) return ok_status();
+  const std::string m = what + ": " + name + " " + std::to_string(value) + " uses reserved bits";
+  if (file_minor > kVersionMinor)
+    return unsupported(m + " (defined by format version 1." + std::to_string(file_minor) + ", not by this reader)");
+  return corrupt(m + " (must be zero)");
+}
+
 Status check_stream_header(const StreamHeader& h, const ContainerLimits& limits) {
   if (h.timebase_num == 0 || h.timebase_den == 0)
     return invalid_argument("stream header: time base " + std::to_string(h.timebase_num) + "/" +
@@ -42,7 +50,7 @@ std::vector<uint8_t> encode_stream_header(const StreamHeader& h) {
 }
 
 Result<StreamHeader> decode_stream_header(const uint8_t* payload, size_t size, const ContainerLimits& limits,
-                                          const std::string& what) {
+                                          const std::string& what, uint16_t* file_minor) {
   ByteReader r(payload, size, what);
   const uint16_t major = r.u16();
   const uint16_t minor = r.u16();
@@ -50,14 +58,6 @@ Result<StreamHeader> decode_stream_header(const uint8_t* payload, size_t size, c
   if (major != kVersionMajor)
     return unsupported(what + ": format version " + std::to_string(major) + "." + std::to_string(minor) +
                        " (this reader reads version " + std::to_string(kVersionMajor) + ".x)");
-  // Bits a later minor version may define: zero is checked in files of the
-  // versions we know, and a set bit in a newer file means "not for us".
-  const bool newer = minor > kVersionMinor;
-  auto reserved = [&](const char* name, uint64_t value) -> Status {
-    if (value == 0) return ok_status();
-    const std::string m = what + ": " + name + " " + std::to_string(value) + " uses reserved bits";
-    return newer ? unsupported(m + " of format version 1." + std::to_string(minor)) : corrupt(m + " (must be zero)");
-  };
   StreamHeader h;
   const uint32_t flags = r.u32();
   h.timebase_num = r.u32();
@@ -68,16 +68,18 @@ Result<StreamHeader> decode_stream_header(const uint8_t* payload, size_t size, c
   h.attributes = r.u32();
   const uint64_t config_size = r.count(r.u32(), limits.max_codec_config, 1, "codec config size");
   if (!r.ok()) return r.status();
-  ULTRON_RETURN_IF_ERROR(reserved("flags", flags));
-  ULTRON_RETURN_IF_ERROR(reserved("reserved field", reserved16));
-  ULTRON_RETURN_IF_ERROR(reserved("attributes", h.attributes & ~static_cast<uint32_t>(kAttributesKnown)));
+  ULTRON_RETURN_IF_ERROR(check_reserved(what, "flags", flags, minor));
+  ULTRON_RETURN_IF_ERROR(check_reserved(what, "reserved field", reserved16, minor));
+  ULTRON_RETURN_IF_ERROR(
+      check_reserved(what, "attributes", h.attributes & ~static_cast<uint32_t>(kAttributesKnown), minor));
   if (h.timebase_num == 0 || h.timebase_den == 0)
     return corrupt(what + ": time base " + std::to_string(h.timebase_num) + "/" + std::to_string(h.timebase_den) +
                    " has a zero term");
   const uint8_t* config = r.bytes(config_size);
   h.codec_config.assign(config, config + config_size);
   // Fields a later minor version appends come after the config.
-  if (!newer) ULTRON_RETURN_IF_ERROR(r.finish());
+  if (minor <= kVersionMinor) ULTRON_RETURN_IF_ERROR(r.finish());
+  if (file_minor) *file_minor = minor;
   return h;
 }
 

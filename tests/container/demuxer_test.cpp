@@ -102,11 +102,12 @@ TEST(Demuxer, ACorruptSegmentIsReportedAndSkipped) {
   const auto events = demux_events(b, {3});
   const std::string at = std::to_string(f.index[2].offset);
   const std::string end = std::to_string(f.index[2].offset + f.index[2].size - 1);
-  EXPECT_EQ(events[5], "@" + at + " error segment 2 at byte " + at + ": checksum mismatch; bytes " + at + "-" + end +
-                           " skipped")
+  EXPECT_EQ(events[5],
+            "@" + at + " error segment 2 at byte " + at + ": checksum mismatch; bytes " + at + "-" + end + " skipped")
       << join(events);
   size_t segments = 0;
-  for (const std::string& e : events) segments += e.find(" segment ") != std::string::npos && e.find("error") == std::string::npos;
+  for (const std::string& e : events)
+    segments += e.find(" segment ") != std::string::npos && e.find("error") == std::string::npos;
   EXPECT_EQ(segments, 3u);
   EXPECT_EQ(events.back(), "status ok ");  // the index still lists segment 2, which is right
 }

@@ -83,8 +83,7 @@ TEST(Golden, ReaderReadsVersion1) {
     EXPECT_TRUE((*r)->problems().empty());
     EXPECT_EQ((*r)->header(), golden_header());
     EXPECT_EQ((*r)->metadata(), std::vector<std::string>{R"({"source":"golden"})"});
-    const std::vector<IndexEntry> expected = {
-        {0, 94, 54, 0, 3, 0}, {1, 148, 54, 3, 2, 100}, {2, 202, 48, 5, 1, 300}};
+    const std::vector<IndexEntry> expected = {{0, 94, 54, 0, 3, 0}, {1, 148, 54, 3, 2, 100}, {2, 202, 48, 5, 1, 300}};
     EXPECT_EQ((*r)->segments(), expected);
     EXPECT_EQ((*r)->total_frames(), 6u);
     const std::vector<SegmentPacket> segments = golden_segments();

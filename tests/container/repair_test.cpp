@@ -1,7 +1,6 @@
 // repair_file: a crashed writer's file gets its index and footer back with no
 // complete segment lost; files it cannot fix are left alone.
 #include <gtest/gtest.h>
-
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -74,9 +73,9 @@ TEST(Repair, RefusesDamageItCannotFixAndTouchesNothing) {
   auto outcome = repair_file(path);
   ASSERT_FALSE(outcome.ok());
   EXPECT_EQ(outcome.status().code(), ErrorCode::kCorrupt);
-  EXPECT_NE(outcome.status().message().find("segment 1 at byte " + std::to_string(f.index[1].offset) +
-                                            ": checksum mismatch"),
-            std::string::npos)
+  EXPECT_NE(
+      outcome.status().message().find("segment 1 at byte " + std::to_string(f.index[1].offset) + ": checksum mismatch"),
+      std::string::npos)
       << outcome.status().message();
   EXPECT_EQ(test::read_file(path), b);
   test::write_file(path, {'n', 'o', 'p', 'e'});

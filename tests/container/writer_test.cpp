@@ -1,6 +1,5 @@
 // UltWriter: what it accepts, what it refuses, and that it only appends.
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <thread>
@@ -141,7 +140,8 @@ TEST(UltWriter, WritesToAPipeThatADemuxerReads) {
     auto w = UltWriter::create(sink, test::test_header());
     ASSERT_TRUE(w.ok());
     uint64_t frame = 0;
-    for (uint64_t n = 0; n < 20; ++n, frame += 3) ASSERT_TRUE((*w)->write_segment(test::test_segment(n, frame, 3, 3000)).ok());
+    for (uint64_t n = 0; n < 20; ++n, frame += 3)
+      ASSERT_TRUE((*w)->write_segment(test::test_segment(n, frame, 3, 3000)).ok());
     ASSERT_TRUE((*w)->close().ok());
   }
   reader.join();

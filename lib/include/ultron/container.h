@@ -179,6 +179,7 @@ class UltReader {
   // End of the last complete, valid chunk that is neither index nor footer:
   // where `verify --repair` appends the index.
   uint64_t data_end() const;
+  uint16_t format_minor_version() const;  // of format version 1 (the major is always 1)
   // Problems met while opening (a bad chunk skipped during a scan, an index
   // that disagrees with the chunks).
   const std::vector<ChunkProblem>& problems() const;
