@@ -6,6 +6,9 @@
 
 namespace ultron::cli {
 void register_synth(CLI::App& root, int& exit_code);
+void register_info(CLI::App& root, int& exit_code);
+void register_cut(CLI::App& root, int& exit_code);
+void register_verify(CLI::App& root, int& exit_code);
 #ifdef ULTRON_HAVE_ENCODER
 void register_eval(CLI::App& root, int& exit_code);
 #endif
@@ -19,6 +22,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
   ultron::cli::register_synth(app, exit_code);
+  ultron::cli::register_info(app, exit_code);
+  ultron::cli::register_cut(app, exit_code);
+  ultron::cli::register_verify(app, exit_code);
 #ifdef ULTRON_HAVE_ENCODER
   ultron::cli::register_eval(app, exit_code);
 #endif
