@@ -102,8 +102,14 @@ Result<SegmentFixed> decode_segment_fixed(const uint8_t* fixed, uint64_t payload
 Status check_segment_info(const SegmentInfo& info, const ContainerLimits& limits);
 // Appends the container header of a segment payload (fixed part and deltas).
 void encode_segment_header(const SegmentInfo& info, std::vector<uint8_t>& out);
+// Fills `info` from a segment payload and returns where the codec payload starts.
+Result<size_t> decode_segment_info(const uint8_t* payload, size_t size, const ContainerLimits& limits,
+                                   uint16_t file_minor, const std::string& what, SegmentInfo* info);
 Result<SegmentPacket> decode_segment(const uint8_t* payload, size_t size, const ContainerLimits& limits,
                                      uint16_t file_minor, const std::string& what);
+// The same from a whole (verified) chunk, whose buffer becomes the payload.
+Result<SegmentPacket> decode_segment_chunk(std::vector<uint8_t> chunk, const ContainerLimits& limits,
+                                           uint16_t file_minor, const std::string& what);
 IndexEntry entry_for(const SegmentFixed& s, uint64_t offset, uint64_t chunk_size);
 
 // ---- index.cpp ----

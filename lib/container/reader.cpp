@@ -127,11 +127,10 @@ Result<std::vector<uint8_t>> UltReader::read_segment_chunk(size_t i) const {
 }
 
 Result<SegmentPacket> UltReader::read_segment(size_t i) const {
-  ULTRON_ASSIGN_OR_RETURN(const std::vector<uint8_t> chunk, read_segment_chunk(i));
+  ULTRON_ASSIGN_OR_RETURN(std::vector<uint8_t> chunk, read_segment_chunk(i));
   const IndexEntry& e = impl_->st.segments[i];
-  return ult::decode_segment(chunk.data() + ult::kChunkHeaderSize, chunk.size() - ult::kChunkOverhead, impl_->limits,
-                             impl_->st.file_minor,
-                             "segment " + std::to_string(e.number) + " at byte " + std::to_string(e.offset));
+  return ult::decode_segment_chunk(std::move(chunk), impl_->limits, impl_->st.file_minor,
+                                   "segment " + std::to_string(e.number) + " at byte " + std::to_string(e.offset));
 }
 
 Result<std::vector<uint8_t>> UltReader::read_prefix() const {

@@ -70,9 +70,23 @@ class Scanner {
   bool looks_like_boundary(uint64_t at) {
     if (at == size()) return true;
     if (size() - at < kChunkHeaderSize) return false;
-    uint8_t raw[kChunkHeaderSize];
-    if (!src_.read(at, kChunkHeaderSize, raw).ok()) return false;
-    return is_signature(raw) || plausible_header(parse_chunk_header(raw), opt_.limits);
+    if (!read_head(at, &ahead_).ok()) return false;
+    return is_signature(ahead_.data()) || plausible_header(parse_chunk_header(ahead_.data()), opt_.limits);
+  }
+
+  // The first bytes of the chunk at `at` (its header and a segment's fixed
+  // fields). The look past a segment reads what the next step needs, so a
+  // walk costs one read per chunk, not two.
+  Status read_head(uint64_t at, std::vector<uint8_t>* out) {
+    const size_t n = static_cast<size_t>(std::min<uint64_t>(size() - at, kChunkHeaderSize + kSegmentFixedSize));
+    if (out != &ahead_ && ahead_at_ == at && ahead_.size() == n) {
+      *out = ahead_;
+      return ok_status();
+    }
+    out->resize(n);
+    ULTRON_RETURN_IF_ERROR(src_.read(at, n, out->data()));
+    if (out == &ahead_) ahead_at_ = at;
+    return ok_status();
   }
 
   // The chunk at `at` is unusable: carry on at the next valid chunk, or stop
@@ -95,8 +109,8 @@ class Scanner {
     const uint64_t avail = size() - at;
     if (avail < kChunkHeaderSize)
       return skip_bad(at, "chunk" + at_byte(at), "incomplete chunk header (" + std::to_string(avail) + " bytes)");
-    std::vector<uint8_t> chunk(static_cast<size_t>(std::min<uint64_t>(avail, kChunkHeaderSize + kSegmentFixedSize)));
-    ULTRON_RETURN_IF_ERROR(src_.read(at, chunk.size(), chunk.data()));
+    std::vector<uint8_t> chunk;
+    ULTRON_RETURN_IF_ERROR(read_head(at, &chunk));
     if (is_signature(chunk.data())) {
       problem(at, "another stream begins" + at_byte(at) + " (concatenated files): only the first is read");
       st_.done = true;
@@ -174,10 +188,11 @@ class Scanner {
     // A valid checksum over a bad header: the writer was wrong, the chunk is unusable.
     if (!fixed.ok()) return skip_segment(at, fixed.status().message());
     if (opt_.verify_all) {
-      Result<SegmentPacket> packet =
-          decode_segment(chunk.data() + kChunkHeaderSize, h.length, opt_.limits, st_.file_minor, what);
-      if (!packet.ok()) return skip_segment(at, packet.status().message());
-      const std::vector<int64_t>& t = packet->info.timestamps;
+      SegmentInfo info;
+      Result<size_t> parsed =
+          decode_segment_info(chunk.data() + kChunkHeaderSize, h.length, opt_.limits, st_.file_minor, what, &info);
+      if (!parsed.ok()) return skip_segment(at, parsed.status().message());
+      const std::vector<int64_t>& t = info.timestamps;
       if (!st_.segments.empty() && t.front() < st_.last_timestamp)
         problem(at, what + ": starts at time " + std::to_string(t.front()) +
                         ", before the last frame of the previous segment (" + std::to_string(st_.last_timestamp) + ")");
@@ -242,6 +257,8 @@ class Scanner {
   const RandomAccess& src_;
   ScanState& st_;
   const ScanOptions& opt_;
+  std::vector<uint8_t> ahead_;
+  uint64_t ahead_at_ = ~uint64_t{0};
 };
 
 }  // namespace

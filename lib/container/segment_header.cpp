@@ -74,16 +74,16 @@ void encode_segment_header(const SegmentInfo& info, std::vector<uint8_t>& out) {
     w.varint(static_cast<uint64_t>(info.timestamps[i]) - static_cast<uint64_t>(info.timestamps[i - 1]));
 }
 
-Result<SegmentPacket> decode_segment(const uint8_t* payload, size_t size, const ContainerLimits& limits,
-                                     uint16_t file_minor, const std::string& what) {
+Result<size_t> decode_segment_info(const uint8_t* payload, size_t size, const ContainerLimits& limits,
+                                   uint16_t file_minor, const std::string& what, SegmentInfo* info) {
   ULTRON_ASSIGN_OR_RETURN(const SegmentFixed s, decode_segment_fixed(payload, size, limits, file_minor, what));
   ByteReader r(payload, size, what);
   r.skip(kSegmentFixedSize);
-  SegmentPacket p;
-  p.info.number = s.number;
-  p.info.first_frame = s.first_frame;
-  p.info.timestamps.reserve(s.frame_count);
-  p.info.timestamps.push_back(s.first_timestamp);
+  info->number = s.number;
+  info->first_frame = s.first_frame;
+  info->timestamps.clear();
+  info->timestamps.reserve(s.frame_count);
+  info->timestamps.push_back(s.first_timestamp);
   int64_t t = s.first_timestamp;
   for (uint32_t i = 1; i < s.frame_count; ++i) {
     const size_t at = r.position();
@@ -95,11 +95,29 @@ Result<SegmentPacket> decode_segment(const uint8_t* payload, size_t size, const 
     if (delta > static_cast<uint64_t>(std::numeric_limits<int64_t>::max() - t))
       return corrupt(what + ": timestamp of frame " + std::to_string(i) + " overflows 64 bits");
     t += static_cast<int64_t>(delta);
-    p.info.timestamps.push_back(t);
+    info->timestamps.push_back(t);
   }
-  const size_t rest = r.remaining();
-  const uint8_t* codec = r.bytes(rest);
-  p.payload.assign(codec, codec + rest);
+  return r.position();
+}
+
+Result<SegmentPacket> decode_segment(const uint8_t* payload, size_t size, const ContainerLimits& limits,
+                                     uint16_t file_minor, const std::string& what) {
+  SegmentPacket p;
+  ULTRON_ASSIGN_OR_RETURN(const size_t codec, decode_segment_info(payload, size, limits, file_minor, what, &p.info));
+  p.payload.assign(payload + codec, payload + size);
+  return p;
+}
+
+Result<SegmentPacket> decode_segment_chunk(std::vector<uint8_t> chunk, const ContainerLimits& limits,
+                                           uint16_t file_minor, const std::string& what) {
+  SegmentPacket p;
+  const size_t payload_size = chunk.size() - kChunkOverhead;
+  ULTRON_ASSIGN_OR_RETURN(const size_t codec, decode_segment_info(chunk.data() + kChunkHeaderSize, payload_size, limits,
+                                                                  file_minor, what, &p.info));
+  // The chunk's buffer becomes the payload's: a segment of megabytes is not copied again.
+  chunk.resize(kChunkHeaderSize + payload_size);
+  chunk.erase(chunk.begin(), chunk.begin() + static_cast<ptrdiff_t>(kChunkHeaderSize + codec));
+  p.payload = std::move(chunk);
   return p;
 }
 
