@@ -74,7 +74,9 @@ void append_index_and_footer(std::vector<uint8_t>& out, const std::vector<IndexE
 
 std::string sequence_error(const IndexEntry& prev, const IndexEntry& next) {
   const std::string n = "segment " + std::to_string(next.number);
-  if (next.number != prev.number + 1) return n + " follows segment " + std::to_string(prev.number);
+  // (No segment can follow the largest number.)
+  if (prev.number == ~uint64_t{0} || next.number != prev.number + 1)
+    return n + " follows segment " + std::to_string(prev.number);
   if (next.first_frame != prev.first_frame + prev.frame_count)
     return n + " starts at frame " + std::to_string(next.first_frame) + ", segment " + std::to_string(prev.number) +
            " ends before frame " + std::to_string(prev.first_frame + prev.frame_count);

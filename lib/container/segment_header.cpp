@@ -54,6 +54,9 @@ Status check_segment_info(const SegmentInfo& info, const ContainerLimits& limits
   if (n > limits.max_frames_per_segment)
     return invalid_argument("segment " + std::to_string(info.number) + " has " + std::to_string(n) +
                             " frames, over the limit " + std::to_string(limits.max_frames_per_segment));
+  if (info.first_frame > std::numeric_limits<uint64_t>::max() - n)
+    return invalid_argument("segment " + std::to_string(info.number) + ": first frame " +
+                            std::to_string(info.first_frame) + " overflows");
   for (size_t i = 1; i < n; ++i) {
     if (info.timestamps[i] < info.timestamps[i - 1])
       return invalid_argument("segment " + std::to_string(info.number) + ": timestamp of frame " + std::to_string(i) +

@@ -2,6 +2,7 @@
 // last byte arrives, and recovery from damage.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "ult_test_util.h"
@@ -33,16 +34,16 @@ std::vector<std::pair<std::string, std::vector<uint8_t>>> streams() {
   b = f.bytes;
   b.resize(f.index[3].offset + 20);
   out.emplace_back("torn", b);
-  b = f.bytes;
-  const std::vector<uint8_t> junk = test::test_payload(7, 123);
-  b.insert(b.begin() + static_cast<ptrdiff_t>(f.index[1].offset), junk.begin(), junk.end());
-  out.emplace_back("garbage between chunks", b);
+  out.emplace_back("garbage between chunks", test::with_garbage(f.bytes, f.index[1].offset, 123));
   b = f.bytes;
   b.insert(b.end(), f.bytes.begin(), f.bytes.end());
   out.emplace_back("chained", b);
   b = f.bytes;
   b.push_back('x');
   out.emplace_back("trailing", b);
+  b = test::slice(f.bytes, 0, f.index[2].offset + 30);  // a crashed writer's file, then a new stream
+  b.insert(b.end(), f.bytes.begin(), f.bytes.end());
+  out.emplace_back("torn then chained", b);
   return out;
 }
 
@@ -114,11 +115,8 @@ TEST(Demuxer, ACorruptSegmentIsReportedAndSkipped) {
 
 TEST(Demuxer, ResynchronisesAfterGarbage) {
   const TestFile f = make_file();
-  std::vector<uint8_t> b = f.bytes;
-  const std::vector<uint8_t> junk = test::test_payload(3, 500);
   const uint64_t at = f.index[3].offset;
-  b.insert(b.begin() + static_cast<ptrdiff_t>(at), junk.begin(), junk.end());
-  const auto events = demux_events(b, {});
+  const auto events = demux_events(test::with_garbage(f.bytes, at, 500), {});
   bool reported = false;
   size_t segments = 0;
   for (const std::string& e : events) {
@@ -129,6 +127,30 @@ TEST(Demuxer, ResynchronisesAfterGarbage) {
   }
   EXPECT_TRUE(reported) << join(events);
   EXPECT_EQ(segments, 4u) << join(events);
+}
+
+// A writer that crashed and restarted onto the same pipe: the torn segment is
+// reported, and the new stream starts at its signature.
+TEST(Demuxer, AStreamAfterATornOneStartsAtItsSignature) {
+  const TestFile f = make_file();
+  const uint64_t torn = f.index[2].offset;
+  std::vector<uint8_t> b = test::slice(f.bytes, 0, torn + 30);
+  b.insert(b.end(), f.bytes.begin(), f.bytes.end());
+  const auto events = demux_events(b, {64});
+  const std::string second_header = "@" + std::to_string(torn + 30 + 8) + " header TEST";
+  size_t headers = 0, segments = 0;
+  bool reported = false;
+  for (const std::string& e : events) {
+    headers += e.find(" header ") != std::string::npos;
+    segments += e.find(" segment ") != std::string::npos && e.find(" error ") == std::string::npos;
+    reported =
+        reported || e.rfind("@" + std::to_string(torn) + " error segment 2 at byte " + std::to_string(torn), 0) == 0;
+  }
+  EXPECT_EQ(headers, 2u) << join(events);
+  EXPECT_EQ(segments, 2u + 4u) << join(events);
+  EXPECT_TRUE(reported) << join(events);
+  EXPECT_NE(std::find(events.begin(), events.end(), second_header), events.end()) << join(events);
+  EXPECT_EQ(events.back(), "status ok ");
 }
 
 TEST(Demuxer, GarbageInsteadOfAStreamIsAnError) {

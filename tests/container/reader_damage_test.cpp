@@ -234,11 +234,9 @@ TEST(UltReaderDamage, GarbageAndEmptyInputAreClearErrors) {
 
 TEST(UltReaderDamage, GarbageBetweenChunksIsSkippedWithItsRange) {
   const TestFile f = make_file();
-  std::vector<uint8_t> b = f.bytes;
-  const std::vector<uint8_t> junk = test::test_payload(99, 300);
   const uint64_t at = f.index[2].offset;
-  b.insert(b.begin() + static_cast<ptrdiff_t>(at), junk.begin(), junk.end());
-  auto r = UltReader::open_bytes(b);  // the footer's index now points into the wrong place
+  auto r = UltReader::open_bytes(
+      test::with_garbage(f.bytes, at, 300));  // the footer's index now points into the wrong place
   ASSERT_TRUE(r.ok());
   ASSERT_EQ((*r)->segments().size(), 4u) << problems_text(**r);
   for (size_t i = 0; i < 4; ++i) EXPECT_TRUE((*r)->read_segment(i).ok());

@@ -72,6 +72,13 @@ std::vector<uint8_t> slice(const std::vector<uint8_t>& bytes, uint64_t offset, u
                               bytes.begin() + static_cast<ptrdiff_t>(offset + size));
 }
 
+std::vector<uint8_t> with_garbage(const std::vector<uint8_t>& bytes, uint64_t at, size_t n) {
+  std::vector<uint8_t> out = bytes;
+  const std::vector<uint8_t> junk = test_payload(at * 31 + n, n);
+  out.insert(out.begin() + static_cast<ptrdiff_t>(at), junk.begin(), junk.end());
+  return out;
+}
+
 namespace {
 uint32_t type_code(const std::string& type) { return make_fourcc(type[0], type[1], type[2], type[3]); }
 uint64_t load(const std::vector<uint8_t>& b, uint64_t at, int n) {

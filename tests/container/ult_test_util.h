@@ -35,6 +35,8 @@ TestFile make_file(const FileSpec& spec = {});
 
 // The segment chunk bytes of entry `e` in `bytes`.
 std::vector<uint8_t> slice(const std::vector<uint8_t>& bytes, uint64_t offset, uint64_t size);
+// `bytes` with `n` pseudo-random bytes inserted at `at` (garbage between chunks).
+std::vector<uint8_t> with_garbage(const std::vector<uint8_t>& bytes, uint64_t at, size_t n);
 // A whole chunk with a valid checksum (for files built by hand).
 std::vector<uint8_t> chunk(const std::string& type, const std::vector<uint8_t>& payload);
 // Rewrites the checksum of the chunk at `offset` after its payload was edited.
