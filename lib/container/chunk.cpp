@@ -76,12 +76,14 @@ uint64_t chunk_checksum(uint32_t type, const uint8_t* payload, size_t size) {
 
 bool checksum_matches(const uint8_t* chunk, size_t size) {
   if (size < kChunkOverhead) return false;
-#ifdef ULTRON_FUZZING_BUILD
-  return true;  // so fuzzers reach the parsers behind the checksum
-#else
   const size_t payload = size - kChunkOverhead;
   const uint64_t stored = load_u64(chunk + kChunkHeaderSize + payload);
-  return stored == chunk_checksum(load_u32(chunk + 4), chunk + kChunkHeaderSize, payload);
+  const bool match = stored == chunk_checksum(load_u32(chunk + 4), chunk + kChunkHeaderSize, payload);
+#ifdef ULTRON_FUZZING_BUILD
+  (void)match;
+  return true;  // so fuzzers, which cannot forge checksums, reach the parsers behind them
+#else
+  return match;
 #endif
 }
 

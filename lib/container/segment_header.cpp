@@ -95,9 +95,10 @@ Result<size_t> decode_segment_info(const uint8_t* payload, size_t size, const Co
     // One encoding per value, so that a file has one byte form.
     if (r.position() - at != varint_size(delta))
       return corrupt(what + ": timestamp delta of frame " + std::to_string(i) + " is not minimally encoded");
-    if (delta > static_cast<uint64_t>(std::numeric_limits<int64_t>::max() - t))
-      return corrupt(what + ": timestamp of frame " + std::to_string(i) + " overflows 64 bits");
-    t += static_cast<int64_t>(delta);
+    // In unsigned arithmetic, so that the check itself cannot overflow when t < 0.
+    const uint64_t headroom = static_cast<uint64_t>(std::numeric_limits<int64_t>::max()) - static_cast<uint64_t>(t);
+    if (delta > headroom) return corrupt(what + ": timestamp of frame " + std::to_string(i) + " overflows 64 bits");
+    t = static_cast<int64_t>(static_cast<uint64_t>(t) + delta);
     info->timestamps.push_back(t);
   }
   return r.position();

@@ -2,6 +2,8 @@
 // hand-made chunks: the worked checksum, versions and reserved bits.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "ult_test_util.h"
 #include "ultron/checksum.h"
 
@@ -107,6 +109,32 @@ TEST(Format, SegmentFlagsAreReserved) {
   ASSERT_EQ((*r)->problems().size(), 1u);
   EXPECT_EQ((*r)->problems()[0].message, "segment 1 at byte " + std::to_string(f.index[1].offset) +
                                              ": flags 1 uses reserved bits (must be zero) (segment skipped)");
+}
+
+TEST(Format, TimestampsUseTheWholeSignedRange) {
+  MemoryByteSink sink;
+  auto w = UltWriter::create(sink, test::test_header());
+  const int64_t lo = std::numeric_limits<int64_t>::min(), hi = std::numeric_limits<int64_t>::max();
+  SegmentPacket p = test::test_segment(0, 0, 3, 4);
+  p.info.timestamps = {lo, -1, hi};
+  ASSERT_TRUE((*w)->write_segment(p).ok());
+  auto r = UltReader::open_bytes(sink.bytes, {}, OpenMode::kVerify);
+  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE((*r)->problems().empty()) << (*r)->problems()[0].message;
+  auto back = (*r)->read_segment(0);
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->info.timestamps, p.info.timestamps);
+  // Moving the first time up by one makes the last one overflow.
+  std::vector<uint8_t> b = sink.bytes;
+  const uint64_t first = (*r)->segments()[0].offset + 8 + 24;
+  test::put_u64(b, first, static_cast<uint64_t>(lo + 1));
+  test::reseal_chunk(b, (*r)->segments()[0].offset);
+  auto bad = UltReader::open_bytes(b, {}, OpenMode::kVerify);
+  ASSERT_TRUE(bad.ok());
+  EXPECT_TRUE((*bad)->segments().empty());
+  ASSERT_EQ((*bad)->problems().size(), 1u);
+  EXPECT_NE((*bad)->problems()[0].message.find("timestamp of frame 2 overflows 64 bits"), std::string::npos)
+      << (*bad)->problems()[0].message;
 }
 
 TEST(Format, NonMinimalVarintsAreRejected) {

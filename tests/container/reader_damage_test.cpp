@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <random>
+
 #include "ult_test_util.h"
 
 namespace ultron {
@@ -312,6 +314,61 @@ TEST(UltReaderDamage, RefreshSeesTheFooterWhenTheWriterCloses) {
   ASSERT_TRUE((*r)->refresh().ok());
   EXPECT_EQ((*r)->segments().size(), 4u);
   std::remove(path.c_str());
+}
+
+// Random damage of every kind at once (flips, overwrites, cuts, insertions):
+// nothing crashes, and whatever still reads as a segment is exactly the
+// segment that was written, in both readers and after a splice.
+TEST(UltReaderDamage, RandomDamageNeverYieldsAWrongSegment) {
+  test::FileSpec spec;
+  spec.segments = 6;
+  const TestFile f = make_file(spec);
+  std::mt19937 rng(7);
+  auto original = [&](const SegmentPacket& p) {
+    return p.info.number < f.segments.size() && p.info == f.segments[p.info.number].info &&
+           p.payload == f.segments[p.info.number].payload;
+  };
+  size_t good_reads = 0, good_demuxed = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::vector<uint8_t> b = f.bytes;
+    for (int k = 1 + static_cast<int>(rng() % 4); k > 0 && !b.empty(); --k) {
+      const size_t at = rng() % b.size();
+      switch (rng() % 4) {
+        case 0: b[at] ^= static_cast<uint8_t>(1u << (rng() % 8)); break;
+        case 1: b[at] = static_cast<uint8_t>(rng()); break;
+        case 2: b.resize(at); break;
+        default: b = test::with_garbage(b, at, 1 + rng() % 60); break;
+      }
+    }
+    for (OpenMode mode : {OpenMode::kFast, OpenMode::kVerify}) {
+      auto r = UltReader::open_bytes(b, {}, mode);
+      if (!r.ok()) continue;
+      for (size_t i = 0; i < (*r)->segments().size(); ++i) {
+        auto p = (*r)->read_segment(i);
+        if (!p.ok()) continue;
+        EXPECT_TRUE(original(*p)) << "trial " << trial << " segment " << i;
+        ++good_reads;
+      }
+      if (!(*r)->segments().empty()) {
+        auto cut = splice_segments(**r, 0, (*r)->segments().size() - 1);
+        if (cut.ok()) {
+          auto s = UltReader::open_bytes(*cut, {}, OpenMode::kVerify);
+          ASSERT_TRUE(s.ok()) << "trial " << trial << ": a splice must always be readable";
+          EXPECT_TRUE((*s)->problems().empty()) << "trial " << trial << ": " << (*s)->problems()[0].message;
+        }
+      }
+    }
+    Demuxer d;
+    if (d.feed(b.data(), b.size()).ok()) (void)d.finish();
+    while (auto e = d.next()) {
+      if (e->kind != Demuxer::Event::Kind::kSegment) continue;
+      EXPECT_TRUE(original(e->segment)) << "trial " << trial;
+      ++good_demuxed;
+    }
+  }
+  // Most damage leaves most segments intact: the loop above checked real segments, not nothing.
+  EXPECT_GT(good_reads, 400 * 2 * 2);
+  EXPECT_GT(good_demuxed, 400 * 2);
 }
 
 }  // namespace
