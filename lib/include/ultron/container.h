@@ -170,6 +170,8 @@ class UltReader {
   ~UltReader();
 
   const StreamHeader& header() const;
+  // With a trusted index (kFast), its entries: a damaged segment shows up
+  // when it is read. Otherwise the valid segment chunks the walk found.
   const std::vector<IndexEntry>& segments() const;
   // The metadata chunks before the first segment (those every splice keeps).
   std::vector<std::string> metadata() const;
@@ -181,7 +183,8 @@ class UltReader {
   uint64_t data_end() const;
   uint16_t format_minor_version() const;  // of format version 1 (the major is always 1)
   // Problems met while opening (a bad chunk skipped during a scan, an index
-  // that disagrees with the chunks).
+  // that disagrees with the chunks), then the unusable tail if any (an
+  // incomplete last chunk: torn by a crash, or still being written).
   const std::vector<ChunkProblem>& problems() const;
 
   // Reads and verifies segment `i` (position in segments()).
@@ -211,12 +214,12 @@ class Demuxer {
 
   struct Event {
     enum class Kind { kHeader, kMetadata, kSegment, kIndex, kEnd, kError } kind;
-    StreamHeader header;          // kHeader
+    StreamHeader header;          // kHeader (also starts each chained stream)
     std::string metadata;         // kMetadata
     SegmentPacket segment;        // kSegment
-    std::vector<IndexEntry> index;  // kIndex
+    std::vector<IndexEntry> index;  // kIndex (offsets from the stream's own signature)
     Status error;                 // kError: a bad chunk that was skipped (parsing goes on)
-    uint64_t offset = 0;          // stream offset of the chunk
+    uint64_t offset = 0;          // offset of the chunk in all the bytes fed
   };
 
   // Consumes all of `data`; fatal errors (not a .ult, unsupported version)
