@@ -6,6 +6,9 @@
 
 namespace ultron::cli {
 void register_synth(CLI::App& root, int& exit_code);
+void register_info(CLI::App& root, int& exit_code);
+void register_cut(CLI::App& root, int& exit_code);
+void register_verify(CLI::App& root, int& exit_code);
 void register_decode(CLI::App& root, int& exit_code);
 void register_extract_key(CLI::App& root, int& exit_code);
 #ifdef ULTRON_HAVE_ENCODER
@@ -26,6 +29,9 @@ int main(int argc, char** argv) {
   ultron::cli::register_encode(app, exit_code);
 #endif
   ultron::cli::register_decode(app, exit_code);
+  ultron::cli::register_info(app, exit_code);
+  ultron::cli::register_cut(app, exit_code);
+  ultron::cli::register_verify(app, exit_code);
   ultron::cli::register_extract_key(app, exit_code);
 #ifdef ULTRON_HAVE_ENCODER
   ultron::cli::register_eval(app, exit_code);
