@@ -109,8 +109,11 @@ void put_u64(std::vector<uint8_t>& bytes, uint64_t offset, uint64_t value) { sto
 void put_u32(std::vector<uint8_t>& bytes, uint64_t offset, uint32_t value) { store(bytes, offset, value, 4); }
 
 std::string temp_path(const std::string& name) {
+  // Memory when it is there: repair tests fsync hundreds of times, which on a
+  // shared disk costs seconds and tests nothing more.
   const char* dir = std::getenv("TMPDIR");
-  return std::string(dir ? dir : "/tmp") + "/ultron_container_test_" + std::to_string(::getpid()) + "_" + name;
+  std::string base = dir ? dir : ::access("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
+  return base + "/ultron_container_test_" + std::to_string(::getpid()) + "_" + name;
 }
 
 void write_file(const std::string& path, const std::vector<uint8_t>& bytes) {
