@@ -47,11 +47,13 @@ TEST(KeyframeMachine, SegmentsCloseAtMaxFrames) {
   o.max_segment_frames = 3;
   KeyframeMachine m(o);
   std::vector<FrameRole> roles;
-  for (int i = 0; i < 7; ++i) roles.push_back(m.on_frame(same(i)).role);
+  for (int i = 0; i < 6; ++i) roles.push_back(m.on_frame(same(i)).role);
+  EXPECT_FALSE(m.has_room(6));
+  roles.push_back(m.on_frame(same(6)).role);
   EXPECT_EQ(roles, (std::vector<FrameRole>{FrameRole::kKey, FrameRole::kSameConnectivity, FrameRole::kSameConnectivity,
                                            FrameRole::kKey, FrameRole::kSameConnectivity, FrameRole::kSameConnectivity,
                                            FrameRole::kKey}));
-  EXPECT_FALSE(m.has_room(7));
+  EXPECT_TRUE(m.has_room(7));
 }
 
 TEST(KeyframeMachine, SegmentsCloseAtMaxSeconds) {

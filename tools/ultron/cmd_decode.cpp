@@ -157,7 +157,7 @@ int run_decode(const DecodeOptions& o) {
   if (!sink.ok()) return report(sink.status());
   std::signal(SIGINT, request_stop);
   std::signal(SIGTERM, request_stop);
-  Writer w{**sink, sel};
+  Writer w{**sink, sel, 0, ok_status()};
   const bool streaming = o.input == "-" || o.follow;
   const int code = streaming ? decode_stream(o, w) : decode_file(o, w);
   if (code != 0) return code;

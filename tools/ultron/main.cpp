@@ -11,6 +11,7 @@ void register_cut(CLI::App& root, int& exit_code);
 void register_verify(CLI::App& root, int& exit_code);
 void register_decode(CLI::App& root, int& exit_code);
 void register_extract_key(CLI::App& root, int& exit_code);
+void install_codec_summary();
 #ifdef ULTRON_HAVE_ENCODER
 void register_encode(CLI::App& root, int& exit_code);
 void register_eval(CLI::App& root, int& exit_code);
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("ultron ") + ULTRON_VERSION);
   app.require_subcommand(1);
   int exit_code = 0;
+  ultron::cli::install_codec_summary();
   ultron::cli::register_synth(app, exit_code);
 #ifdef ULTRON_HAVE_ENCODER
   ultron::cli::register_encode(app, exit_code);
