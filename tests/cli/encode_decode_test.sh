@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# encode -> decode -> eval, pipes, extract-key, decode after damage, as a user runs them.
+set -euo pipefail
+ultron=$1 work=$2
+rm -rf "$work" && mkdir -p "$work" && cd "$work"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+"$ultron" synth --kind constant --frames 12 --detail 0.2 -o input
+"$ultron" encode -i input -o seq.ult --max-segment 5 2> encode.err
+grep -q "encoded 12 frames in 3 segments" encode.err || fail "summary: $(cat encode.err)"
+"$ultron" info seq.ult --json > info.json
+python3 - <<'PY'
+import json
+d = json.load(open("info.json"))
+assert d["frames"] == 12 and [s["frames"] for s in d["segments"]] == [5, 5, 2], d
+assert all(s["key_vertices"] > 0 for s in d["segments"]), d
+PY
+
+"$ultron" decode -i seq.ult -o out 2> /dev/null
+[ "$(ls out | wc -l)" = 12 ] || fail "decode wrote $(ls out | wc -l) frames"
+"$ultron" eval input out --json > eval.json
+python3 - <<'PY'
+import json
+s = json.load(open("eval.json"))["summary"]
+assert s["frames"] == 12 and 60 < s["psnr_db_mean"] < 200, s
+PY
+
+# Pipes: a PLY stream in, a .ult stream out, decoded from stdin: the same frames as the file path.
+"$ultron" synth --kind constant --frames 12 --detail 0.2 -o - | "$ultron" encode -i - -o - --fps 30 --max-segment 5 -q |
+  "$ultron" decode -i - -o piped 2> /dev/null
+for f in out/*.ply; do cmp -s "$f" "piped/$(basename "$f")" || fail "piped frame $(basename "$f") differs"; done
+
+# Selections.
+"$ultron" decode -i seq.ult -o sel --frames 4:6 2> /dev/null
+[ "$(ls sel | tr '\n' ' ')" = "frame_00004.ply frame_00005.ply frame_00006.ply " ] || fail "frames 4:6 gave $(ls sel)"
+"$ultron" decode -i seq.ult -o seg --segments 2 2> /dev/null
+[ "$(ls seg | tr '\n' ' ')" = "frame_00010.ply frame_00011.ply " ] || fail "segment 2 gave $(ls seg)"
+
+# The key frame is a plain Draco file.
+"$ultron" extract-key seq.ult --segment 1 -o key.drc
+if command -v draco_decoder > /dev/null; then
+  draco_decoder -i key.drc -o key.ply > /dev/null || fail "draco_decoder rejected the key frame"
+fi
+if "$ultron" extract-key seq.ult --segment 9 -o x.drc 2> nokey.err; then fail "extract-key of a missing segment"; fi
+grep -q "no segment 9 (3 segments)" nokey.err || fail "message: $(cat nokey.err)"
+
+# Damage: a flipped byte inside segment 1 loses that segment only; exit 1 with the reason.
+python3 - <<'PY'
+import json
+d = json.load(open("info.json"))
+s = d["segments"][1]
+b = bytearray(open("seq.ult", "rb").read())
+b[s["offset"] + s["size"] // 2] ^= 0x40
+open("damaged.ult", "wb").write(b)
+PY
+if "$ultron" decode -i damaged.ult -o dmg 2> dmg.err; then fail "decode of a damaged file exited 0"; fi
+[ "$(ls dmg | wc -l)" = 7 ] || fail "damaged decode wrote $(ls dmg | wc -l) frames, want 7"
+grep -q "checksum" dmg.err || fail "damage message: $(cat dmg.err)"
+# A truncated file decodes up to its last complete segment.
+head -c "$(python3 -c "import json; d=json.load(open('info.json')); s=d['segments'][2]; print(s['offset'] + 10)")" seq.ult > cut.ult
+"$ultron" decode -i cut.ult -o cut 2> /dev/null || true
+[ "$(ls cut | wc -l)" = 10 ] || fail "truncated decode wrote $(ls cut | wc -l) frames, want 10"
+
+# Varying topology: one key frame per frame, still exact enough to evaluate.
+"$ultron" synth --kind varying --frames 3 --detail 0.2 -o var
+"$ultron" encode -i var -o var.ult --log-decisions decisions.tsv -q
+[ "$(grep -c $'\tkey\t' decisions.tsv)" = 3 ] || fail "decisions: $(cat decisions.tsv)"
+"$ultron" eval var var.ult > /dev/null
+
+# Bad input: one line, non-zero exit, what came before is kept.
+cp -r input badin && printf 'ply\nformat ascii 1.0\nelement vertex 1\nend_header\n' > badin/frame_00006.ply
+if "$ultron" encode -i badin -o bad.ult --max-segment 5 -q 2> bad.err; then fail "encode accepted a malformed frame"; fi
+[ "$(wc -l < bad.err)" = 1 ] || fail "not one line: $(cat bad.err)"
+"$ultron" info bad.ult --json > bad.json
+python3 -c "import json; d=json.load(open('bad.json')); assert d['frames'] == 6 and d['has_footer'], d"
+echo PASS
