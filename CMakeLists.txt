@@ -27,7 +27,9 @@ endif()
 if(ULTRON_FUZZ)
   # Fuzzing builds skip checksum verification so the fuzzer reaches the parsers behind it.
   add_compile_definitions(ULTRON_FUZZING_BUILD=1)
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  # Undefined behaviour aborts (a finding), as in ULTRON_SANITIZE builds.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -60,6 +62,8 @@ if(ULTRON_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
-if(ULTRON_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+# Always: the corpus replay tests run in every build; the libFuzzer binaries
+# only under ULTRON_FUZZ.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()

@@ -1,0 +1,193 @@
+// encode_segment -> decode_segment on small sequences built from the input:
+// positions (with coincident vertices), faces (with degenerate, duplicate and
+// non-manifold ones), normals, UVs, colours, frame count, qp, grid mode and
+// Draco level all come from the bytes. The encoder may refuse only what it
+// documents (a grid Draco cannot express, no non-degenerate face); what it
+// encodes must decode, exactly on the grid: frame f >= 1 positions are
+// dequantize(quantize(input)) of each decoded point's source vertex, the key
+// frame is within half a step, the faces are the input's non-degenerate
+// faces, colours are exact and per-frame normals are their quantized values.
+#include <algorithm>
+#include <array>
+
+#include "fuzz_util.h"
+#include "segment_format.h"
+#include "ultron/codec.h"
+
+using namespace ultron;
+
+namespace {
+
+// format-spec/codec.md, "Normals".
+int32_t quantize_normal(float n, int bits) {
+  const double max = double((1 << bits) - 1);
+  return static_cast<int32_t>(std::floor((std::clamp(double(n), -1.0, 1.0) + 1.0) * 0.5 * max + 0.5));
+}
+float dequantize_normal(int32_t q, int bits) {
+  return static_cast<float>(double(q) / double((1 << bits) - 1) * 2.0 - 1.0);
+}
+
+std::array<uint32_t, 3> canonical(uint32_t a, uint32_t b, uint32_t c) {
+  if (b < a && b < c) return {b, c, a};
+  if (c < a && c < b) return {c, a, b};
+  return {a, b, c};
+}
+
+struct Sequence {
+  std::vector<Mesh> frames;
+  CodecOptions options;
+};
+
+Sequence build(fuzz::Bytes& in) {
+  Sequence s;
+  CodecOptions& o = s.options;
+  o.position_bits = static_cast<int>(in.range(1, 20));
+  o.uv_bits = static_cast<int>(in.range(1, kMaxUvBits));
+  o.normal_bits = static_cast<int>(in.range(2, 16));
+  o.compression_level = static_cast<int>(in.range(0, 10));
+  o.grid = in.flag() ? GridMode::kSegmentBox : GridMode::kFinestFrame;
+  static const float kScale[] = {1.f / 256, 1.f / 16, 1.f, 16.f};
+  const float scale = kScale[in.u8() % 4];
+  const uint32_t n = in.range(3, 64);
+  const uint32_t frame_count = in.range(1, 6);
+  const uint32_t triangles = in.range(1, 96);
+  const uint8_t attributes = in.u8();
+
+  Mesh key;
+  for (uint32_t i = 0; i < 3 * n; ++i) key.positions.push_back(static_cast<int8_t>(in.u8()) * scale);
+  for (uint32_t t = 0; t < 3 * triangles; ++t) key.triangles.push_back(in.u8() % n);
+  if (attributes & 1)
+    for (uint32_t i = 0; i < 3 * n; ++i) key.normals.push_back(static_cast<int8_t>(in.u8()) / 127.f);
+  if (attributes & 2)
+    for (uint32_t i = 0; i < 2 * n; ++i) key.uvs.push_back(in.u8() / 255.f);
+  if (attributes & 4) {
+    key.color_channels = (attributes & 8) ? 4 : 3;
+    for (uint32_t i = 0; i < key.color_channels * n; ++i) key.colors.push_back(in.u8());
+  }
+  s.frames.push_back(key);
+  for (uint32_t f = 1; f < frame_count; ++f) {
+    Mesh m = s.frames.back();
+    const uint8_t how = in.u8();
+    switch (how % 3) {
+      case 0:  // small motion
+        for (float& x : m.positions) x += static_cast<int8_t>(in.u8()) * scale / 8;
+        break;
+      case 1:  // anything
+        for (float& x : m.positions) x = static_cast<int8_t>(in.u8()) * scale;
+        break;
+      case 2: {  // a rigid shift
+        const float d[3] = {static_cast<int8_t>(in.u8()) * scale, static_cast<int8_t>(in.u8()) * scale,
+                            static_cast<int8_t>(in.u8()) * scale};
+        for (size_t i = 0; i < m.positions.size(); ++i) m.positions[i] += d[i % 3];
+        break;
+      }
+    }
+    if ((how & 8) && m.has_normals())
+      for (float& x : m.normals) x = static_cast<int8_t>(in.u8()) / 127.f;
+    if ((how & 16) && m.has_colors())
+      for (uint8_t& c : m.colors) c = in.u8();
+    s.frames.push_back(std::move(m));
+  }
+  return s;
+}
+
+void describe(const Sequence& s) {
+  const CodecOptions& o = s.options;
+  const Mesh& k = s.frames[0];
+  std::fprintf(stderr, "qp %d qt %d qn %d cl %d grid %s; %zu frames of %zu vertices, %zu triangles%s%s%s\n",
+               o.position_bits, o.uv_bits, o.normal_bits, o.compression_level,
+               o.grid == GridMode::kSegmentBox ? "segment" : "frame", s.frames.size(), k.vertex_count(),
+               k.triangle_count(), k.has_normals() ? ", normals" : "", k.has_uvs() ? ", uvs" : "",
+               k.has_colors() ? (k.color_channels == 4 ? ", rgba" : ", rgb") : "");
+}
+
+bool has_proper_face(const Mesh& m) {
+  for (size_t t = 0; t < m.triangles.size(); t += 3) {
+    const uint32_t* f = &m.triangles[t];
+    if (f[0] != f[1] && f[1] != f[2] && f[0] != f[2]) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  fuzz::Bytes in(data, size);
+  const Sequence s = build(in);
+  const std::vector<Mesh>& input = s.frames;
+  std::vector<const Mesh*> pointers;
+  for (const Mesh& m : input) pointers.push_back(&m);
+
+  if (std::getenv("FUZZ_VERBOSE")) describe(s);  // for triage: what the input built
+  Result<EncodedSegment> e = encode_segment(pointers, s.options);
+  if (!e.ok()) {
+    fuzz::check_error(e.status());
+    const std::string& msg = e.status().message();
+    const bool documented = msg.find("scale the model up") != std::string::npos ||
+                            msg.find("lower --qp") != std::string::npos ||
+                            msg.find("30-bit grid") != std::string::npos ||
+                            (msg == "key frame has no non-degenerate triangle" && !has_proper_face(input[0]));
+    FUZZ_CHECK(documented, "the encoder refused a valid sequence: " + msg);
+    return 0;
+  }
+  const uint32_t frame_count = static_cast<uint32_t>(input.size());
+  Result<std::vector<Mesh>> d = decode_segment(e->payload.data(), e->payload.size(), frame_count);
+  FUZZ_CHECK(d.ok(), "what the encoder wrote does not decode: " + d.status().message());
+  FUZZ_CHECK(d->size() == frame_count);
+
+  codec::SegmentHeader h;
+  codec::SegmentSections sections;
+  FUZZ_CHECK(codec::parse_segment(e->payload.data(), e->payload.size(), &h, &sections).ok());
+  const codec::SegmentGrid& g = h.grid;
+  const std::vector<uint32_t>& source = e->source_vertex;
+  FUZZ_CHECK(e->stats.key_vertices == source.size() && e->stats.frames == frame_count);
+
+  bool normals_vary = false;
+  for (const Mesh& m : input) normals_vary |= m.normals != input[0].normals;
+
+  // Faces: the input's non-degenerate faces, as a multiset, orientation kept.
+  std::vector<std::array<uint32_t, 3>> want, got;
+  for (size_t t = 0; t < input[0].triangles.size(); t += 3) {
+    const uint32_t* f = &input[0].triangles[t];
+    if (f[0] != f[1] && f[1] != f[2] && f[0] != f[2]) want.push_back(canonical(f[0], f[1], f[2]));
+  }
+  const Mesh& d0 = d->front();
+  for (size_t t = 0; t < d0.triangles.size(); t += 3) {
+    for (int k = 0; k < 3; ++k) FUZZ_CHECK(d0.triangles[t + k] < source.size());
+    got.push_back(canonical(source[d0.triangles[t]], source[d0.triangles[t + 1]], source[d0.triangles[t + 2]]));
+  }
+  std::sort(want.begin(), want.end());
+  std::sort(got.begin(), got.end());
+  FUZZ_CHECK(want == got, "decoded faces are not the input's");
+
+  for (uint32_t f = 0; f < frame_count; ++f) {
+    const Mesh& m = (*d)[f];
+    const Mesh& src = input[f];
+    FUZZ_CHECK(m.vertex_count() == source.size() && m.triangles == d0.triangles);
+    for (size_t p = 0; p < source.size(); ++p) {
+      const uint32_t v = source[p];
+      FUZZ_CHECK(v < src.vertex_count());
+      for (int c = 0; c < 3; ++c) {
+        const float x = src.positions[3 * v + c], y = m.positions[3 * p + c];
+        if (f > 0) {
+          FUZZ_CHECK(y == g.dequantize(g.quantize(x, c), c),
+                     "frame " + std::to_string(f) + " point " + std::to_string(p) + " is off the grid");
+        } else {
+          FUZZ_CHECK(std::fabs(double(y) - x) <= 0.5001 * g.delta(), "key frame point " + std::to_string(p));
+        }
+      }
+      FUZZ_CHECK(m.color_channels == src.color_channels);
+      for (int c = 0; c < src.color_channels; ++c)
+        FUZZ_CHECK(m.colors[src.color_channels * p + c] == src.colors[src.color_channels * v + c], "colour");
+      FUZZ_CHECK(m.has_normals() == src.has_normals() && m.has_uvs() == src.has_uvs());
+      if (normals_vary) {
+        for (int c = 0; c < 3; ++c)
+          FUZZ_CHECK(m.normals[3 * p + c] ==
+                         dequantize_normal(quantize_normal(src.normals[3 * v + c], s.options.normal_bits),
+                                           s.options.normal_bits),
+                     "normal");
+      }
+    }
+  }
+  return 0;
+}
