@@ -63,6 +63,7 @@ Result<Frame> read_obj(const char* text, size_t size, const std::string& name, M
   Mesh& m = frame.mesh;
   bool any_vt = false, any_vn = false;
   std::vector<uint32_t> polygon;
+  std::vector<CornerKey> face_corners;
 
   const char* p = text;
   const char* end = text + size;
@@ -111,7 +112,7 @@ Result<Frame> read_obj(const char* text, size_t size, const std::string& name, M
       if (!std::isfinite(x[0]) || !std::isfinite(x[1])) return fail("non-finite texture coordinate");
       vt.insert(vt.end(), x, x + 2);
     } else if (kw == "f") {
-      polygon.clear();
+      face_corners.clear();
       for (;;) {
         q = skip_blanks(q, eol);
         if (q >= eol) break;
@@ -145,24 +146,30 @@ Result<Frame> read_obj(const char* text, size_t size, const std::string& name, M
                         std::to_string(counts[part]) + " defined)");
           *slot[part] = i;
         }
-        any_vt |= key.vt >= 0;
-        any_vn |= key.vn >= 0;
-        auto it = vertex_of_corner.find(key);
-        uint32_t vid;
-        if (it == vertex_of_corner.end()) {
-          if (corners_of_vertex.size() >= limits.max_vertices) return fail("more vertices than the limit");
-          vid = static_cast<uint32_t>(corners_of_vertex.size());
-          vertex_of_corner.emplace(key, vid);
-          corners_of_vertex.push_back(key);
-        } else {
-          vid = it->second;
-        }
-        polygon.push_back(vid);
-        if (polygon.size() > limits.max_face_corners) return fail("face has more corners than the limit");
+        face_corners.push_back(key);
+        if (face_corners.size() > limits.max_face_corners) return fail("face has more corners than the limit");
       }
-      if (polygon.size() < 3) {
+      // A face of fewer than three corners is skipped and leaves no trace: its
+      // corners make no vertices (they would carry UVs no face uses).
+      if (face_corners.size() < 3) {
         ++frame.faces_skipped;
       } else {
+        polygon.clear();
+        for (const CornerKey& key : face_corners) {
+          any_vt |= key.vt >= 0;
+          any_vn |= key.vn >= 0;
+          auto it = vertex_of_corner.find(key);
+          uint32_t vid;
+          if (it == vertex_of_corner.end()) {
+            if (corners_of_vertex.size() >= limits.max_vertices) return fail("more vertices than the limit");
+            vid = static_cast<uint32_t>(corners_of_vertex.size());
+            vertex_of_corner.emplace(key, vid);
+            corners_of_vertex.push_back(key);
+          } else {
+            vid = it->second;
+          }
+          polygon.push_back(vid);
+        }
         if (polygon.size() > 3) ++frame.polygons_triangulated;
         if (m.triangles.size() / 3 + polygon.size() - 2 > limits.max_triangles)
           return fail("more triangles than the limit");

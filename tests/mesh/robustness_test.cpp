@@ -1,0 +1,32 @@
+// Mesh readers on inputs the fuzzers found (fuzz/README.md): each test is the
+// smallest form of one finding, so it stays fixed in every build.
+#include <gtest/gtest.h>
+
+#include <chrono>
+
+#include "ultron/obj.h"
+#include "ultron/ply.h"
+
+namespace ultron {
+namespace {
+
+Result<Frame> obj(const std::string& text) { return read_obj(text.data(), text.size(), "t.obj"); }
+
+// fuzz_obj: a skipped face (two corners) made vertices with UVs that no face
+// used, which the writer could not say: read(write(read(x))) != read(x).
+TEST(MeshRobustness, ObjFaceOfTwoCornersMakesNoVertex) {
+  auto f = obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 1\nf 1/2 2/2\nf 1 2 3\n");
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  EXPECT_EQ(f->faces_skipped, 1u);
+  EXPECT_EQ(f->mesh.vertex_count(), 3u);
+  EXPECT_FALSE(f->mesh.has_uvs());
+  const std::string text = write_obj(f->mesh);
+  auto back = obj(text);
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back->mesh.positions, f->mesh.positions);
+  EXPECT_EQ(back->mesh.triangles, f->mesh.triangles);
+  EXPECT_EQ(back->mesh.uvs, f->mesh.uvs);
+}
+
+}  // namespace
+}  // namespace ultron
