@@ -122,7 +122,10 @@ Result<Frame> read_obj(const char* text, size_t size, const std::string& name, M
             if (q < eol && *q == '/') ++q;
             else break;
           }
-          if (q < eol && *q == '/') continue;  // v//vn
+          if (q < eol && *q == '/') {
+            if (part == 0) return fail("face corner without a position index");
+            continue;  // v//vn
+          }
           if (q >= eol || *q == ' ' || *q == '\t' || *q == '\r') {
             if (part == 0) return fail("empty face corner");
             break;

@@ -28,5 +28,15 @@ TEST(MeshRobustness, ObjFaceOfTwoCornersMakesNoVertex) {
   EXPECT_EQ(back->mesh.uvs, f->mesh.uvs);
 }
 
+// fuzz_obj: a corner with no position index ("//1") read vertex -1 (an
+// out-of-bounds read).
+TEST(MeshRobustness, ObjCornerWithoutAPositionIsAnError) {
+  for (const char* corner : {"//1", "/1", "/1/1"}) {
+    auto f = obj(std::string("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf 1 2 ") + corner + "\n");
+    ASSERT_FALSE(f.ok()) << corner;
+    EXPECT_EQ(f.status().message(), "t.obj: line 6: face corner without a position index") << corner;
+  }
+}
+
 }  // namespace
 }  // namespace ultron
