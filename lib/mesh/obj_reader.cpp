@@ -101,8 +101,13 @@ Result<Frame> read_obj(const char* text, size_t size, const std::string& name, M
       auto& dst = kw == "v" ? v : vn;
       dst.insert(dst.end(), x, x + 3);
       if (kw == "v") {
-        if (got == 6) vcolor.insert(vcolor.end(), x + 3, x + 6);
-        else all_colored = false;
+        if (got == 6) {
+          for (int k = 3; k < 6; ++k)
+            if (!std::isfinite(x[k])) return fail("non-finite vertex colour");
+          vcolor.insert(vcolor.end(), x + 3, x + 6);
+        } else {
+          all_colored = false;
+        }
         if (v.size() / 3 > limits.max_vertices) return fail("more positions than the limit");
       }
     } else if (kw == "vt") {

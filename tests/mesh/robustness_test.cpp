@@ -28,6 +28,15 @@ TEST(MeshRobustness, ObjFaceOfTwoCornersMakesNoVertex) {
   EXPECT_EQ(back->mesh.uvs, f->mesh.uvs);
 }
 
+// fuzz_obj: a NaN vertex colour was converted to a byte (undefined behaviour).
+TEST(MeshRobustness, ObjNonFiniteVertexColourIsAnError) {
+  for (const char* bad : {"nan", "inf", "-inf"}) {
+    auto f = obj(std::string("v 0 0 0 1 ") + bad + " 0\nv 1 0 0 0 1 0\nv 0 1 0 0 0 1\nf 1 2 3\n");
+    ASSERT_FALSE(f.ok()) << bad;
+    EXPECT_EQ(f.status().message(), "t.obj: line 1: non-finite vertex colour");
+  }
+}
+
 // fuzz_obj: a corner with no position index ("//1") read vertex -1 (an
 // out-of-bounds read).
 TEST(MeshRobustness, ObjCornerWithoutAPositionIsAnError) {
