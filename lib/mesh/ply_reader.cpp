@@ -463,6 +463,8 @@ Result<std::optional<Frame>> PlyStreamReader::Impl::next() {
       }
     } else {
       // Unknown element: parse to skip it (binary fixed-size records are skipped in one step).
+      // One without properties has no bytes, whatever its count: nothing to loop over.
+      if (e.properties.empty()) continue;
       const std::string what = "element '" + e.name + "'";
       if (h.format != Format::kAscii && e.fixed_size()) {
         uint64_t left = e.count * e.record_size();

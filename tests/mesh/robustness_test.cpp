@@ -37,6 +37,21 @@ TEST(MeshRobustness, ObjNonFiniteVertexColourIsAnError) {
   }
 }
 
+// An element without properties holds no bytes, whatever its count: the
+// reader skips it at once instead of counting to 2^64 (a hang when the empty
+// loop is not optimized away).
+TEST(MeshRobustness, PlyElementWithoutPropertiesAndAHugeCount) {
+  const std::string text =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element junk 18446744073709551615\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const auto start = std::chrono::steady_clock::now();
+  auto f = read_ply(reinterpret_cast<const uint8_t*>(text.data()), text.size(), "t.ply");
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  EXPECT_EQ(f->mesh.triangle_count(), 1u);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
+}
+
 // fuzz_obj: a corner with no position index ("//1") read vertex -1 (an
 // out-of-bounds read).
 TEST(MeshRobustness, ObjCornerWithoutAPositionIsAnError) {
