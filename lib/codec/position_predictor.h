@@ -139,7 +139,9 @@ bool PositionPredictor::code_frame(uint32_t t, const PredictorParams& params, De
       p.value = p.base + ((acc + (int64_t(1) << (kWeightShift - 1))) >> kWeightShift);
       const int64_t rounded = (p.value + half) >> kStateShift;
       p.rounded = static_cast<int32_t>(rounded);
-      p.fraction = static_cast<int>((p.value + half - (rounded << kStateShift)) >> (kStateShift - 3));
+      // `rounded` is negative when the prediction falls below the grid: scale
+      // by multiplying (a left shift of a negative value is undefined).
+      p.fraction = static_cast<int>((p.value + half - rounded * (int64_t(1) << kStateShift)) >> (kStateShift - 3));
       const int32_t rprev = residual_prev_[v + c];
       const uint32_t activity4 = static_cast<uint32_t>(
           (k ? mean_of(4 * sum_act[c], rk) : 0) + 2 * int64_t(rprev < 0 ? -rprev : rprev) +
