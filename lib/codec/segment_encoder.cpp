@@ -46,7 +46,8 @@ float dequantize_normal(int32_t q, int bits) {
 Result<EncodedSegment> encode_segment(const std::vector<const Mesh*>& frames, const CodecOptions& options) {
   using namespace codec;
   ULTRON_RETURN_IF_ERROR(check_frames(frames));
-  if (options.uv_bits < 1 || options.uv_bits > 30) return invalid_argument("--qt must be in 1..30");
+  if (options.uv_bits < 1 || options.uv_bits > kMaxUvBits)
+    return invalid_argument("--qt must be in 1.." + std::to_string(kMaxUvBits));
   if (options.normal_bits < 2 || options.normal_bits > 16) return invalid_argument("--qn must be in 2..16");
   const Mesh& key = *frames[0];
   ULTRON_ASSIGN_OR_RETURN(SegmentGrid grid, choose_grid(frames, options.position_bits, options.grid));

@@ -46,5 +46,24 @@ TEST(CodecRobustness, PredictionBelowTheGridDecodesExactly) {
   }
 }
 
+// fuzz_roundtrip: --qt 30 made Draco allocate a 2^30-entry histogram (4 GB,
+// 20 s) for a 40-vertex mesh. UV bits are bounded by kMaxUvBits.
+TEST(CodecRobustness, UvBitsAreBounded) {
+  Mesh m = test::grid(4, 4);
+  for (size_t i = 0; i < m.vertex_count(); ++i) m.uvs.insert(m.uvs.end(), {m.positions[3 * i], m.positions[3 * i + 1]});
+  std::vector<Mesh> frames = {m};
+  CodecOptions o;
+  o.uv_bits = kMaxUvBits + 1;
+  auto refused = encode_segment(pointers(frames), o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().message(), "--qt must be in 1.." + std::to_string(kMaxUvBits));
+  o.uv_bits = kMaxUvBits;
+  const auto start = std::chrono::steady_clock::now();
+  auto e = encode_segment(pointers(frames), o);
+  ASSERT_TRUE(e.ok()) << e.status().message();
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+  EXPECT_TRUE(decode_segment(e->payload.data(), e->payload.size(), 1).ok());
+}
+
 }  // namespace
 }  // namespace ultron

@@ -156,7 +156,7 @@ void register_encode(CLI::App& root, int& exit_code) {
       ->required();
   c->add_option("-o,--output", o->output, "Output .ult file, or - for stdout")->required();
   c->add_option("--qp", o->qp, "Position quantization bits (as draco_encoder -qp)")->capture_default_str()->check(CLI::Range(1, 20));
-  c->add_option("--qt", o->qt, "Texture coordinate quantization bits")->capture_default_str()->check(CLI::Range(1, 30));
+  c->add_option("--qt", o->qt, "Texture coordinate quantization bits")->capture_default_str()->check(CLI::Range(1, kMaxUvBits));
   c->add_option("--qn", o->qn, "Normal quantization bits")->capture_default_str()->check(CLI::Range(2, 16));
   c->add_option("--cl", o->cl, "Draco compression level of key frames (0-10)")->capture_default_str()->check(CLI::Range(0, 10));
   c->add_option("--grid", o->grid, "frame: step of per-frame Draco at --qp (finest frame); segment: --qp bits over the segment's box")

@@ -29,9 +29,14 @@ enum class GridMode {
   kSegmentBox,
 };
 
+// Draco's entropy coder sizes a histogram by the largest quantized value, so
+// UVs of q bits cost 2^q counters whatever the mesh: at 30 bits 4 GB and tens
+// of seconds for a 40-vertex mesh. 24 bits (72 MB) is the most we ask of it.
+constexpr int kMaxUvBits = 24;
+
 struct CodecOptions {
   int position_bits = 10;     // --qp
-  int uv_bits = 11;           // --qt
+  int uv_bits = 11;           // --qt, 1..kMaxUvBits
   int normal_bits = 8;        // --qn
   int compression_level = 7;  // Draco's -cl for the key frame (0..10)
   GridMode grid = GridMode::kFinestFrame;
