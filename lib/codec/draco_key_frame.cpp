@@ -22,6 +22,7 @@ struct DracoMesh {
   draco::Mesh mesh;
   int position_id = -1, normal_id = -1, uv_id = -1, color_id = -1;
   std::vector<uint32_t> kept_triangles;  // source triangles Draco is given, 3 per face
+  std::vector<uint32_t> point_source;    // Draco point -> source vertex
 };
 
 int add_attribute(draco::Mesh& m, draco::GeometryAttribute::Type type, int components, draco::DataType dt,
@@ -37,29 +38,57 @@ int add_attribute(draco::Mesh& m, draco::GeometryAttribute::Type type, int compo
   return id;
 }
 
-// Every source vertex is its own point (identity mapping, no deduplication),
-// so coincident vertices stay distinct and can move apart in later frames.
-std::unique_ptr<DracoMesh> build_draco_mesh(const Mesh& key, const KeyFrameContent& content) {
+// The values of the source vertices `which`, in that order.
+template <class T>
+std::vector<T> gather(const std::vector<T>& values, size_t per_vertex, const std::vector<uint32_t>& which) {
+  std::vector<T> out;
+  out.reserve(per_vertex * which.size());
+  for (uint32_t v : which) out.insert(out.end(), values.begin() + per_vertex * v, values.begin() + per_vertex * (v + 1));
+  return out;
+}
+
+// Every source vertex is its own point (no deduplication), so coincident
+// vertices stay distinct and can move apart in later frames. With `compact`,
+// only the vertices some kept face uses become points, in source order:
+// Draco's sequential decoder rejects a mesh of more than 3 points per face
+// ("Failed to decode geometry data"), which unreferenced vertices can make.
+std::unique_ptr<DracoMesh> build_draco_mesh(const Mesh& key, const KeyFrameContent& content, bool compact) {
   auto d = std::make_unique<DracoMesh>();
-  const size_t n = key.vertex_count();
-  d->mesh.set_num_points(static_cast<uint32_t>(n));
-  d->position_id = add_attribute(d->mesh, draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32, 4,
-                                 key.positions.data(), n);
-  if (content.normals)
-    d->normal_id = add_attribute(d->mesh, draco::GeometryAttribute::NORMAL, 3, draco::DT_FLOAT32, 4, key.normals.data(), n);
-  if (content.uvs)
-    d->uv_id = add_attribute(d->mesh, draco::GeometryAttribute::TEX_COORD, 2, draco::DT_FLOAT32, 4, key.uvs.data(), n);
-  if (content.colors)
-    d->color_id = add_attribute(d->mesh, draco::GeometryAttribute::COLOR, content.color_channels, draco::DT_UINT8, 1,
-                                key.colors.data(), n);
   for (size_t t = 0; t < key.triangle_count(); ++t) {
     const uint32_t* f = &key.triangles[3 * t];
     // A face that repeats a vertex stays degenerate whatever the vertices do: Draco drops it, so do we.
     if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
-    draco::Mesh::Face face;
-    for (int k = 0; k < 3; ++k) face[k] = draco::PointIndex(f[k]);
-    d->mesh.AddFace(face);
     d->kept_triangles.insert(d->kept_triangles.end(), f, f + 3);
+  }
+  std::vector<uint32_t> point_of(key.vertex_count(), UINT32_MAX);
+  if (compact) {
+    for (uint32_t v : d->kept_triangles) point_of[v] = 0;
+    for (uint32_t v = 0; v < point_of.size(); ++v) {
+      if (point_of[v] == UINT32_MAX) continue;
+      point_of[v] = static_cast<uint32_t>(d->point_source.size());
+      d->point_source.push_back(v);
+    }
+  } else {
+    for (uint32_t v = 0; v < point_of.size(); ++v) point_of[v] = v, d->point_source.push_back(v);
+  }
+  const size_t n = d->point_source.size();
+  const std::vector<uint32_t>& src = d->point_source;
+  d->mesh.set_num_points(static_cast<uint32_t>(n));
+  d->position_id = add_attribute(d->mesh, draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32, 4,
+                                 gather(key.positions, 3, src).data(), n);
+  if (content.normals)
+    d->normal_id = add_attribute(d->mesh, draco::GeometryAttribute::NORMAL, 3, draco::DT_FLOAT32, 4,
+                                 gather(key.normals, 3, src).data(), n);
+  if (content.uvs)
+    d->uv_id = add_attribute(d->mesh, draco::GeometryAttribute::TEX_COORD, 2, draco::DT_FLOAT32, 4,
+                             gather(key.uvs, 2, src).data(), n);
+  if (content.colors)
+    d->color_id = add_attribute(d->mesh, draco::GeometryAttribute::COLOR, content.color_channels, draco::DT_UINT8, 1,
+                                gather(key.colors, content.color_channels, src).data(), n);
+  for (size_t t = 0; t < d->kept_triangles.size(); t += 3) {
+    draco::Mesh::Face face;
+    for (int k = 0; k < 3; ++k) face[k] = draco::PointIndex(point_of[d->kept_triangles[t + k]]);
+    d->mesh.AddFace(face);
   }
   return d;
 }
@@ -115,12 +144,12 @@ Status verify_mapping(const Mesh& key, const SegmentGrid& grid, const DracoMesh&
 
 Result<EncodedKeyFrame> encode_key_frame(const Mesh& key, const SegmentGrid& grid, const KeyFrameContent& content,
                                          int compression_level) {
-  std::unique_ptr<DracoMesh> d = build_draco_mesh(key, content);
-  if (d->kept_triangles.empty()) return invalid_argument("key frame has no non-degenerate triangle");
   Status last;
   // Edgebreaker first (the compact one); the sequential method keeps point
   // order and is the fallback should a mesh ever defeat the point map.
   for (int method : {draco::MESH_EDGEBREAKER_ENCODING, draco::MESH_SEQUENTIAL_ENCODING}) {
+    std::unique_ptr<DracoMesh> d = build_draco_mesh(key, content, method == draco::MESH_SEQUENTIAL_ENCODING);
+    if (d->kept_triangles.empty()) return invalid_argument("key frame has no non-degenerate triangle");
     std::unique_ptr<draco::MeshEncoder> encoder;
     if (method == draco::MESH_EDGEBREAKER_ENCODING) encoder = std::make_unique<draco::MeshEdgebreakerEncoder>();
     else encoder = std::make_unique<draco::MeshSequentialEncoder>();
@@ -151,8 +180,8 @@ Result<EncodedKeyFrame> encode_key_frame(const Mesh& key, const SegmentGrid& gri
       }
       out.source_vertex = std::move(*match);
     } else {
-      // The sequential method keeps the points in input order.
-      for (uint32_t p = 0; p < out.decoded.point_count(); ++p) out.source_vertex.push_back(p);
+      // The sequential method keeps the points it is given in their order.
+      out.source_vertex = d->point_source;
     }
     last = verify_mapping(key, grid, *d, out.decoded, out.source_vertex);
     if (getenv("ULTRON_DEBUG_KEY")) fprintf(stderr, "method %d: %s\n", method, last.message().c_str());

@@ -65,5 +65,29 @@ TEST(CodecRobustness, UvBitsAreBounded) {
   EXPECT_TRUE(decode_segment(e->payload.data(), e->payload.size(), 1).ok());
 }
 
+// fuzz_roundtrip: coincident vertices in a non-manifold fan defeat the
+// Edgebreaker point map, and the sequential fallback then wrote a bitstream
+// Draco could not read back ("Failed to decode geometry data"): its decoder
+// refuses more than 3 points per face, which unreferenced vertices made.
+TEST(CodecRobustness, CoincidentFanWithUnusedVerticesEncodes) {
+  Mesh m;
+  m.positions.assign(3 * 10, 0.f);
+  m.triangles = {2, 1, 3, 0, 3, 2, 1, 3, 6};
+  std::vector<Mesh> frames = {m, m};
+  for (size_t i = 0; i < 10; ++i) frames[1].positions[3 * i] = 0.01f * i;  // the points move apart
+  auto e = encode_segment(pointers(frames), CodecOptions{});
+  ASSERT_TRUE(e.ok()) << e.status().message();
+  auto d = decode_segment(e->payload.data(), e->payload.size(), 2);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  codec::SegmentHeader h;
+  codec::SegmentSections s;
+  ASSERT_TRUE(codec::parse_segment(e->payload.data(), e->payload.size(), &h, &s).ok());
+  EXPECT_EQ((*d)[0].triangle_count(), 3u);
+  for (size_t p = 0; p < e->source_vertex.size(); ++p) {
+    const float want = frames[1].positions[3 * e->source_vertex[p]];
+    EXPECT_EQ((*d)[1].positions[3 * p], h.grid.dequantize(h.grid.quantize(want, 0), 0));
+  }
+}
+
 }  // namespace
 }  // namespace ultron
