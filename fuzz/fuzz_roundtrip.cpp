@@ -6,7 +6,8 @@
 // encodes must decode, exactly on the grid: frame f >= 1 positions are
 // dequantize(quantize(input)) of each decoded point's source vertex, the key
 // frame is within half a step, the faces are the input's non-degenerate
-// faces, colours are exact and per-frame normals are their quantized values.
+// faces, colours are exact, per-frame normals are their quantized values and
+// key-frame UVs and normals are within Draco's quantization error.
 #include <algorithm>
 #include <array>
 
@@ -41,8 +42,11 @@ struct Sequence {
 Sequence build(fuzz::Bytes& in) {
   Sequence s;
   CodecOptions& o = s.options;
-  o.position_bits = static_cast<int>(in.range(1, 20));
-  o.uv_bits = static_cast<int>(in.range(1, kMaxUvBits));
+  // Up to 16 bits: Draco's entropy coder clears a histogram of 2^bits
+  // counters per attribute, which at 20-24 bits is most of an execution's
+  // time (tests/codec covers those settings).
+  o.position_bits = static_cast<int>(in.range(1, 16));
+  o.uv_bits = static_cast<int>(in.range(1, 16));
   o.normal_bits = static_cast<int>(in.range(2, 16));
   o.compression_level = static_cast<int>(in.range(0, 10));
   o.grid = in.flag() ? GridMode::kSegmentBox : GridMode::kFinestFrame;
@@ -144,6 +148,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
   bool normals_vary = false;
   for (const Mesh& m : input) normals_vary |= m.normals != input[0].normals;
+  // Key-frame UVs and constant normals go through Draco's quantization: within
+  // half a step (UVs; Draco's step is the largest UV extent over 2^qt - 1) or
+  // three octahedral steps per component of the unit normal.
+  double uv_tolerance = 0;
+  if (input[0].has_uvs()) {
+    float lo[2] = {1e30f, 1e30f}, hi[2] = {-1e30f, -1e30f};
+    for (size_t i = 0; i < input[0].uvs.size(); ++i)
+      lo[i % 2] = std::min(lo[i % 2], input[0].uvs[i]), hi[i % 2] = std::max(hi[i % 2], input[0].uvs[i]);
+    const double range = std::max(hi[0] - lo[0], hi[1] - lo[1]);
+    uv_tolerance = 0.51 * range / double((1u << s.options.uv_bits) - 1) + 1e-5;
+  }
+  const double normal_tolerance = 3 * 2.0 / double((1u << s.options.normal_bits) - 1) + 1e-4;
 
   // Faces: the input's non-degenerate faces, as a multiset, orientation kept.
   std::vector<std::array<uint32_t, 3>> want, got;
@@ -180,6 +196,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       for (int c = 0; c < src.color_channels; ++c)
         FUZZ_CHECK(m.colors[src.color_channels * p + c] == src.colors[src.color_channels * v + c], "colour");
       FUZZ_CHECK(m.has_normals() == src.has_normals() && m.has_uvs() == src.has_uvs());
+      for (int c = 0; c < 2 && src.has_uvs(); ++c)
+        FUZZ_CHECK(std::fabs(double(m.uvs[2 * p + c]) - src.uvs[2 * v + c]) <= uv_tolerance, "uv");
+      if (src.has_normals() && !normals_vary) {
+        const float* n = &src.normals[3 * v];
+        const double length = std::sqrt(double(n[0]) * n[0] + double(n[1]) * n[1] + double(n[2]) * n[2]);
+        for (int c = 0; c < 3 && length > 1e-6; ++c)
+          FUZZ_CHECK(std::fabs(m.normals[3 * p + c] - n[c] / length) <= normal_tolerance, "key frame normal");
+      }
       if (normals_vary) {
         for (int c = 0; c < 3; ++c)
           FUZZ_CHECK(m.normals[3 * p + c] ==

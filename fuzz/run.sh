@@ -29,7 +29,7 @@ while read -r name binary corpus dict; do
   work=$work_root/$name
   rm -rf "$work" && mkdir -p "$work/corpus"
   cp "$corpus"/* "$work/corpus/"
-  flags=(-max_total_time="$seconds" -timeout=25 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1
+  flags=(-max_total_time="$seconds" -timeout=25 -rss_limit_mb=2048 -print_final_stats=1
          -artifact_prefix="$work/")
   [ "$dict" != "-" ] && flags+=(-dict="$dict")
   # shellcheck disable=SC2206
