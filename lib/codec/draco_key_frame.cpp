@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -114,12 +115,53 @@ std::array<uint32_t, 3> canonical(uint32_t a, uint32_t b, uint32_t c) {
   return {a, b, c};
 }
 
+// The attributes Draco carries are its own values for each point: through
+// `source` they must be the source vertex's, colours exactly, UVs and normals
+// within Draco's quantization error (measured for normals: at most 1.95
+// octahedral steps per component of the unit vector; 3 are allowed). Without
+// this a wrong guess between coincident vertices that the faces cannot tell
+// apart would pass and put one vertex's UV or colour on the other.
+Status verify_attributes(const Mesh& key, const KeyFrameContent& content, const DecodedKeyFrame& decoded,
+                         const std::vector<uint32_t>& source) {
+  if (content.colors) {
+    const size_t ch = content.color_channels;
+    for (size_t p = 0; p < source.size(); ++p)
+      for (size_t c = 0; c < ch; ++c)
+        if (decoded.colors[ch * p + c] != key.colors[ch * source[p] + c])
+          return corrupt("key frame: a decoded point has another vertex's colour");
+  }
+  if (content.uvs) {
+    float lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (size_t i = 0; i < key.uvs.size(); ++i) lo[i % 2] = std::min(lo[i % 2], key.uvs[i]), hi[i % 2] = std::max(hi[i % 2], key.uvs[i]);
+    const double range = std::max<double>(hi[0] - lo[0], hi[1] - lo[1]);
+    const double scale = std::max({range, std::fabs(double(lo[0])), std::fabs(double(hi[0])), std::fabs(double(lo[1])),
+                                   std::fabs(double(hi[1])), 1e-30});
+    const double tolerance = 0.51 * range / double((1u << content.uv_bits) - 1) + 1e-5 * scale;
+    for (size_t p = 0; p < source.size(); ++p)
+      for (int c = 0; c < 2; ++c)
+        if (std::fabs(double(decoded.uvs[2 * p + c]) - key.uvs[2 * source[p] + c]) > tolerance)
+          return corrupt("key frame: a decoded point has another vertex's texture coordinates");
+  }
+  if (content.normals) {
+    const double tolerance = 3 * 2.0 / double((1u << content.normal_bits) - 1) + 1e-4;
+    for (size_t p = 0; p < source.size(); ++p) {
+      const float* n = &key.normals[3 * source[p]];
+      const double length = std::sqrt(double(n[0]) * n[0] + double(n[1]) * n[1] + double(n[2]) * n[2]);
+      if (!(length > 1e-6)) continue;  // no direction to compare
+      for (int c = 0; c < 3; ++c)
+        if (std::fabs(decoded.normals[3 * p + c] - n[c] / length) > tolerance)
+          return corrupt("key frame: a decoded point has another vertex's normal");
+    }
+  }
+  return ok_status();
+}
+
 // Checks that the decoded key frame, read through `source`, is the key frame:
-// the same faces (as a multiset, orientation kept) and each point on the grid
+// the same faces (as a multiset, orientation kept), each point on the grid
 // cell of its source vertex (Draco's float quantization may round the other way
-// at a cell boundary).
-Status verify_mapping(const Mesh& key, const SegmentGrid& grid, const DracoMesh& d, const DecodedKeyFrame& decoded,
-                      const std::vector<uint32_t>& source) {
+// at a cell boundary) and carrying its attributes.
+Status verify_mapping(const Mesh& key, const SegmentGrid& grid, const KeyFrameContent& content, const DracoMesh& d,
+                      const DecodedKeyFrame& decoded, const std::vector<uint32_t>& source) {
   if (source.size() != decoded.point_count()) return corrupt("key frame: point map has the wrong size");
   for (size_t p = 0; p < source.size(); ++p) {
     if (source[p] >= key.vertex_count()) return corrupt("key frame: point maps outside the mesh");
@@ -137,7 +179,7 @@ Status verify_mapping(const Mesh& key, const SegmentGrid& grid, const DracoMesh&
   std::sort(want.begin(), want.end());
   std::sort(got.begin(), got.end());
   if (want != got) return corrupt("key frame: decoded faces differ from the source faces");
-  return ok_status();
+  return verify_attributes(key, content, decoded, source);
 }
 
 }  // namespace
@@ -183,7 +225,7 @@ Result<EncodedKeyFrame> encode_key_frame(const Mesh& key, const SegmentGrid& gri
       // The sequential method keeps the points it is given in their order.
       out.source_vertex = d->point_source;
     }
-    last = verify_mapping(key, grid, *d, out.decoded, out.source_vertex);
+    last = verify_mapping(key, grid, content, *d, out.decoded, out.source_vertex);
     if (getenv("ULTRON_DEBUG_KEY")) fprintf(stderr, "method %d: %s\n", method, last.message().c_str());
     if (last.ok()) return out;
   }

@@ -89,5 +89,31 @@ TEST(CodecRobustness, CoincidentFanWithUnusedVerticesEncodes) {
   }
 }
 
+// fuzz_roundtrip: the corners of a zero-area triangle coincide, so neither
+// their positions nor the faces tell the key frame's point map which is
+// which, and a wrong guess passed the check: each corner came back with
+// another corner's colour or UV. The check now compares the attributes
+// Draco carries, and a wrong guess falls back to the order-keeping method.
+TEST(CodecRobustness, CoincidentCornersKeepTheirOwnAttributes) {
+  Mesh m;
+  m.positions = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1};
+  m.triangles = {2, 0, 1};
+  m.color_channels = 3;
+  m.colors = {110, 216, 14, 224, 253, 119, 43, 43, 43, 43, 43, 43};
+  m.uvs = {0, 0, 1, 0, 0, 1, 0.5f, 0.5f};
+  std::vector<Mesh> frames = {m};
+  auto e = encode_segment(pointers(frames), CodecOptions{});
+  ASSERT_TRUE(e.ok()) << e.status().message();
+  auto d = decode_segment(e->payload.data(), e->payload.size(), 1);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  const Mesh& out = (*d)[0];
+  ASSERT_EQ(out.color_channels, 3);
+  for (size_t p = 0; p < e->source_vertex.size(); ++p) {
+    const uint32_t v = e->source_vertex[p];
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(out.colors[3 * p + c], m.colors[3 * v + c]) << "point " << p;
+    for (int c = 0; c < 2; ++c) EXPECT_NEAR(out.uvs[2 * p + c], m.uvs[2 * v + c], 1e-3) << "point " << p;
+  }
+}
+
 }  // namespace
 }  // namespace ultron
