@@ -439,7 +439,9 @@ Result<std::optional<Frame>> PlyStreamReader::Impl::next() {
           corners.clear();
           for (int64_t k = 0; k < static_cast<int64_t>(cnt); ++k) {
             ULTRON_ASSIGN_OR_RETURN(double v, read_value(h.format, p.type, what.c_str()));
-            corners.push_back(static_cast<int64_t>(v));
+            // Only the index list (integers) is kept; another list may hold any
+            // float, which need not fit an int64 (converting it is undefined).
+            if (p.role == Role::kFaceIndices) corners.push_back(static_cast<int64_t>(v));
           }
           if (p.role != Role::kFaceIndices) continue;
           for (int64_t c : corners) {

@@ -62,5 +62,19 @@ TEST(MeshRobustness, ObjCornerWithoutAPositionIsAnError) {
   }
 }
 
+// fuzz_ply (UBSan): the values of every face list were converted to int64,
+// also those of a float list that is not the vertex indices (a texcoord
+// list), where 1e30 or NaN does not fit: undefined behaviour (caught in
+// build-asan). Only the index list is converted now.
+TEST(MeshRobustness, PlyFloatListInAFaceIsSkipped) {
+  const std::string text =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nproperty list uchar float texcoord\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0\n3 0 1 2 3 1e30 nan -1e300\n";
+  auto f = read_ply(reinterpret_cast<const uint8_t*>(text.data()), text.size(), "t.ply");
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  EXPECT_EQ(f->mesh.triangles, (std::vector<uint32_t>{0, 1, 2}));
+}
+
 }  // namespace
 }  // namespace ultron
