@@ -53,8 +53,10 @@ StreamingDecoder::StreamingDecoder(DecoderOptions options) : impl_(std::make_uni
 StreamingDecoder::~StreamingDecoder() = default;
 
 Status StreamingDecoder::feed(const uint8_t* data, size_t size) {
-  ULTRON_RETURN_IF_ERROR(impl_->demuxer.feed(data, size));
-  return impl_->drain();
+  const Status fed = impl_->demuxer.feed(data, size);
+  // The segments that were complete before a fatal error are still decoded.
+  ULTRON_RETURN_IF_ERROR(impl_->drain());
+  return fed;
 }
 
 Status StreamingDecoder::finish() {
