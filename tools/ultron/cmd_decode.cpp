@@ -94,7 +94,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   StreamingDecoder decoder(options);
   std::vector<uint8_t> buf(1 << 16);
   auto last_growth = std::chrono::steady_clock::now();
-  bool ended = false;
+  bool ended = false, fatal = false;
   while (!g_stop && !ended) {
     ssize_t n = ::read(fd, buf.data(), buf.size());
     if (n < 0) {
@@ -122,6 +122,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
     }
     if (!s.ok()) {
       w.problem(s.with_context(o.input == "-" ? "stdin" : o.input));
+      fatal = true;
       break;
     }
     ended = decoder.ended();
@@ -134,7 +135,8 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
     Status ws = w.write(*f);
     if (!ws.ok()) return report(ws);
   }
-  if (!end.ok() && !g_stop) w.problem(end.with_context(o.input == "-" ? "stdin" : o.input));
+  // After a fatal error finish() returns it again: it was reported once already.
+  if (!end.ok() && !g_stop && !fatal) w.problem(end.with_context(o.input == "-" ? "stdin" : o.input));
   return 0;
 }
 
