@@ -50,6 +50,13 @@ Status parse_max_segment(const std::string& text, double fps, MachineOptions* m)
   return ok_status();
 }
 
+// The encoder says kInvalidArgument of a frame it refuses (a NaN normal, a
+// model too small for the grid): for the command that is bad input data,
+// exit 1, not a bad command line (exit 2).
+Status as_data_error(const Status& s) {
+  return s.code() == ErrorCode::kInvalidArgument ? Status(ErrorCode::kCorrupt, s.message()) : s;
+}
+
 int run_encode(const EncodeOptions& o) {
   StreamEncoderOptions options;
   options.codec.position_bits = o.qp;
@@ -122,7 +129,7 @@ int run_encode(const EncodeOptions& o) {
     else t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     Status s = enc.add_frame((*frame)->mesh, t);
     if (!s.ok()) {
-      failure = s.with_context((*frame)->name);
+      failure = as_data_error(s).with_context((*frame)->name);
       break;
     }
     ++index;
@@ -142,7 +149,7 @@ int run_encode(const EncodeOptions& o) {
                  seconds > 0 ? double(t.frames) / seconds : 0.0, g_stop ? " (stopped by signal)" : "");
   }
   if (!failure.ok()) return report(failure);
-  if (!closed.ok()) return report(closed);
+  if (!closed.ok()) return report(as_data_error(closed));
   if (t.frames == 0) return report_error("no frames in the input");
   return 0;
 }
