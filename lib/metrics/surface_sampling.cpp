@@ -24,12 +24,6 @@ std::vector<double> sample_surface(const Mesh& mesh, const SamplingOptions& opti
   const size_t t_count = mesh.triangle_count();
   std::vector<double> samples;
   std::vector<char> used(n, 0);
-  for (uint32_t v : mesh.triangles) used[v] = 1;
-  for (size_t i = 0; i < n; ++i) {
-    if (!used[i]) continue;
-    for (int k = 0; k < 3; ++k) samples.push_back(mesh.positions[3 * i + k]);
-  }
-
   std::vector<double> cumulative(t_count);
   double total = 0;
   for (size_t t = 0; t < t_count; ++t) {
@@ -39,9 +33,19 @@ std::vector<double> sample_surface(const Mesh& mesh, const SamplingOptions& opti
     double u[3], v[3];
     for (int k = 0; k < 3; ++k) u[k] = double(b[k]) - a[k], v[k] = double(c[k]) - a[k];
     double cx = u[1] * v[2] - u[2] * v[1], cy = u[2] * v[0] - u[0] * v[2], cz = u[0] * v[1] - u[1] * v[0];
-    total += 0.5 * std::sqrt(cx * cx + cy * cy + cz * cz);
+    const double area = 0.5 * std::sqrt(cx * cx + cy * cy + cz * cz);
+    // The surface is the triangles with an area (SurfaceQuery skips the
+    // others): a vertex only zero-area faces use is not on it.
+    if (area > 0)
+      for (int k = 0; k < 3; ++k) used[mesh.triangles[3 * t + k]] = 1;
+    total += area;
     cumulative[t] = total;
   }
+  for (size_t i = 0; i < n; ++i) {
+    if (!used[i]) continue;
+    for (int k = 0; k < 3; ++k) samples.push_back(mesh.positions[3 * i + k]);
+  }
+
   if (!(total > 0)) return samples;
   const size_t count = std::max(options.min_area_samples,
                                 static_cast<size_t>(std::ceil(options.samples_per_triangle * double(t_count))));

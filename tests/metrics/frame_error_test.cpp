@@ -134,6 +134,21 @@ TEST(FrameError, DegenerateOnlyMeshIsAnError) {
   EXPECT_NE(e.status().message().find("non-degenerate"), std::string::npos);
 }
 
+// A zero-area face away from the surface (its corners coincide): its vertices
+// were sampled, but the surface query skips such faces, so a mesh measured
+// against itself had a Hausdorff distance of 0.47 (found by the bad-input
+// CLI test, tests/cli/hard_meshes_test.sh).
+TEST(FrameError, ZeroAreaFaceAwayFromTheSurfaceIsNotSampled) {
+  Mesh m = test::square();
+  const uint32_t base = static_cast<uint32_t>(m.vertex_count());
+  for (int i = 0; i < 3; ++i) m.positions.insert(m.positions.end(), {0.3f, 0.3f, 0.5f});
+  m.triangles.insert(m.triangles.end(), {base, base + 1, base + 2});
+  auto e = measure_frame_error(m, m);
+  ASSERT_TRUE(e.ok()) << e.status().message();
+  EXPECT_EQ(e->hausdorff, 0.0);
+  EXPECT_EQ(e->mse, 0.0);
+}
+
 TEST(KgError, MatchesTheDefinition) {
   Mesh a = test::square(0.f), b = a;
   b.positions[0] += 0.1f;
