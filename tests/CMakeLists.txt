@@ -15,9 +15,10 @@ function(ultron_test name)
 endfunction()
 
 # Command-line tests: shell scripts that drive bin/ultron like a user does.
+# Arguments after the script are passed to it after the shared data directory.
 function(ultron_cli_test name script)
   add_test(NAME ${name} COMMAND bash ${ULTRON_TESTS_ROOT}/cli/${script} $<TARGET_FILE:ultron>
-                                     ${CMAKE_CURRENT_BINARY_DIR}/cli_work/${name} ${ULTRON_SHARED_DATA})
+                                     ${CMAKE_CURRENT_BINARY_DIR}/cli_work/${name} ${ULTRON_SHARED_DATA} ${ARGN})
   set_tests_properties(${name} PROPERTIES TIMEOUT 900)
 endfunction()
 
@@ -31,6 +32,13 @@ if(ULTRON_ENCODER)
   ultron_test(metrics_test SOURCES metrics/frame_error_test.cpp mesh/test_meshes.cpp DEPS ultron_metrics ultron_sample)
   ultron_cli_test(cli_synth_eval synth_eval_test.sh)
   ultron_cli_test(cli_encode_decode encode_decode_test.sh)
+  # A frame of a million tiny components must encode in bounded time and
+  # memory; sanitizer builds (several times slower) use 100k.
+  if(ULTRON_SANITIZE)
+    ultron_cli_test(cli_hard_meshes hard_meshes_test.sh 100000)
+  else()
+    ultron_cli_test(cli_hard_meshes hard_meshes_test.sh 1000000)
+  endif()
 endif()
 
 foreach(module container codec decoder encoder tracking server)

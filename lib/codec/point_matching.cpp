@@ -105,9 +105,13 @@ Result<std::vector<uint32_t>> match_decoded_points(const std::vector<int32_t>& s
     if (candidates[p].size() == 1) resolve(p, candidates[p][0]);
 
   size_t next_guess = 0;
-  size_t guesses = 0;
+  size_t guesses = 0, scanned = 0;
   // Past this many guesses (a pathological mesh), stop looking for the best point to guess.
   constexpr size_t kCarefulGuesses = 4096;
+  // Looking costs a scan of the unresolved points: bound the points scanned
+  // too, or a mesh of many small components whose vertices share grid cells
+  // costs guesses x points (100k tiny triangles: 12 s; 1M: 70 s).
+  constexpr size_t kCarefulScans = size_t(1) << 24;
   for (;;) {
     while (!pending_faces.empty()) {
       const uint32_t t = pending_faces.front();
@@ -137,9 +141,10 @@ Result<std::vector<uint32_t>> match_decoded_points(const std::vector<int32_t>& s
     while (next_guess < points && match[next_guess] != UINT32_MAX) ++next_guess;
     if (next_guess == points) break;
     uint32_t p = static_cast<uint32_t>(next_guess);
-    if (guesses++ < kCarefulGuesses) {
+    if (guesses++ < kCarefulGuesses && scanned < kCarefulScans) {
       long most = -1;
       for (uint32_t q = static_cast<uint32_t>(next_guess); q < points; ++q) {
+        ++scanned;
         if (match[q] != UINT32_MAX) continue;
         long resolved = 0;
         for (uint32_t t : faces_of[q])
