@@ -39,6 +39,19 @@ if(ULTRON_ENCODER)
   else()
     ultron_cli_test(cli_hard_meshes hard_meshes_test.sh 1000000)
   endif()
+  # The bad-input matrix at the command line (fuzz/README.md lists what is where).
+  ultron_cli_test(cli_bad_frames bad_frames_test.sh)
+  # SIGKILL at random moments: 30 runs (12 in sanitizer builds), under 60 s.
+  if(ULTRON_SANITIZE)
+    ultron_cli_test(cli_kill_encoder kill_encoder_test.sh 12)
+  else()
+    ultron_cli_test(cli_kill_encoder kill_encoder_test.sh 30)
+  endif()
+  add_executable(ult_checksum cli/ult_checksum.cpp)
+  target_link_libraries(ult_checksum PRIVATE ultron_mesh)
+  add_test(NAME cli_bad_ult COMMAND bash ${ULTRON_TESTS_ROOT}/cli/bad_ult_test.sh $<TARGET_FILE:ultron>
+                                    $<TARGET_FILE:ult_checksum> ${CMAKE_CURRENT_BINARY_DIR}/cli_work/cli_bad_ult)
+  set_tests_properties(cli_bad_ult PROPERTIES TIMEOUT 600)
 endif()
 
 foreach(module container codec decoder encoder tracking server)
