@@ -12,6 +12,7 @@ Result<std::optional<uint64_t>> resync(const RandomAccess& src, const uint64_t f
   constexpr size_t kBlock = 1 << 16;
   const uint64_t size = src.size();
   std::vector<uint8_t> block;
+  uint64_t hashed = 0;
   for (uint64_t base = from; base < size && size - base >= kChunkHeaderSize; base += kBlock) {
     // Blocks overlap by a header, so no candidate straddles two of them unseen.
     const size_t n = static_cast<size_t>(std::min<uint64_t>(kBlock + kChunkHeaderSize - 1, size - base));
@@ -24,6 +25,8 @@ Result<std::optional<uint64_t>> resync(const RandomAccess& src, const uint64_t f
       if (is_signature(p)) return std::optional<uint64_t>(at);
       const ChunkHeader h = parse_chunk_header(p);
       if (h.total() > size - at) continue;
+      if (hashed + h.total() > resync_hash_allowance(from, at)) continue;
+      hashed += h.total();
       ULTRON_ASSIGN_OR_RETURN(const std::vector<uint8_t> chunk, src.read_bytes(at, h.total()));
       if (checksum_matches(chunk.data(), chunk.size())) return std::optional<uint64_t>(at);
     }
