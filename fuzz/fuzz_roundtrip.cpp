@@ -189,7 +189,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
           FUZZ_CHECK(y == g.dequantize(g.quantize(x, c), c),
                      "frame " + std::to_string(f) + " point " + std::to_string(p) + " is off the grid");
         } else {
-          FUZZ_CHECK(std::fabs(double(y) - x) <= 0.5001 * g.delta(), "key frame point " + std::to_string(p));
+          // Half a step, plus the float rounding of Draco's quantization and
+          // of q * delta + origin (a point exactly between two grid values
+          // is 0.5 delta away, and the roundings add a few ulps).
+          const double ulps = 8 * 1.1920929e-7 * (std::fabs(g.origin[c]) + g.range + std::fabs(x));
+          FUZZ_CHECK(std::fabs(double(y) - x) <= 0.5 * g.delta() + ulps, "key frame point " + std::to_string(p));
         }
       }
       FUZZ_CHECK(m.color_channels == src.color_channels);
