@@ -12,6 +12,7 @@ Result<std::optional<uint64_t>> resync(const RandomAccess& src, const uint64_t f
   constexpr size_t kBlock = 1 << 16;
   const uint64_t size = src.size();
   std::vector<uint8_t> block;
+  std::vector<uint8_t> chunk;  // one buffer for every candidate checked
   uint64_t hashed = 0;
   for (uint64_t base = from; base < size && size - base >= kChunkHeaderSize; base += kBlock) {
     // Blocks overlap by a header, so no candidate straddles two of them unseen.
@@ -27,8 +28,9 @@ Result<std::optional<uint64_t>> resync(const RandomAccess& src, const uint64_t f
       if (h.total() > size - at) continue;
       if (hashed + h.total() > resync_hash_allowance(from, at)) continue;
       hashed += h.total();
-      ULTRON_ASSIGN_OR_RETURN(const std::vector<uint8_t> chunk, src.read_bytes(at, h.total()));
-      if (checksum_matches(chunk.data(), chunk.size())) return std::optional<uint64_t>(at);
+      if (chunk.size() < h.total()) chunk.resize(static_cast<size_t>(h.total()));
+      ULTRON_RETURN_IF_ERROR(src.read(at, static_cast<size_t>(h.total()), chunk.data()));
+      if (checksum_matches(chunk.data(), static_cast<size_t>(h.total()))) return std::optional<uint64_t>(at);
     }
   }
   return std::optional<uint64_t>();
