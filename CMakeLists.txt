@@ -21,8 +21,11 @@ option(ULTRON_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(ULTRON_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 if(ULTRON_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  # float-cast-overflow (a NaN or huge double converted to an integer) is not
+  # part of GCC's -fsanitize=undefined: asked for by name.
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined,float-cast-overflow)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 if(ULTRON_FUZZ)
   # Fuzzing builds skip checksum verification so the fuzzer reaches the parsers behind it.
