@@ -32,21 +32,20 @@ if(ULTRON_ENCODER)
   ultron_test(metrics_test SOURCES metrics/frame_error_test.cpp mesh/test_meshes.cpp DEPS ultron_metrics ultron_sample)
   ultron_cli_test(cli_synth_eval synth_eval_test.sh)
   ultron_cli_test(cli_encode_decode encode_decode_test.sh)
-  # A frame of a million tiny components must encode in bounded time and
-  # memory; sanitizer builds (several times slower) use 100k.
+  # The bad-input matrix at the command line (fuzz/README.md lists what is
+  # where). Sanitizer builds run several times slower: smaller sizes there.
   if(ULTRON_SANITIZE)
-    ultron_cli_test(cli_hard_meshes hard_meshes_test.sh 100000)
+    set(hard_components 100000)
+    set(kill_runs 12)
   else()
-    ultron_cli_test(cli_hard_meshes hard_meshes_test.sh 1000000)
+    set(hard_components 1000000)
+    set(kill_runs 30)
   endif()
-  # The bad-input matrix at the command line (fuzz/README.md lists what is where).
+  # A frame of a million tiny components must encode in bounded time and memory.
+  ultron_cli_test(cli_hard_meshes hard_meshes_test.sh ${hard_components})
   ultron_cli_test(cli_bad_frames bad_frames_test.sh)
-  # SIGKILL at random moments: 30 runs (12 in sanitizer builds), under 60 s.
-  if(ULTRON_SANITIZE)
-    ultron_cli_test(cli_kill_encoder kill_encoder_test.sh 12)
-  else()
-    ultron_cli_test(cli_kill_encoder kill_encoder_test.sh 30)
-  endif()
+  # SIGKILL at random moments, many times, in under 60 s.
+  ultron_cli_test(cli_kill_encoder kill_encoder_test.sh ${kill_runs})
   add_executable(ult_checksum cli/ult_checksum.cpp)
   target_link_libraries(ult_checksum PRIVATE ultron_mesh)
   add_test(NAME cli_bad_ult COMMAND bash ${ULTRON_TESTS_ROOT}/cli/bad_ult_test.sh $<TARGET_FILE:ultron>

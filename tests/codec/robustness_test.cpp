@@ -12,10 +12,28 @@
 namespace ultron {
 namespace {
 
-std::vector<const Mesh*> pointers(const std::vector<Mesh>& frames) {
-  std::vector<const Mesh*> p;
-  for (const Mesh& m : frames) p.push_back(&m);
-  return p;
+using test::pointers;
+
+// Encodes `frames` as one segment, decodes it, and checks frames 1.. are
+// exactly on the grid: each coordinate is dequantize(quantize(input)) of its
+// point's source vertex.
+void expect_exact_round_trip(const std::vector<Mesh>& frames, std::vector<Mesh>* decoded = nullptr) {
+  auto e = encode_segment(pointers(frames), CodecOptions{});
+  ASSERT_TRUE(e.ok()) << e.status().message();
+  auto d = decode_segment(e->payload.data(), e->payload.size(), static_cast<uint32_t>(frames.size()));
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  codec::SegmentHeader h;
+  codec::SegmentSections s;
+  ASSERT_TRUE(codec::parse_segment(e->payload.data(), e->payload.size(), &h, &s).ok());
+  for (size_t f = 1; f < frames.size(); ++f) {
+    for (size_t p = 0; p < e->source_vertex.size(); ++p) {
+      for (int c = 0; c < 3; ++c) {
+        const float want = frames[f].positions[3 * e->source_vertex[p] + c];
+        ASSERT_EQ((*d)[f].positions[3 * p + c], h.grid.dequantize(h.grid.quantize(want, c), c)) << f << " " << p;
+      }
+    }
+  }
+  if (decoded) *decoded = std::move(*d);
 }
 
 // fuzz_roundtrip: a vertex that moves down to the bottom of the grid and
@@ -29,21 +47,7 @@ TEST(CodecRobustness, PredictionBelowTheGridDecodesExactly) {
     for (size_t i = 0; i < m.vertex_count(); ++i) m.positions[3 * i + 2] = z;
     frames.push_back(std::move(m));
   }
-  auto e = encode_segment(pointers(frames), CodecOptions{});
-  ASSERT_TRUE(e.ok()) << e.status().message();
-  auto d = decode_segment(e->payload.data(), e->payload.size(), 6);
-  ASSERT_TRUE(d.ok()) << d.status().message();
-  codec::SegmentHeader h;
-  codec::SegmentSections s;
-  ASSERT_TRUE(codec::parse_segment(e->payload.data(), e->payload.size(), &h, &s).ok());
-  for (size_t f = 1; f < frames.size(); ++f) {
-    for (size_t p = 0; p < e->source_vertex.size(); ++p) {
-      for (int c = 0; c < 3; ++c) {
-        const float want = frames[f].positions[3 * e->source_vertex[p] + c];
-        ASSERT_EQ((*d)[f].positions[3 * p + c], h.grid.dequantize(h.grid.quantize(want, c), c)) << f << " " << p;
-      }
-    }
-  }
+  expect_exact_round_trip(frames);
 }
 
 // fuzz_roundtrip: --qt 30 made Draco allocate a 2^30-entry histogram (4 GB,
@@ -75,18 +79,10 @@ TEST(CodecRobustness, CoincidentFanWithUnusedVerticesEncodes) {
   m.triangles = {2, 1, 3, 0, 3, 2, 1, 3, 6};
   std::vector<Mesh> frames = {m, m};
   for (size_t i = 0; i < 10; ++i) frames[1].positions[3 * i] = 0.01f * i;  // the points move apart
-  auto e = encode_segment(pointers(frames), CodecOptions{});
-  ASSERT_TRUE(e.ok()) << e.status().message();
-  auto d = decode_segment(e->payload.data(), e->payload.size(), 2);
-  ASSERT_TRUE(d.ok()) << d.status().message();
-  codec::SegmentHeader h;
-  codec::SegmentSections s;
-  ASSERT_TRUE(codec::parse_segment(e->payload.data(), e->payload.size(), &h, &s).ok());
-  EXPECT_EQ((*d)[0].triangle_count(), 3u);
-  for (size_t p = 0; p < e->source_vertex.size(); ++p) {
-    const float want = frames[1].positions[3 * e->source_vertex[p]];
-    EXPECT_EQ((*d)[1].positions[3 * p], h.grid.dequantize(h.grid.quantize(want, 0), 0));
-  }
+  std::vector<Mesh> decoded;
+  expect_exact_round_trip(frames, &decoded);
+  ASSERT_EQ(decoded.size(), 2u);
+  EXPECT_EQ(decoded[0].triangle_count(), 3u);
 }
 
 // fuzz_roundtrip: the corners of a zero-area triangle coincide, so neither

@@ -15,11 +15,7 @@
 namespace ultron {
 namespace {
 
-std::vector<const Mesh*> pointers(const std::vector<Mesh>& frames) {
-  std::vector<const Mesh*> p;
-  for (const Mesh& m : frames) p.push_back(&m);
-  return p;
-}
+using test::pointers;
 
 codec::SegmentGrid grid_of(const EncodedSegment& e) {
   codec::SegmentHeader h;

@@ -7,6 +7,12 @@
 
 namespace ultron::test {
 
+std::vector<const Mesh*> pointers(const std::vector<Mesh>& frames) {
+  std::vector<const Mesh*> p;
+  for (const Mesh& m : frames) p.push_back(&m);
+  return p;
+}
+
 Mesh cube() {
   Mesh m;
   for (int i = 0; i < 8; ++i) {

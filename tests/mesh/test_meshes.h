@@ -17,6 +17,9 @@ Mesh square(float z = 0.f);
 // A w x h grid of quads in the plane z = 0 (triangulated), spacing 1/w.
 Mesh grid(int w, int h);
 
+// Pointers to each frame, as encode_segment takes them.
+std::vector<const Mesh*> pointers(const std::vector<Mesh>& frames);
+
 // Bytes of a file or string.
 std::vector<uint8_t> bytes_of(const std::string& s);
 std::string temp_dir(const std::string& name);
