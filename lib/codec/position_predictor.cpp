@@ -9,32 +9,23 @@ namespace ultron::codec {
 constexpr double kRotationRidge = 10.0;
 
 void rotation_feature(const uint32_t* neighbours, uint32_t count, const int32_t* s1, const int32_t* s0,
-                      const int32_t* own_s1, int64_t out[3]) {
+                      const int64_t* sum1, const int64_t* sum0, const int32_t* own_s1, int64_t out[3]) {
   constexpr double kUnit = 1.0 / (1 << kStateShift);
-  double cp[3] = {0, 0, 0}, cq[3] = {0, 0, 0};
-  for (uint32_t e = 0; e < count; ++e) {
-    const size_t u = 3 * size_t(neighbours[e]);
-    for (int c = 0; c < 3; ++c) {
-      cp[c] += s1[u + c];
-      cq[c] += s0[u + c];
-    }
-  }
-  for (int c = 0; c < 3; ++c) {
-    cp[c] = cp[c] * kUnit / count;
-    cq[c] = cq[c] * kUnit / count;
-  }
+  const double n = count;
+  const double cp0 = double(sum1[0]) * kUnit / n, cp1 = double(sum1[1]) * kUnit / n, cp2 = double(sum1[2]) * kUnit / n;
+  const double cq0 = double(sum0[0]) * kUnit / n, cq1 = double(sum0[1]) * kUnit / n, cq2 = double(sum0[2]) * kUnit / n;
   // Normal equations of min_w sum |q - p - w x p|^2 + ridge |w|^2:
   // (ridge I + sum (|p|^2 I - p p^T)) w = sum p x (q - p).
   double a00 = kRotationRidge, a11 = kRotationRidge, a22 = kRotationRidge, a01 = 0, a02 = 0, a12 = 0;
   double b0 = 0, b1 = 0, b2 = 0;
   for (uint32_t e = 0; e < count; ++e) {
     const size_t u = 3 * size_t(neighbours[e]);
-    const double p0 = s1[u] * kUnit - cp[0], p1 = s1[u + 1] * kUnit - cp[1], p2 = s1[u + 2] * kUnit - cp[2];
-    const double d0 = s0[u] * kUnit - cq[0] - p0, d1 = s0[u + 1] * kUnit - cq[1] - p1, d2 = s0[u + 2] * kUnit - cq[2] - p2;
-    const double pp = p0 * p0 + p1 * p1 + p2 * p2;
-    a00 += pp - p0 * p0;
-    a11 += pp - p1 * p1;
-    a22 += pp - p2 * p2;
+    const double p0 = s1[u] * kUnit - cp0, p1 = s1[u + 1] * kUnit - cp1, p2 = s1[u + 2] * kUnit - cp2;
+    const double d0 = s0[u] * kUnit - cq0 - p0, d1 = s0[u + 1] * kUnit - cq1 - p1, d2 = s0[u + 2] * kUnit - cq2 - p2;
+    const double q00 = p0 * p0, q11 = p1 * p1, q22 = p2 * p2;
+    a00 += q11 + q22;
+    a11 += q00 + q22;
+    a22 += q00 + q11;
     a01 -= p0 * p1;
     a02 -= p0 * p2;
     a12 -= p1 * p2;
@@ -42,20 +33,24 @@ void rotation_feature(const uint32_t* neighbours, uint32_t count, const int32_t*
     b1 += p2 * d0 - p0 * d2;
     b2 += p0 * d1 - p1 * d0;
   }
-  // Symmetric positive definite 3x3: Cholesky.
-  const double l00 = std::sqrt(a00);
-  const double l10 = a01 / l00, l20 = a02 / l00;
-  const double l11 = std::sqrt(a11 - l10 * l10);
-  const double l21 = (a12 - l20 * l10) / l11;
-  const double l22 = std::sqrt(a22 - l20 * l20 - l21 * l21);
-  const double y0 = b0 / l00, y1 = (b1 - l10 * y0) / l11, y2 = (b2 - l20 * y0 - l21 * y1) / l22;
-  const double w2 = y2 / l22, w1 = (y1 - l21 * w2) / l11, w0 = (y0 - l10 * w1 - l20 * w2) / l00;
-  const double o0 = own_s1[0] * kUnit - cp[0], o1 = own_s1[1] * kUnit - cp[1], o2 = own_s1[2] * kUnit - cp[2];
+  // Symmetric 3x3, positive definite (the ridge): w = adj(A) b / det(A).
+  const double m00 = a11 * a22 - a12 * a12, m01 = a02 * a12 - a01 * a22, m02 = a01 * a12 - a02 * a11;
+  const double m11 = a00 * a22 - a02 * a02, m12 = a01 * a02 - a00 * a12, m22 = a00 * a11 - a01 * a01;
+  const double inv_det = 1.0 / (a00 * m00 + a01 * m01 + a02 * m02);
+  const double w0 = (m00 * b0 + m01 * b1 + m02 * b2) * inv_det;
+  const double w1 = (m01 * b0 + m11 * b1 + m12 * b2) * inv_det;
+  const double w2 = (m02 * b0 + m12 * b1 + m22 * b2) * inv_det;
+  const double o0 = own_s1[0] * kUnit - cp0, o1 = own_s1[1] * kUnit - cp1, o2 = own_s1[2] * kUnit - cp2;
   const double r[3] = {w1 * o2 - w2 * o1, w2 * o0 - w0 * o2, w0 * o1 - w1 * o0};
   for (int c = 0; c < 3; ++c) {
-    const double x = r[c] * (1 << kStateShift);
+    double x = r[c] * (1 << kStateShift);
     // Bounded: a wild fit on bad input must not overflow the integer pipeline.
-    out[c] = static_cast<int64_t>(std::llround(x > 1e12 ? 1e12 : x < -1e12 ? -1e12 : x));
+    x = x > 1e12 ? 1e12 : x < -1e12 ? -1e12 : x;
+    // floor(x + 0.5), without a libm call.
+    const double y = x + 0.5;
+    int64_t f = static_cast<int64_t>(y);
+    if (double(f) > y) --f;
+    out[c] = f;
   }
 }
 
@@ -66,8 +61,33 @@ PositionPredictor::PositionPredictor(const Traversal& traversal, uint32_t frame_
       states_(frame_count, std::vector<int32_t>(3 * traversal.size())),
       residual_prev_(3 * traversal.size(), 0),
       residual_cur_(3 * traversal.size(), 0) {
+  const size_t n = traversal.size();
+  for (auto& v : causal_sum_) v.assign(3 * n, 0);
+  for (auto& v : ring_sum_) v.assign(3 * n, 0);
   values_[0] = frame0;
   for (size_t i = 0; i < frame0.size(); ++i) states_[0][i] = frame0[i] << kStateShift;
+  std::vector<int64_t>& c0 = causal_sums(0);
+  const std::vector<int32_t>& s0 = states_[0];
+  for (size_t i = 0; i < n; ++i)
+    for (uint32_t e = tr_.causal_begin[i]; e < tr_.causal_begin[i + 1]; ++e)
+      for (int c = 0; c < 3; ++c) c0[3 * i + c] += s0[3 * size_t(tr_.causal[e]) + c];
+  sum_rings(0);
+}
+
+void PositionPredictor::sum_rings(uint32_t t) {
+  std::vector<int64_t>& ring = ring_sums(t);
+  const std::vector<int32_t>& s = states_[t];
+  const size_t n = tr_.size();
+  for (size_t i = 0; i < n; ++i) {
+    int64_t sum[3] = {0, 0, 0};
+    for (uint32_t e = tr_.all_begin[i]; e < tr_.all_begin[i + 1]; ++e) {
+      const size_t u = 3 * size_t(tr_.all[e]);
+      sum[0] += s[u];
+      sum[1] += s[u + 1];
+      sum[2] += s[u + 2];
+    }
+    for (int c = 0; c < 3; ++c) ring[3 * i + c] = sum[c];
+  }
 }
 
 }  // namespace ultron::codec

@@ -49,9 +49,10 @@ inline int64_t reciprocal(uint32_t k) { return ((int64_t(1) << 24) + k / 2) / k;
 inline int64_t mean_of(int64_t sum, int64_t recip) { return (sum * recip + (int64_t(1) << 23)) >> 24; }
 
 // f7 of one vertex (3 coordinates, 1/256 step). `neighbours` are positions in
-// traversal order of the causal neighbours; s1/s0 the states at t-1 and t.
+// traversal order of the k causal neighbours; s1/s0 the states at t-1 and t;
+// sum1/sum0 their sums over the neighbours (3 components each).
 void rotation_feature(const uint32_t* neighbours, uint32_t count, const int32_t* s1, const int32_t* s0,
-                      const int32_t* own_s1, int64_t out[3]);
+                      const int64_t* sum1, const int64_t* sum0, const int32_t* own_s1, int64_t out[3]);
 
 // What a frame's coding sees of one coordinate of one vertex.
 struct Prediction {
@@ -70,7 +71,8 @@ class PositionPredictor {
 
   // Codes frame t >= 1 vertex by vertex: `decide(i, c, prediction)` returns
   // the grid value of coordinate c of the i-th vertex (the encoder knows it,
-  // the decoder reads it), or INT32_MIN to stop (bad input).
+  // the decoder reads it), or INT32_MIN to stop (bad input). Frames must be
+  // coded in order.
   template <class Decide>
   bool code_frame(uint32_t t, const PredictorParams& params, Decide&& decide);
 
@@ -78,60 +80,66 @@ class PositionPredictor {
   std::vector<std::vector<int32_t>> take_values() { return std::move(values_); }
 
  private:
+  // Sums of neighbour states per vertex, kept for the last four frames
+  // (frame t in slot t % 4): every feature is a difference of two of them,
+  // so each neighbour is read once per frame, not once per feature.
+  std::vector<int64_t>& causal_sums(uint32_t t) { return causal_sum_[t & 3]; }
+  std::vector<int64_t>& ring_sums(uint32_t t) { return ring_sum_[t & 3]; }
+  void sum_rings(uint32_t t);
+
   const Traversal& tr_;
   std::vector<std::vector<int32_t>> values_;  // grid values per frame
   std::vector<std::vector<int32_t>> states_;  // per frame
+  std::vector<int64_t> causal_sum_[4], ring_sum_[4];
   std::vector<int32_t> residual_prev_, residual_cur_;
 };
 
 template <class Decide>
 bool PositionPredictor::code_frame(uint32_t t, const PredictorParams& params, Decide&& decide) {
   const size_t n = tr_.size();
-  const std::vector<int32_t>& s1 = states_[t - 1];
-  const std::vector<int32_t>& s2 = states_[t >= 2 ? t - 2 : 0];
-  const std::vector<int32_t>& s3 = states_[t >= 3 ? t - 3 : 0];
+  // Frames before 0 read as frame 0.
+  const uint32_t t1 = t - 1, t2 = t >= 2 ? t - 2 : 0, t3 = t >= 3 ? t - 3 : 0;
+  const std::vector<int32_t>& s1 = states_[t1];
+  const std::vector<int32_t>& s2 = states_[t2];
+  const std::vector<int32_t>& s3 = states_[t3];
   std::vector<int32_t>& s0 = states_[t];
   std::vector<int32_t>& x0 = values_[t];
+  std::vector<int64_t>& c0 = causal_sums(t);
+  const std::vector<int64_t>& c1 = causal_sums(t1);
+  const std::vector<int64_t>& c2 = causal_sums(t2);
+  const std::vector<int64_t>& c3 = causal_sums(t3);
+  const std::vector<int64_t>& r1 = ring_sums(t1);
+  const std::vector<int64_t>& r2 = ring_sums(t2);
+  const std::vector<int64_t>& r3 = ring_sums(t3);
   const int32_t half = 1 << (kStateShift - 1);
   for (size_t i = 0; i < n; ++i) {
     const uint32_t cb = tr_.causal_begin[i], ce = tr_.causal_begin[i + 1];
-    const uint32_t ab = tr_.all_begin[i], ae = tr_.all_begin[i + 1];
-    int64_t sum_now[3] = {0, 0, 0}, sum_d1[3] = {0, 0, 0}, sum_d2[3] = {0, 0, 0};
-    int64_t sum_act[3] = {0, 0, 0};
+    const size_t v = 3 * i;
+    int64_t sum_now[3] = {0, 0, 0}, sum_act[3] = {0, 0, 0};
     for (uint32_t e = cb; e < ce; ++e) {
       const size_t u = 3 * size_t(tr_.causal[e]);
       for (int c = 0; c < 3; ++c) {
-        sum_now[c] += s0[u + c] - s1[u + c];
-        sum_d1[c] += s1[u + c] - s2[u + c];
-        sum_d2[c] += s2[u + c] - s3[u + c];
+        sum_now[c] += s0[u + c];
         const int32_t r = residual_cur_[u + c];
         sum_act[c] += r < 0 ? -r : r;
       }
     }
-    int64_t sum_a1[3] = {0, 0, 0}, sum_a2[3] = {0, 0, 0};
-    for (uint32_t e = ab; e < ae; ++e) {
-      const size_t u = 3 * size_t(tr_.all[e]);
-      for (int c = 0; c < 3; ++c) {
-        sum_a1[c] += s1[u + c] - s2[u + c];
-        sum_a2[c] += s2[u + c] - s3[u + c];
-      }
-    }
-    const uint32_t k = ce - cb, ka = ae - ab;
+    for (int c = 0; c < 3; ++c) c0[v + c] = sum_now[c];
+    const uint32_t k = ce - cb, ka = tr_.all_begin[i + 1] - tr_.all_begin[i];
     const int64_t rk = k ? reciprocal(k) : 0, rka = ka ? reciprocal(ka) : 0;
-    int32_t previous_coordinate_residual = 0;
-    const size_t v = 3 * i;
     int64_t rotation[3] = {0, 0, 0};
-    if (k) rotation_feature(&tr_.causal[cb], k, s1.data(), s0.data(), &s1[v], rotation);
+    if (k) rotation_feature(&tr_.causal[cb], k, s1.data(), s0.data(), &c1[v], &c0[v], &s1[v], rotation);
+    int32_t previous_coordinate_residual = 0;
     for (int c = 0; c < 3; ++c) {
       Prediction p;
       const int64_t own1 = s1[v + c] - s2[v + c], own2 = s2[v + c] - s3[v + c];
-      p.features[0] = k ? mean_of(sum_now[c], rk) : own1;
+      p.features[0] = k ? mean_of(c0[v + c] - c1[v + c], rk) : own1;
       p.features[1] = own1;
-      p.features[2] = k ? mean_of(sum_d1[c], rk) : own1;
+      p.features[2] = k ? mean_of(c1[v + c] - c2[v + c], rk) : own1;
       p.features[3] = own2;
-      p.features[4] = k ? mean_of(sum_d2[c], rk) : own2;
-      p.features[5] = ka ? mean_of(sum_a1[c], rka) : own1;
-      p.features[6] = ka ? mean_of(sum_a2[c], rka) : own2;
+      p.features[4] = k ? mean_of(c2[v + c] - c3[v + c], rk) : own2;
+      p.features[5] = ka ? mean_of(r1[v + c] - r2[v + c], rka) : own1;
+      p.features[6] = ka ? mean_of(r2[v + c] - r3[v + c], rka) : own2;
       p.features[7] = rotation[c];
       int64_t acc = 0;
       for (int j = 0; j < kFeatures; ++j) acc += params.weights[c][j] * p.features[j];
@@ -157,6 +165,7 @@ bool PositionPredictor::code_frame(uint32_t t, const PredictorParams& params, De
     }
   }
   residual_prev_.swap(residual_cur_);
+  sum_rings(t);
   return true;
 }
 
