@@ -31,9 +31,15 @@ DirectionalError measure_direction(const std::vector<double>& samples, const Sur
 
 Result<FrameError> measure_frame_error(const Mesh& reference, const Mesh& test, const SamplingOptions& options) {
   ULTRON_RETURN_IF_ERROR(validate_mesh(reference).with_context("reference"));
-  ULTRON_RETURN_IF_ERROR(validate_mesh(test).with_context("test"));
   auto ref_surface = SurfaceQuery::build(reference);
   if (!ref_surface.ok()) return ref_surface.status().with_context("reference");
+  return measure_frame_error(reference, **ref_surface, test, options);
+}
+
+Result<FrameError> measure_frame_error(const Mesh& reference, const SurfaceQuery& ref_surface, const Mesh& test,
+                                       const SamplingOptions& options) {
+  ULTRON_RETURN_IF_ERROR(validate_mesh(reference).with_context("reference"));
+  ULTRON_RETURN_IF_ERROR(validate_mesh(test).with_context("test"));
   auto test_surface = SurfaceQuery::build(test);
   if (!test_surface.ok()) return test_surface.status().with_context("test");
 
@@ -41,7 +47,7 @@ Result<FrameError> measure_frame_error(const Mesh& reference, const Mesh& test, 
   e.peak = compute_bounds(reference).diagonal();
   const double zero_below = kDistanceResolution * std::max(e.peak, compute_bounds(test).diagonal());
   e.ref_to_test = measure_direction(sample_surface(reference, options), **test_surface, zero_below);
-  e.test_to_ref = measure_direction(sample_surface(test, options), **ref_surface, zero_below);
+  e.test_to_ref = measure_direction(sample_surface(test, options), ref_surface, zero_below);
   e.mse = std::max(e.ref_to_test.mse, e.test_to_ref.mse);
   e.rms = std::sqrt(e.mse);
   e.mean = std::max(e.ref_to_test.mean, e.test_to_ref.mean);

@@ -4,6 +4,8 @@
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Simple_cartesian.h>
 
+#include <algorithm>
+
 #include "ultron/metrics.h"
 
 namespace ultron {
@@ -57,6 +59,22 @@ SurfaceQuery::Hit SurfaceQuery::closest(const double query[3]) const {
   h.point = {hit.first.x(), hit.first.y(), hit.first.z()};
   h.triangle = impl_->source_index[tree_index];
   h.squared_distance = CGAL::squared_distance(p, hit.first);
+  return h;
+}
+
+SurfaceQuery::Hit SurfaceQuery::closest(const double query[3], const Hit& hint) const {
+  Point p(query[0], query[1], query[2]);
+  // The hint's triangle as a tree primitive: the tree index of a mesh triangle.
+  auto it = std::lower_bound(impl_->source_index.begin(), impl_->source_index.end(), hint.triangle);
+  if (it == impl_->source_index.end() || *it != hint.triangle) return closest(query);
+  const auto primitive = impl_->triangles.cbegin() + (it - impl_->source_index.begin());
+  const Tree::Point_and_primitive_id start(Point(hint.point[0], hint.point[1], hint.point[2]), primitive);
+  auto found = impl_->tree.closest_point_and_primitive(p, start);
+  const size_t tree_index = static_cast<size_t>(found.second - impl_->triangles.cbegin());
+  Hit h;
+  h.point = {found.first.x(), found.first.y(), found.first.z()};
+  h.triangle = impl_->source_index[tree_index];
+  h.squared_distance = CGAL::squared_distance(p, found.first);
   return h;
 }
 

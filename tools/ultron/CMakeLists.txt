@@ -3,7 +3,7 @@ set(ULTRON_TOOL_SOURCES main.cpp cli_util.cpp cmd_synth.cpp cmd_decode.cpp cmd_e
 set(ULTRON_TOOL_DEPS ultron_mesh ultron_sample CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 if(ULTRON_ENCODER)
   list(APPEND ULTRON_TOOL_SOURCES cmd_eval.cpp eval_input.cpp cmd_encode.cpp)
-  list(APPEND ULTRON_TOOL_DEPS ultron_metrics)
+  list(APPEND ULTRON_TOOL_DEPS ultron_metrics ultron_tracking)
 endif()
 foreach(optional cmd_info.cpp cmd_cut.cpp cmd_verify.cpp)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${optional})

@@ -4,12 +4,14 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
 #include "cli_util.h"
 #include "ultron/frame_source.h"
 #include "ultron/stream_encoder.h"
+#include "ultron/tracking.h"
 
 namespace ultron::cli {
 namespace {
@@ -26,8 +28,24 @@ struct EncodeOptions {
   double fps = 0;
   std::string log_decisions;
   std::string metadata;
+  std::string tolerance;
   bool quiet = false;
 };
+
+// "0.0005" (RMS distance relative to the frame's bounding-box diagonal) or
+// "72dB" (a PSNR floor, the same as 10^(-72/20)).
+Result<double> parse_tolerance(const std::string& text) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  const std::string unit = end ? std::string(end) : "";
+  if (unit == "dB" || unit == "db") {
+    if (!(v > 0 && v < 400)) return invalid_argument("--tolerance in dB must be a PSNR floor such as 70dB");
+    return std::pow(10.0, -v / 20.0);
+  }
+  if (!unit.empty() || !(v > 0 && v < 1))
+    return invalid_argument("--tolerance is a distance relative to the bounding-box diagonal (0.0005) or a PSNR floor (70dB), not '" + text + "'");
+  return v;
+}
 
 // "30" (frames) or "1.5s" (seconds).
 Status parse_max_segment(const std::string& text, double fps, MachineOptions* m) {
@@ -61,6 +79,13 @@ int run_encode(const EncodeOptions& o) {
   const double fps = o.fps > 0 ? o.fps : 30.0;
   if (Status s = parse_max_segment(o.max_segment, fps, &options.machine); !s.ok()) return report(s);
   options.metadata_json = o.metadata;
+  std::unique_ptr<MeshTracker> tracker;
+  if (!o.tolerance.empty()) {
+    auto tol = parse_tolerance(o.tolerance);
+    if (!tol.ok()) return report(tol.status());
+    options.machine.tolerance = *tol;
+    tracker = std::make_unique<MeshTracker>();
+  }
 
   auto source = open_frame_source(o.inputs);
   if (!source.ok()) return report(source.status());
@@ -82,7 +107,7 @@ int run_encode(const EncodeOptions& o) {
     *log << "frame\tsegment\trole\treason\tdistortion\titerations\tms\n";
   }
 
-  auto encoder = StreamEncoder::create(*sink, options);
+  auto encoder = StreamEncoder::create(*sink, options, tracker.get());
   if (!encoder.ok()) return report(encoder.status());
   StreamEncoder& enc = **encoder;
   if (log) {
@@ -163,6 +188,9 @@ void register_encode(CLI::App& root, int& exit_code) {
       ->capture_default_str();
   c->add_option("--max-segment", o->max_segment, "Longest segment: frames (30) or seconds (1.5s); default one second of frames");
   c->add_option("--fps", o->fps, "Frame rate for frames without a time (default 30; streams default to arrival time)");
+  c->add_option("--tolerance", o->tolerance,
+                "Track frames of other connectivity: accept the deformed key frame when its error is at most this "
+                "(relative to the bounding-box diagonal, e.g. 0.0005, or a PSNR floor, e.g. 70dB)");
   c->add_option("--log-decisions", o->log_decisions, "Write one line per frame: why it is a key frame or not");
   c->add_option("--metadata", o->metadata, "JSON stored in a metadata chunk (source, rig, licence...)");
   c->add_flag("-q,--quiet", o->quiet, "No progress or summary on stderr");

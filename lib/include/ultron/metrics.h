@@ -28,6 +28,9 @@ class SurfaceQuery {
     double squared_distance;
   };
   Hit closest(const double query[3]) const;
+  // The same, starting the search from a hit known to be near (a previous
+  // iteration's answer): much faster when the query moved little.
+  Hit closest(const double query[3], const Hit& hint) const;
   double squared_distance(const double query[3]) const;
 
  private:
@@ -78,6 +81,10 @@ constexpr double kPsnrCapDb = 999.0;
 inline double capped_psnr(double psnr_db) { return psnr_db > kPsnrCapDb ? kPsnrCapDb : psnr_db; }
 
 Result<FrameError> measure_frame_error(const Mesh& reference, const Mesh& test, const SamplingOptions& options = {});
+// The same with the reference's surface query already built (a tracker
+// measures many candidates against one frame).
+Result<FrameError> measure_frame_error(const Mesh& reference, const SurfaceQuery& reference_surface, const Mesh& test,
+                                       const SamplingOptions& options = {});
 
 // Karni-Gotsman error over a constant-connectivity sequence:
 // 100 * ||A - A~||_F / ||A - E(A)||_F with E(A) the per-frame centroid.

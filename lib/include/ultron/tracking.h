@@ -1,0 +1,59 @@
+// Tracking a key frame through frames of another connectivity (the Ultron
+// method, steps 1-3): predict the key's vertices forward with their velocity
+// and acceleration, register the key frame (as deformed so far) onto the new
+// frame through an embedded deformation graph, project the result onto the
+// frame's surface where that is safe, check the deformation is well behaved,
+// and measure it against the frame with ultron eval's symmetric metric.
+#pragma once
+
+#include <memory>
+
+#include "ultron/stream_encoder.h"
+
+namespace ultron {
+
+struct TrackerOptions {
+  // Deformation graph size: one node per this many key vertices (bounded).
+  size_t vertices_per_node = 100;
+  size_t min_nodes = 24, max_nodes = 600;
+  int iterations = 4;           // Gauss-Newton iterations (closest points each)
+  size_t max_samples = 2000;    // key vertices in the data term
+  size_t max_metric_samples = 4000;  // frame vertices measured against the deformed key
+  // Stiffness of the deformation (smoothness weight against the data term),
+  // from the first Gauss-Newton iteration to the last.
+  double stiffness_start = 50, stiffness_end = 1;
+  double reject_spacings = 3;   // pairs farther than this many node spacings are dropped (first iteration)
+  bool project = true;          // final per-vertex projection onto the frame
+  // More flipped or collapsed triangles than this (share of the key's
+  // triangles) and the deformation is refused: the frame becomes a key.
+  double max_bad_triangles = 0.002;
+};
+
+// What MeshTracker::track measured, in addition to FrameTracker::Tracked.
+struct TrackingReport {
+  double rms = 0;            // symmetric RMS point-to-surface distance (eval's metric on vertex samples)
+  double psnr_db = 0;        // with the frame's bounding-box diagonal as peak
+  double to_frame_rms = 0;    // deformed key vertices to the frame's surface
+  double from_frame_rms = 0;  // the frame's vertices to the deformed key's surface
+  double registration_rms = 0;
+  size_t bad_triangles = 0;
+  size_t projected = 0;      // vertices moved onto the frame's surface
+};
+
+// distortion (FrameTracker::Tracked) = rms / bounding-box diagonal of the
+// frame, so a tolerance is a relative distance; +inf when the deformation is
+// ill-behaved.
+class MeshTracker : public FrameTracker {
+ public:
+  explicit MeshTracker(TrackerOptions options = {});
+  ~MeshTracker() override;
+  void start_segment(const Mesh& key) override;
+  Result<Tracked> track(const Mesh& target) override;
+  const TrackingReport& last_report() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ultron

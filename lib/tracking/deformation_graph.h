@@ -1,0 +1,43 @@
+// An embedded deformation graph (Sumner et al. 2007) on a key frame: a few
+// hundred nodes spread over the surface, each with an affine transform;
+// every vertex follows a blend of its nearest nodes. Registration solves for
+// the node transforms instead of the vertices (nodes << vertices).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "ultron/mesh.h"
+
+namespace ultron::tracking {
+
+constexpr int kNodesPerVertex = 4;
+
+struct DeformationGraph {
+  std::vector<std::array<double, 3>> nodes;          // rest positions g_j
+  std::vector<std::vector<uint32_t>> neighbours;     // node graph (symmetric)
+  // Per vertex: the influencing nodes and weights (summing to 1).
+  std::vector<std::array<uint32_t, kNodesPerVertex>> vertex_nodes;
+  std::vector<std::array<double, kNodesPerVertex>> vertex_weights;
+  double spacing = 0;  // typical distance between neighbouring nodes
+  size_t size() const { return nodes.size(); }
+};
+
+// Node j's transform: x -> R (x - g_j) + g_j + t, R a rotation.
+struct NodeTransform {
+  std::array<double, 9> a = {1, 0, 0, 0, 1, 0, 0, 0, 1};  // R, row-major
+  std::array<double, 3> t = {0, 0, 0};
+};
+
+// Nodes by geodesic (mesh-edge) farthest-point style sampling: about
+// `target_nodes` nodes; each vertex is assigned to the node that reaches it
+// first along edges, node neighbours are regions that touch, and vertex
+// weights use the nearest nodes among its region and the regions around it.
+DeformationGraph build_deformation_graph(const Mesh& key, size_t target_nodes);
+
+// Applies the node transforms to the key frame's vertices.
+void deform_vertices(const DeformationGraph& graph, const std::vector<NodeTransform>& transforms, const Mesh& key,
+                     std::vector<double>* out_positions);
+
+}  // namespace ultron::tracking

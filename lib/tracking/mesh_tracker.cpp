@@ -1,0 +1,126 @@
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "deformation_graph.h"
+#include "registration.h"
+#include "surface_transfer.h"
+#include "ultron/tracking.h"
+
+namespace ultron {
+
+using tracking::DeformationGraph;
+using tracking::NodeTransform;
+
+struct MeshTracker::Impl {
+  TrackerOptions options;
+  Mesh key;
+  DeformationGraph graph;
+  std::unique_ptr<tracking::Registrar> registrar;
+  std::vector<NodeTransform> transforms;
+  // The key's vertices in the last two accepted frames (for velocity);
+  // frames_tracked counts how many of them are real.
+  std::vector<double> last, before_last;
+  int frames_tracked = 0;
+  std::vector<uint32_t> nearest_sample;  // per vertex, the registration sample fewest edges away
+  TrackingReport report;
+};
+
+MeshTracker::MeshTracker(TrackerOptions options) : impl_(std::make_unique<Impl>()) { impl_->options = options; }
+MeshTracker::~MeshTracker() = default;
+const TrackingReport& MeshTracker::last_report() const { return impl_->report; }
+
+void MeshTracker::start_segment(const Mesh& key) {
+  Impl& s = *impl_;
+  s.key = key;
+  const size_t nodes = std::clamp(key.vertex_count() / std::max<size_t>(1, s.options.vertices_per_node),
+                                  s.options.min_nodes, s.options.max_nodes);
+  s.graph = tracking::build_deformation_graph(s.key, nodes);
+  tracking::RegistrationOptions ro;
+  ro.iterations = s.options.iterations;
+  ro.max_samples = s.options.max_samples;
+  ro.smooth_start = s.options.stiffness_start;
+  ro.smooth_end = s.options.stiffness_end;
+  ro.reject_start = s.options.reject_spacings;
+  s.registrar = std::make_unique<tracking::Registrar>(s.key, s.graph, ro);
+  s.nearest_sample = tracking::nearest_along_edges(s.key, s.registrar->samples());
+  s.transforms.assign(s.graph.size(), NodeTransform{});
+  s.last.assign(s.key.positions.begin(), s.key.positions.end());
+  s.before_last = s.last;
+  s.frames_tracked = 0;
+}
+
+Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
+  Impl& s = *impl_;
+  if (!s.registrar) return invalid_argument("tracker has no key frame");
+  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> surface, SurfaceQuery::build(target));
+  const tracking::Target t = tracking::make_target(target, *surface);
+
+  // Motion prediction: the key's vertices moved on with their last velocity.
+  std::vector<double> prior(s.last.size());
+  for (size_t i = 0; i < prior.size(); ++i) prior[i] = 2 * s.last[i] - s.before_last[i];
+  tracking::RegistrationResult reg = s.registrar->solve(t, s.transforms, s.frames_tracked >= 1 ? &prior : nullptr);
+
+  Tracked out;
+  out.iterations = reg.iterations;
+  Mesh deformed = s.key;
+  std::vector<double> positions = reg.positions;
+  s.report = TrackingReport{};
+  s.report.registration_rms = reg.data_rms;
+  // Every vertex starts its projection search from the closest point of the
+  // nearest registration sample on the mesh: a few edges away, so the search
+  // starts with a small radius.
+  std::vector<const SurfaceQuery::Hit*> hints(positions.size() / 3, nullptr);
+  for (size_t v = 0; v < hints.size(); ++v) {
+    const uint32_t sample = s.nearest_sample[v];
+    if (sample != UINT32_MAX) hints[v] = &reg.hits[sample];
+  }
+  std::vector<double> distance;
+  const double reach = s.options.project ? s.graph.spacing : 0.0;
+  s.report.projected = tracking::project_onto(t, s.key.triangles, reach, hints, &positions, &distance).projected;
+  s.report.bad_triangles = tracking::count_bad_triangles(s.key, positions);
+  for (size_t i = 0; i < positions.size(); ++i) deformed.positions[i] = static_cast<float>(positions[i]);
+  tracking::transfer_attributes(t, &deformed);
+
+  // Distortion: ultron eval's symmetric metric on vertex samples. The
+  // deformed-to-frame distances come from the projection; the frame-to-
+  // deformed ones from a strided subset of the frame's vertices.
+  const bool ill_behaved = s.report.bad_triangles > s.options.max_bad_triangles * double(s.key.triangle_count());
+  std::vector<char> used(s.key.vertex_count(), 0);
+  for (uint32_t v : s.key.triangles) used[v] = 1;
+  double forward = 0;
+  size_t forward_n = 0;
+  for (size_t v = 0; v < distance.size(); ++v) {
+    if (!used[v]) continue;
+    forward += distance[v] * distance[v];
+    ++forward_n;
+  }
+  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> deformed_surface, SurfaceQuery::build(deformed));
+  std::vector<char> target_used(target.vertex_count(), 0);
+  for (uint32_t v : target.triangles) target_used[v] = 1;
+  const size_t stride = std::max<size_t>(1, target.vertex_count() / std::max<size_t>(1, s.options.max_metric_samples));
+  double backward = 0;
+  size_t backward_n = 0;
+  for (size_t v = 0; v < target.vertex_count(); v += stride) {
+    if (!target_used[v]) continue;
+    const double q[3] = {target.positions[3 * v], target.positions[3 * v + 1], target.positions[3 * v + 2]};
+    backward += deformed_surface->squared_distance(q);
+    ++backward_n;
+  }
+  const double mse = std::max(forward_n ? forward / double(forward_n) : 0.0,
+                              backward_n ? backward / double(backward_n) : 0.0);
+  s.report.rms = std::sqrt(mse);
+  s.report.to_frame_rms = forward_n ? std::sqrt(forward / double(forward_n)) : 0.0;
+  s.report.from_frame_rms = backward_n ? std::sqrt(backward / double(backward_n)) : 0.0;
+  s.report.psnr_db =
+      mse > 0 ? 10 * std::log10(t.diagonal * t.diagonal / mse) : std::numeric_limits<double>::infinity();
+  out.distortion = ill_behaved ? std::numeric_limits<double>::infinity() : s.report.rms / std::max(t.diagonal, 1e-30);
+
+  s.before_last = s.last;
+  s.last = positions;
+  ++s.frames_tracked;
+  out.deformed = std::move(deformed);
+  return out;
+}
+
+}  // namespace ultron

@@ -1,0 +1,324 @@
+#include "registration.h"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace ultron::tracking {
+namespace {
+
+constexpr int kParams = 6;  // rotation update (3), then translation (3)
+using Block = Eigen::Matrix<double, kParams, kParams>;
+
+double dot3(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+}  // namespace
+
+std::vector<std::array<double, 3>> vertex_normals(const std::vector<double>& p, const std::vector<uint32_t>& tri) {
+  std::vector<std::array<double, 3>> n(p.size() / 3, {0, 0, 0});
+  for (size_t t = 0; t + 2 < tri.size(); t += 3) {
+    const double* a = &p[3 * tri[t]];
+    const double* b = &p[3 * tri[t + 1]];
+    const double* c = &p[3 * tri[t + 2]];
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double x[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    for (int k = 0; k < 3; ++k)
+      for (int r = 0; r < 3; ++r) n[tri[t + k]][r] += x[r];
+  }
+  for (auto& v : n) {
+    const double l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (l > 0) v = {v[0] / l, v[1] / l, v[2] / l};
+  }
+  return n;
+}
+
+Target make_target(const Mesh& mesh, const SurfaceQuery& surface) {
+  Target t;
+  t.mesh = &mesh;
+  t.surface = &surface;
+  t.diagonal = compute_bounds(mesh).diagonal();
+  t.triangle_normals.resize(mesh.triangle_count());
+  for (size_t i = 0; i < mesh.triangle_count(); ++i) {
+    const float* a = &mesh.positions[3 * mesh.triangles[3 * i]];
+    const float* b = &mesh.positions[3 * mesh.triangles[3 * i + 1]];
+    const float* c = &mesh.positions[3 * mesh.triangles[3 * i + 2]];
+    const double u[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
+    const double v[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
+    double x[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    const double l = std::sqrt(dot3(x, x));
+    if (l > 0) x[0] /= l, x[1] /= l, x[2] /= l;
+    t.triangle_normals[i] = {x[0], x[1], x[2]};
+  }
+  return t;
+}
+
+struct Registrar::Impl {
+  const Mesh& key;
+  const DeformationGraph& graph;
+  RegistrationOptions options;
+  std::vector<uint32_t> samples;
+  // Block structure of the normal matrix: node pairs (j <= k) that share a
+  // vertex or a graph edge, and for each sample the block of each of its
+  // node pairs.
+  std::map<std::pair<uint32_t, uint32_t>, uint32_t> block_of;
+  std::vector<std::pair<uint32_t, uint32_t>> block_nodes;
+  std::vector<std::array<uint32_t, kNodesPerVertex * kNodesPerVertex>> sample_blocks;
+  std::vector<std::pair<uint32_t, uint32_t>> edges;  // j < k
+
+  Impl(const Mesh& k, const DeformationGraph& g, RegistrationOptions o) : key(k), graph(g), options(o) {
+    const size_t n = key.vertex_count();
+    std::vector<char> referenced(n, 0);
+    for (uint32_t v : key.triangles) referenced[v] = 1;
+    std::vector<uint32_t> usable;
+    for (uint32_t v = 0; v < n; ++v)
+      if (referenced[v]) usable.push_back(v);
+    const size_t stride = std::max<size_t>(1, (usable.size() + options.max_samples - 1) / options.max_samples);
+    for (size_t i = 0; i < usable.size(); i += stride) samples.push_back(usable[i]);
+    auto block = [&](uint32_t a, uint32_t b) {
+      if (a > b) std::swap(a, b);
+      auto it = block_of.find({a, b});
+      if (it != block_of.end()) return it->second;
+      const uint32_t id = static_cast<uint32_t>(block_nodes.size());
+      block_of[{a, b}] = id;
+      block_nodes.push_back({a, b});
+      return id;
+    };
+    for (uint32_t j = 0; j < graph.size(); ++j) block(j, j);
+    for (uint32_t j = 0; j < graph.size(); ++j)
+      for (uint32_t k2 : graph.neighbours[j]) {
+        block(j, k2);
+        if (j < k2) edges.push_back({j, k2});
+      }
+    sample_blocks.resize(samples.size());
+    for (size_t s = 0; s < samples.size(); ++s) {
+      const auto& nodes = graph.vertex_nodes[samples[s]];
+      for (int a = 0; a < kNodesPerVertex; ++a)
+        for (int b = 0; b < kNodesPerVertex; ++b) sample_blocks[s][a * kNodesPerVertex + b] = block(nodes[a], nodes[b]);
+    }
+  }
+};
+
+Registrar::Registrar(const Mesh& key, const DeformationGraph& graph, RegistrationOptions options)
+    : impl_(std::make_unique<Impl>(key, graph, options)) {}
+Registrar::~Registrar() = default;
+const std::vector<uint32_t>& Registrar::samples() const { return impl_->samples; }
+
+namespace {
+
+// R <- exp([w]x) R (Rodrigues), keeping R a rotation.
+void rotate_by(const double w[3], std::array<double, 9>& r) {
+  const double theta = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+  double e[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  if (theta > 1e-12) {
+    const double k[3] = {w[0] / theta, w[1] / theta, w[2] / theta};
+    const double c = std::cos(theta), s = std::sin(theta), v = 1 - c;
+    e[0] = c + k[0] * k[0] * v;
+    e[1] = k[0] * k[1] * v - k[2] * s;
+    e[2] = k[0] * k[2] * v + k[1] * s;
+    e[3] = k[1] * k[0] * v + k[2] * s;
+    e[4] = c + k[1] * k[1] * v;
+    e[5] = k[1] * k[2] * v - k[0] * s;
+    e[6] = k[2] * k[0] * v - k[1] * s;
+    e[7] = k[2] * k[1] * v + k[0] * s;
+    e[8] = c + k[2] * k[2] * v;
+  }
+  std::array<double, 9> out;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out[3 * i + j] = e[3 * i] * r[j] + e[3 * i + 1] * r[3 + j] + e[3 * i + 2] * r[6 + j];
+  r = out;
+}
+
+void cross(const double a[3], const double b[3], double out[3]) {
+  out[0] = a[1] * b[2] - a[2] * b[1];
+  out[1] = a[2] * b[0] - a[0] * b[2];
+  out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+}  // namespace
+
+RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransform>& tr,
+                                    const std::vector<double>* prior) const {
+  const Impl& s = *impl_;
+  const DeformationGraph& g = s.graph;
+  const RegistrationOptions& o = s.options;
+  const size_t nodes = g.size();
+  const size_t unknowns = kParams * nodes;
+  RegistrationResult result;
+  result.samples = s.samples;
+  result.hits.resize(s.samples.size());
+  std::vector<char> have_hit(s.samples.size(), 0);
+  std::vector<Block> blocks(s.block_nodes.size());
+  Eigen::VectorXd rhs(unknowns);
+  std::vector<double> deformed;
+  // Work in units of the node spacing so the weights mean the same at any scale.
+  const double unit = g.spacing > 0 ? g.spacing : 1.0;
+  const double inv_unit2 = 1.0 / (unit * unit);
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> solver;
+  bool analysed = false;
+
+  for (int it = 0; it < o.iterations; ++it) {
+    const double f = o.iterations > 1 ? double(it) / (o.iterations - 1) : 1.0;
+    auto blend = [f](double a, double b) { return a * std::pow(b / a, f); };
+    const double w_smooth = blend(o.smooth_start, o.smooth_end);
+    const double w_prior = prior ? blend(o.prior_start, o.prior_end) : 0.0;
+    // Pairs farther than this are not the same surface point.
+    const double reject = unit * (o.reject_start + (o.reject_end - o.reject_start) * f);
+
+    deform_vertices(g, tr, s.key, &deformed);
+    const auto normals = vertex_normals(deformed, s.key.triangles);
+    for (auto& b : blocks) b.setZero();
+    rhs.setZero();
+    double data_sq = 0;
+    size_t pairs = 0;
+    const double data_weight = inv_unit2 / std::max<size_t>(1, s.samples.size());
+
+    // Data and prior terms, one sample vertex at a time. For node k of the
+    // vertex, with q = R_k (p - g_k): a row n.(v' - c) has derivatives
+    // w_k (q x n) for the rotation update and w_k n for the translation.
+    for (size_t si = 0; si < s.samples.size(); ++si) {
+      const uint32_t v = s.samples[si];
+      const double* x = &deformed[3 * v];
+      SurfaceQuery::Hit hit = have_hit[si] ? target.surface->closest(x, result.hits[si]) : target.surface->closest(x);
+      result.hits[si] = hit;
+      have_hit[si] = 1;
+      const double d = std::sqrt(hit.squared_distance);
+      const auto& tn = target.triangle_normals[hit.triangle];
+      const bool accept = d <= reject && dot3(normals[v].data(), tn.data()) >= o.reject_normal_cos;
+      const float* p = &s.key.positions[3 * v];
+      double q[kNodesPerVertex][3], w[kNodesPerVertex];
+      for (int k = 0; k < kNodesPerVertex; ++k) {
+        const uint32_t j = g.vertex_nodes[v][k];
+        const auto& gn = g.nodes[j];
+        const auto& r = tr[j].a;
+        const double dp[3] = {p[0] - gn[0], p[1] - gn[1], p[2] - gn[2]};
+        for (int m = 0; m < 3; ++m) q[k][m] = r[3 * m] * dp[0] + r[3 * m + 1] * dp[1] + r[3 * m + 2] * dp[2];
+        w[k] = g.vertex_weights[v][k];
+      }
+      struct Row {
+        double n[3];
+        double r;
+        double w;
+      } rows[7];
+      int nrows = 0;
+      if (accept) {
+        const double res = (x[0] - hit.point[0]) * tn[0] + (x[1] - hit.point[1]) * tn[1] + (x[2] - hit.point[2]) * tn[2];
+        rows[nrows++] = {{tn[0], tn[1], tn[2]}, res, data_weight};
+        for (int m = 0; m < 3; ++m) {
+          Row rr{{0, 0, 0}, x[m] - hit.point[m], data_weight * o.point_to_point};
+          rr.n[m] = 1;
+          rows[nrows++] = rr;
+        }
+        data_sq += d * d;
+        ++pairs;
+      }
+      if (w_prior > 0) {
+        for (int m = 0; m < 3; ++m) {
+          Row rr{{0, 0, 0}, x[m] - (*prior)[3 * v + m], data_weight * w_prior};
+          rr.n[m] = 1;
+          rows[nrows++] = rr;
+        }
+      }
+      for (int ri = 0; ri < nrows; ++ri) {
+        const Row& row = rows[ri];
+        double jac[kNodesPerVertex][kParams];
+        for (int k = 0; k < kNodesPerVertex; ++k) {
+          double qn[3];
+          cross(q[k], row.n, qn);
+          for (int m = 0; m < 3; ++m) {
+            jac[k][m] = w[k] * qn[m];
+            jac[k][3 + m] = w[k] * row.n[m];
+          }
+        }
+        for (int a = 0; a < kNodesPerVertex; ++a) {
+          const uint32_t ja = g.vertex_nodes[v][a];
+          for (int c = 0; c < kParams; ++c) rhs[kParams * ja + c] -= row.w * jac[a][c] * row.r;
+          for (int b = 0; b < kNodesPerVertex; ++b) {
+            // A vertex's nodes are distinct; unused slots (weight 0) repeat one.
+            const uint32_t jb = g.vertex_nodes[v][b];
+            if (w[a] == 0 || w[b] == 0 || ja > jb || (ja == jb && a != b)) continue;
+            Block& blk = blocks[s.sample_blocks[si][a * kNodesPerVertex + b]];
+            for (int c = 0; c < kParams; ++c)
+              for (int c2 = 0; c2 < kParams; ++c2) blk(c, c2) += row.w * jac[a][c] * jac[b][c2];
+          }
+        }
+      }
+    }
+    result.data_rms = pairs ? std::sqrt(data_sq / pairs) : 0;
+    result.pairs = pairs;
+
+    // Smoothness: R_j (g_k - g_j) + g_j + t_j - (g_k + t_k) over both
+    // directions of every edge; derivatives (q x e_m) for node j's rotation,
+    // e_m for t_j and -e_m for t_k.
+    const double smooth_weight = w_smooth * inv_unit2 / std::max<size_t>(1, s.edges.size());
+    for (const auto& [j0, k0] : s.edges) {
+      for (int dir = 0; dir < 2; ++dir) {
+        const uint32_t j = dir ? k0 : j0, k = dir ? j0 : k0;
+        const auto& gj = g.nodes[j];
+        const auto& gk = g.nodes[k];
+        const double e[3] = {gk[0] - gj[0], gk[1] - gj[1], gk[2] - gj[2]};
+        const auto& r = tr[j].a;
+        double q[3];
+        for (int m = 0; m < 3; ++m) q[m] = r[3 * m] * e[0] + r[3 * m + 1] * e[1] + r[3 * m + 2] * e[2];
+        const uint32_t bjj = s.block_of.at({j, j}), bkk = s.block_of.at({k, k});
+        const uint32_t bjk = s.block_of.at({std::min(j, k), std::max(j, k)});
+        for (int m = 0; m < 3; ++m) {
+          const double res = q[m] + gj[m] + tr[j].t[m] - gk[m] - tr[k].t[m];
+          const double unit_m[3] = {m == 0 ? 1.0 : 0.0, m == 1 ? 1.0 : 0.0, m == 2 ? 1.0 : 0.0};
+          double jj[kParams];
+          cross(q, unit_m, jj);
+          for (int c = 0; c < 3; ++c) jj[3 + c] = unit_m[c];
+          // Node k only through t_k[m], with -1.
+          for (int c = 0; c < kParams; ++c) {
+            rhs[kParams * j + c] -= smooth_weight * jj[c] * res;
+            for (int c2 = 0; c2 < kParams; ++c2) blocks[bjj](c, c2) += smooth_weight * jj[c] * jj[c2];
+          }
+          rhs[kParams * k + 3 + m] += smooth_weight * res;
+          blocks[bkk](3 + m, 3 + m) += smooth_weight;
+          for (int c = 0; c < kParams; ++c) {
+            if (j < k) blocks[bjk](c, 3 + m) -= smooth_weight * jj[c];
+            else blocks[bjk](3 + m, c) -= smooth_weight * jj[c];
+          }
+        }
+      }
+    }
+
+    // Assemble and solve; Levenberg damping keeps unconstrained nodes put.
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(s.block_nodes.size() * kParams * kParams);
+    double trace = 0;
+    for (size_t b = 0; b < blocks.size(); ++b)
+      if (s.block_nodes[b].first == s.block_nodes[b].second) trace += blocks[b].trace();
+    const double damping = 1e-4 * trace / std::max<size_t>(1, unknowns) + 1e-12;
+    for (size_t b = 0; b < blocks.size(); ++b) {
+      const auto [j, k] = s.block_nodes[b];
+      for (int c = 0; c < kParams; ++c) {
+        for (int c2 = (j == k ? c : 0); c2 < kParams; ++c2) {
+          const double val = blocks[b](c, c2) + (j == k && c == c2 ? damping : 0.0);
+          trip.emplace_back(kParams * j + c, kParams * k + c2, val);
+        }
+      }
+    }
+    Eigen::SparseMatrix<double> h(static_cast<Eigen::Index>(unknowns), static_cast<Eigen::Index>(unknowns));
+    h.setFromTriplets(trip.begin(), trip.end());
+    if (!analysed) {
+      solver.analyzePattern(h);
+      analysed = true;
+    }
+    solver.factorize(h);
+    if (solver.info() != Eigen::Success) break;
+    const Eigen::VectorXd step = solver.solve(rhs);
+    if (solver.info() != Eigen::Success || !step.allFinite()) break;
+    for (uint32_t j = 0; j < nodes; ++j) {
+      const double w[3] = {step[kParams * j], step[kParams * j + 1], step[kParams * j + 2]};
+      rotate_by(w, tr[j].a);
+      for (int m = 0; m < 3; ++m) tr[j].t[m] += step[kParams * j + 3 + m];
+    }
+    result.iterations = it + 1;
+  }
+  deform_vertices(g, tr, s.key, &result.positions);
+  return result;
+}
+
+}  // namespace ultron::tracking

@@ -1,0 +1,67 @@
+// Non-rigid registration of a key frame onto a target surface through its
+// deformation graph: Gauss-Newton on the node transforms with a data term
+// (point-to-plane distance to the target's closest points, pairs rejected by
+// distance and normal angle), a smoothness term (neighbouring nodes agree on
+// where each other go) and a matching term (stay near the motion-predicted
+// positions) whose weight fades out while the stiffness goes from high to
+// low. Node transforms are rotations (updated through the exponential map)
+// plus translations: six unknowns per node.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "deformation_graph.h"
+#include "ultron/metrics.h"
+
+namespace ultron::tracking {
+
+struct RegistrationOptions {
+  int iterations = 8;            // closest points are recomputed every iteration
+  size_t max_samples = 5000;     // vertices in the data term (evenly strided)
+  double smooth_start = 50, smooth_end = 1;    // relative to the data term
+  double prior_start = 1, prior_end = 0.01;
+  double point_to_point = 0.1;   // share of point-to-point in the data term
+  double reject_start = 3, reject_end = 1;  // pair distance limit, in node spacings
+  double reject_normal_cos = 0.3;
+};
+
+// The target frame, prepared once: its surface query and triangle normals.
+struct Target {
+  const Mesh* mesh = nullptr;
+  const SurfaceQuery* surface = nullptr;
+  std::vector<std::array<double, 3>> triangle_normals;
+  double diagonal = 0;
+};
+Target make_target(const Mesh& mesh, const SurfaceQuery& surface);
+
+struct RegistrationResult {
+  std::vector<double> positions;  // deformed key vertices (3 per vertex)
+  int iterations = 0;
+  double data_rms = 0;            // of accepted pairs, last iteration
+  size_t pairs = 0;
+  std::vector<SurfaceQuery::Hit> hits;   // last closest points of the samples
+  std::vector<uint32_t> samples;          // which vertices were samples
+};
+
+class Registrar {
+ public:
+  Registrar(const Mesh& key, const DeformationGraph& graph, RegistrationOptions options);
+  ~Registrar();
+  // transforms: in = warm start (e.g. the previous frame's), out = solution.
+  // prior: predicted vertex positions (3 per vertex) or null.
+  RegistrationResult solve(const Target& target, std::vector<NodeTransform>& transforms,
+                           const std::vector<double>* prior) const;
+  // The key vertices of the data term (RegistrationResult::hits follow this order).
+  const std::vector<uint32_t>& samples() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Area-weighted vertex normals of positions over the key's triangles.
+std::vector<std::array<double, 3>> vertex_normals(const std::vector<double>& positions,
+                                                  const std::vector<uint32_t>& triangles);
+
+}  // namespace ultron::tracking

@@ -1,0 +1,159 @@
+#include "surface_transfer.h"
+
+#include <cmath>
+
+namespace ultron::tracking {
+namespace {
+
+void triangle_normal(const double* a, const double* b, const double* c, double out[3]) {
+  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  out[0] = u[1] * v[2] - u[2] * v[1];
+  out[1] = u[2] * v[0] - u[0] * v[2];
+  out[2] = u[0] * v[1] - u[1] * v[0];
+}
+
+double dot(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+// Barycentric coordinates of p in triangle (a, b, c) (p is on the triangle).
+void barycentric(const double* p, const float* a, const float* b, const float* c, double w[3]) {
+  const double v0[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
+  const double v1[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
+  const double v2[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
+  const double d00 = dot(v0, v0), d01 = dot(v0, v1), d11 = dot(v1, v1), d20 = dot(v2, v0), d21 = dot(v2, v1);
+  const double den = d00 * d11 - d01 * d01;
+  if (!(std::fabs(den) > 0)) {
+    w[0] = 1, w[1] = 0, w[2] = 0;
+    return;
+  }
+  w[1] = (d11 * d20 - d01 * d21) / den;
+  w[2] = (d00 * d21 - d01 * d20) / den;
+  w[0] = 1 - w[1] - w[2];
+}
+
+}  // namespace
+
+ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>& tri, double spacing,
+                              const std::vector<const SurfaceQuery::Hit*>& hints, std::vector<double>* positions,
+                              std::vector<double>* distances) {
+  ProjectionResult out;
+  std::vector<double>& p = *positions;
+  const std::vector<double> before = p;
+  const auto normals = vertex_normals(p, tri);
+  const size_t n = p.size() / 3;
+  std::vector<char> moved(n, 0);
+  distances->assign(n, 0.0);
+  const double limit2 = 0.25 * spacing * spacing;
+  for (size_t v = 0; v < n; ++v) {
+    if (normals[v][0] == 0 && normals[v][1] == 0 && normals[v][2] == 0) continue;  // not on a face
+    const SurfaceQuery::Hit hit = v < hints.size() && hints[v] ? target.surface->closest(&p[3 * v], *hints[v])
+                                                               : target.surface->closest(&p[3 * v]);
+    (*distances)[v] = std::sqrt(hit.squared_distance);
+    if (!(spacing > 0) || hit.squared_distance > limit2) continue;
+    if (dot(normals[v].data(), target.triangle_normals[hit.triangle].data()) < 0.5) continue;
+    for (int k = 0; k < 3; ++k) p[3 * v + k] = hit.point[k];
+    moved[v] = 1;
+    (*distances)[v] = 0;
+    ++out.projected;
+  }
+  // A projection that flips or collapses a triangle is undone (twice: undoing
+  // one vertex can reveal another).
+  for (int pass = 0; pass < 2; ++pass) {
+    for (size_t t = 0; t + 2 < tri.size(); t += 3) {
+      double nb[3], na[3];
+      triangle_normal(&before[3 * tri[t]], &before[3 * tri[t + 1]], &before[3 * tri[t + 2]], nb);
+      triangle_normal(&p[3 * tri[t]], &p[3 * tri[t + 1]], &p[3 * tri[t + 2]], na);
+      const double ab = std::sqrt(dot(nb, nb)), aa = std::sqrt(dot(na, na));
+      if (dot(na, nb) > 0 && aa >= 0.05 * ab) continue;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = tri[t + k];
+        if (!moved[v]) continue;
+        // Undone: back where registration put it, at its pre-projection distance.
+        double d2 = 0;
+        for (int c = 0; c < 3; ++c) {
+          d2 += (p[3 * v + c] - before[3 * v + c]) * (p[3 * v + c] - before[3 * v + c]);
+          p[3 * v + c] = before[3 * v + c];
+        }
+        (*distances)[v] = std::sqrt(d2);
+        moved[v] = 0;
+        ++out.reverted;
+        --out.projected;
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<uint32_t> nearest_along_edges(const Mesh& mesh, const std::vector<uint32_t>& sources) {
+  const size_t n = mesh.vertex_count();
+  std::vector<std::vector<uint32_t>> adj(n);
+  for (size_t t = 0; t < mesh.triangle_count(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = mesh.triangles[3 * t + k], b = mesh.triangles[3 * t + (k + 1) % 3];
+      adj[a].push_back(b);
+      adj[b].push_back(a);
+    }
+  std::vector<uint32_t> nearest(n, UINT32_MAX), queue;
+  queue.reserve(n);
+  for (uint32_t i = 0; i < sources.size(); ++i) {
+    if (nearest[sources[i]] != UINT32_MAX) continue;
+    nearest[sources[i]] = i;
+    queue.push_back(sources[i]);
+  }
+  for (size_t head = 0; head < queue.size(); ++head) {
+    const uint32_t v = queue[head];
+    for (uint32_t u : adj[v]) {
+      if (nearest[u] != UINT32_MAX) continue;
+      nearest[u] = nearest[v];
+      queue.push_back(u);
+    }
+  }
+  return nearest;
+}
+
+size_t count_bad_triangles(const Mesh& key, const std::vector<double>& p) {
+  size_t bad = 0;
+  for (size_t t = 0; t < key.triangle_count(); ++t) {
+    const uint32_t* f = &key.triangles[3 * t];
+    if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
+    double a[3][3];
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c) a[k][c] = key.positions[3 * f[k] + c];
+    double nk[3], nd[3];
+    triangle_normal(a[0], a[1], a[2], nk);
+    triangle_normal(&p[3 * f[0]], &p[3 * f[1]], &p[3 * f[2]], nd);
+    const double ak = std::sqrt(dot(nk, nk)), ad = std::sqrt(dot(nd, nd));
+    if (ak == 0) continue;  // degenerate in the key: nothing to keep
+    if (dot(nk, nd) <= 0 || ad < 0.01 * ak) ++bad;
+  }
+  return bad;
+}
+
+void transfer_attributes(const Target& target, Mesh* m) {
+  const Mesh& t = *target.mesh;
+  const bool colors = m->has_colors() && t.color_channels == m->color_channels;
+  const bool normals = m->has_normals() && t.has_normals();
+  if (!colors && !normals) return;
+  for (size_t v = 0; v < m->vertex_count(); ++v) {
+    const double q[3] = {m->positions[3 * v], m->positions[3 * v + 1], m->positions[3 * v + 2]};
+    const SurfaceQuery::Hit hit = target.surface->closest(q);
+    const uint32_t* f = &t.triangles[3 * hit.triangle];
+    double w[3];
+    barycentric(hit.point.data(), &t.positions[3 * f[0]], &t.positions[3 * f[1]], &t.positions[3 * f[2]], w);
+    if (colors) {
+      for (int c = 0; c < m->color_channels; ++c) {
+        double x = 0;
+        for (int k = 0; k < 3; ++k) x += w[k] * t.colors[t.color_channels * f[k] + c];
+        m->colors[m->color_channels * v + c] = static_cast<uint8_t>(x < 0 ? 0 : x > 255 ? 255 : std::lround(x));
+      }
+    }
+    if (normals) {
+      double nrm[3] = {0, 0, 0};
+      for (int k = 0; k < 3; ++k)
+        for (int c = 0; c < 3; ++c) nrm[c] += w[k] * t.normals[3 * f[k] + c];
+      const double l = std::sqrt(dot(nrm, nrm));
+      for (int c = 0; c < 3; ++c) m->normals[3 * v + c] = static_cast<float>(l > 0 ? nrm[c] / l : 0);
+    }
+  }
+}
+
+}  // namespace ultron::tracking
