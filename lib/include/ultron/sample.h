@@ -22,6 +22,9 @@ struct SampleOptions {
   // Scales the tessellation density: 1.0 gives about 10k vertices (constant)
   // and 15k (varying) per frame.
   double detail = 1.0;
+  // Varying kind: shifts the per-frame grid jitter, so the same pose can be
+  // re-meshed differently (a re-meshed copy of a frame).
+  uint64_t remesh_seed = 0;
 };
 
 // Frame `index` of the sample (time = index / fps). Same inputs, same mesh.

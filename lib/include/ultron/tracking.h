@@ -14,14 +14,14 @@ namespace ultron {
 
 struct TrackerOptions {
   // Deformation graph size: one node per this many key vertices (bounded).
-  size_t vertices_per_node = 100;
+  size_t vertices_per_node = 50;
   size_t min_nodes = 24, max_nodes = 600;
-  int iterations = 4;           // Gauss-Newton iterations (closest points each)
+  int iterations = 6;           // Gauss-Newton iterations (closest points each)
   size_t max_samples = 2000;    // key vertices in the data term
   size_t max_metric_samples = 4000;  // frame vertices measured against the deformed key
   // Stiffness of the deformation (smoothness weight against the data term),
   // from the first Gauss-Newton iteration to the last.
-  double stiffness_start = 50, stiffness_end = 1;
+  double stiffness_start = 20, stiffness_end = 0.3;
   double reject_spacings = 3;   // pairs farther than this many node spacings are dropped (first iteration)
   bool project = true;          // final per-vertex projection onto the frame
   // More flipped or collapsed triangles than this (share of the key's

@@ -1,0 +1,1 @@
+ultron_test(tracking_test SOURCES tracking_test.cpp DEPS ultron_tracking ultron_encoder ultron_decoder ultron_sample)

@@ -1,0 +1,163 @@
+// The Ultron method on the built-in sample: registration follows a known
+// deformation, a re-meshed copy is tracked, a topology change makes a key
+// frame, and the whole path is deterministic.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ultron/decoder.h"
+#include "ultron/metrics.h"
+#include "ultron/sample.h"
+#include "ultron/stream_encoder.h"
+#include "ultron/tracking.h"
+
+namespace ultron {
+namespace {
+
+Mesh sample(SampleKind kind, size_t frame, double detail, uint64_t seed = 0) {
+  SampleOptions o;
+  o.kind = kind;
+  o.detail = detail;
+  o.remesh_seed = seed;
+  return make_sample_frame(o, frame);
+}
+
+TEST(Tracking, RegistrationRecoversAKnownSmoothDeformation) {
+  // The constant sample's frames are one mesh moved smoothly: vertex i of
+  // frame 1 is where vertex i of frame 0 went. Tracking frame 0 onto frame 1
+  // (given only as a surface) must put the vertices near their true places.
+  const Mesh key = sample(SampleKind::kConstant, 0, 0.3), target = sample(SampleKind::kConstant, 1, 0.3);
+  MeshTracker tracker;
+  tracker.start_segment(key);
+  auto t = tracker.track(target);
+  ASSERT_TRUE(t.ok()) << t.status().message();
+  const double diag = compute_bounds(target).diagonal();
+  double before = 0, after = 0;
+  for (size_t i = 0; i < key.positions.size(); ++i) {
+    before += std::pow(double(key.positions[i]) - target.positions[i], 2);
+    after += std::pow(double(t->deformed.positions[i]) - target.positions[i], 2);
+  }
+  const size_t n = key.vertex_count();
+  before = std::sqrt(before / n);
+  after = std::sqrt(after / n);
+  // The curling arms are thin and fast; vertices may also slide along the
+  // surface (the metric does not care), so the bound is loose on vertices
+  // and tight on the surface.
+  EXPECT_LT(after, 0.4 * before) << "vertex RMS before " << before << ", after " << after;
+  EXPECT_LT(after, 0.01 * diag);
+  EXPECT_LT(t->distortion, 1.5e-3);  // RMS under 0.15% of the diagonal: PSNR over 56 dB
+  EXPECT_EQ(tracker.last_report().bad_triangles, 0u);
+}
+
+TEST(Tracking, ReMeshedCopyOfAFrameIsTrackedClosely) {
+  // The same pose meshed on two different grids: no vertex in common.
+  const Mesh key = sample(SampleKind::kVarying, 2, 0.3, 0), copy = sample(SampleKind::kVarying, 2, 0.3, 1);
+  ASSERT_FALSE(same_connectivity(key, copy));
+  MeshTracker tracker;
+  tracker.start_segment(key);
+  auto t = tracker.track(copy);
+  ASSERT_TRUE(t.ok()) << t.status().message();
+  auto e = measure_frame_error(copy, t->deformed);
+  ASSERT_TRUE(e.ok());
+  // Within a fraction of the meshing grid's cell (0.034 / sqrt(0.3) units).
+  EXPECT_LT(e->rms, 0.01) << "PSNR " << e->psnr_db;
+  EXPECT_GT(e->psnr_db, 45);
+  EXPECT_NEAR(t->distortion, tracker.last_report().rms / compute_bounds(copy).diagonal(), 1e-12);
+}
+
+// Two separate balls: another topology than the one-piece creature.
+Mesh two_balls() {
+  Mesh m;
+  const int rings = 16, around = 24;
+  for (int ball = 0; ball < 2; ++ball) {
+    const double cx = ball ? 0.5 : -0.5;
+    const uint32_t base = static_cast<uint32_t>(m.vertex_count());
+    for (int r = 1; r < rings; ++r) {
+      const double th = M_PI * r / rings;
+      for (int a = 0; a < around; ++a) {
+        const double ph = 2 * M_PI * a / around;
+        m.positions.insert(m.positions.end(), {float(cx + 0.3 * std::sin(th) * std::cos(ph)), float(0.3 * std::cos(th)),
+                                               float(0.3 * std::sin(th) * std::sin(ph))});
+      }
+    }
+    const uint32_t north = static_cast<uint32_t>(m.vertex_count()), south = north + 1;
+    m.positions.insert(m.positions.end(), {float(cx), 0.3f, 0.f, float(cx), -0.3f, 0.f});
+    auto v = [&](int r, int a) { return base + static_cast<uint32_t>((r - 1) * around + (a % around)); };
+    for (int a = 0; a < around; ++a) {
+      m.triangles.insert(m.triangles.end(), {north, v(1, a + 1), v(1, a)});
+      m.triangles.insert(m.triangles.end(), {south, v(rings - 1, a), v(rings - 1, a + 1)});
+      for (int r = 1; r + 1 < rings; ++r)
+        m.triangles.insert(m.triangles.end(), {v(r, a), v(r, a + 1), v(r + 1, a + 1), v(r, a), v(r + 1, a + 1), v(r + 1, a)});
+    }
+  }
+  return m;
+}
+
+TEST(Tracking, TopologyChangeForcesAKeyFrame) {
+  // Frames 0-1: the creature re-meshed (tracked); frame 2: two separate
+  // balls, which no deformation of the one-piece creature can become.
+  std::vector<Mesh> frames = {sample(SampleKind::kVarying, 0, 0.3), sample(SampleKind::kVarying, 1, 0.3), two_balls()};
+  MemoryByteSink sink;
+  StreamEncoderOptions o;
+  o.machine.tolerance = 3e-3;
+  MeshTracker tracker;
+  auto enc = StreamEncoder::create(sink, o, &tracker);
+  ASSERT_TRUE(enc.ok());
+  std::vector<DecisionRecord> log;
+  (*enc)->on_decision([&](const DecisionRecord& r) { log.push_back(r); });
+  for (size_t i = 0; i < frames.size(); ++i) ASSERT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
+  ASSERT_TRUE((*enc)->finish().ok());
+  ASSERT_EQ(log.size(), 3u);
+  EXPECT_EQ(log[0].role, FrameRole::kKey);
+  EXPECT_EQ(log[1].role, FrameRole::kTracked) << log[1].reason;
+  EXPECT_EQ(log[2].role, FrameRole::kKey) << log[2].reason;
+  ASSERT_TRUE(log[2].distortion.has_value());
+  EXPECT_GT(*log[2].distortion, 3e-3);
+  EXPECT_EQ((*enc)->totals().segments, 2u);
+}
+
+std::vector<uint8_t> encode_varying(double tolerance, std::vector<DecisionRecord>* log) {
+  MemoryByteSink sink;
+  StreamEncoderOptions o;
+  o.machine.tolerance = tolerance;
+  MeshTracker tracker;
+  auto enc = StreamEncoder::create(sink, o, &tracker);
+  EXPECT_TRUE(enc.ok());
+  (*enc)->on_decision([&](const DecisionRecord& r) { log->push_back(r); });
+  for (size_t i = 0; i < 4; ++i) EXPECT_TRUE((*enc)->add_frame(sample(SampleKind::kVarying, i, 0.25), i / 30.0).ok());
+  EXPECT_TRUE((*enc)->finish().ok());
+  return sink.bytes;
+}
+
+TEST(Tracking, EncoderTracksVaryingFramesAndIsDeterministic) {
+  std::vector<DecisionRecord> a, b;
+  std::vector<uint8_t> first = encode_varying(2e-3, &a), second = encode_varying(2e-3, &b);
+  EXPECT_EQ(first, second);
+  size_t tracked = 0;
+  for (const DecisionRecord& r : a) {
+    if (r.role == FrameRole::kTracked) {
+      ++tracked;
+      EXPECT_LE(*r.distortion, 2e-3);
+    }
+  }
+  EXPECT_GE(tracked, 1u);
+  // Decodes, with the key's connectivity for the tracked frames.
+  auto reader = UltReader::open_bytes(first);
+  ASSERT_TRUE(reader.ok());
+  EXPECT_EQ((*reader)->total_frames(), 4u);
+  EXPECT_LT((*reader)->segments().size(), 4u);
+}
+
+TEST(Tracking, TightToleranceMakesEveryFrameAKey) {
+  std::vector<DecisionRecord> log;
+  encode_varying(1e-7, &log);
+  for (const DecisionRecord& r : log) {
+    EXPECT_EQ(r.role, FrameRole::kKey) << r.reason;
+    if (r.frame > 0) {
+      EXPECT_GT(*r.distortion, 1e-7);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ultron
