@@ -1,0 +1,130 @@
+// Where the time of tracking a frame goes, stage by stage, on a captured
+// frame pair ($ULTRON_BENCH_VARYING: a directory of frames; default
+// ../shared/data/tvm-basketball, else the built-in varying sample).
+#include <benchmark/benchmark.h>
+#include <sys/stat.h>
+
+#include <cstdlib>
+
+#include "deformation_graph.h"
+#include "registration.h"
+#include "surface_transfer.h"
+#include "ultron/codec.h"
+#include "ultron/frame_source.h"
+#include "ultron/metrics.h"
+#include "ultron/sample.h"
+#include "ultron/tracking.h"
+
+namespace {
+
+using namespace ultron;
+
+const std::vector<Mesh>& frames() {
+  static std::vector<Mesh> out = [] {
+    std::vector<Mesh> f;
+    std::string dir;
+    if (const char* env = std::getenv("ULTRON_BENCH_VARYING")) dir = env;
+    else {
+      struct stat st;
+      const std::string shared = std::string(ULTRON_SOURCE_DIR) + "/../shared/data/tvm-basketball";
+      if (::stat(shared.c_str(), &st) == 0) dir = shared;
+    }
+    if (!dir.empty()) {
+      auto src = open_frame_source({dir});
+      while (src.ok() && f.size() < 10) {
+        auto fr = (*src)->next();
+        if (!fr.ok() || !*fr) break;
+        f.push_back(std::move((*fr)->mesh));
+      }
+    }
+    if (f.size() < 2) {
+      f.clear();
+      SampleOptions o;
+      o.kind = SampleKind::kVarying;
+      for (size_t i = 0; i < 10; ++i) f.push_back(make_sample_frame(o, i));
+    }
+    std::fprintf(stderr, "tracking_bench: %zu frames, key %zu vertices, from %s\n", f.size(), f[0].vertex_count(),
+                 dir.empty() ? "the built-in varying sample" : dir.c_str());
+    return f;
+  }();
+  return out;
+}
+
+void BM_AabbBuild(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(SurfaceQuery::build(frames()[1]));
+}
+
+void BM_Correspondence(benchmark::State& state) {
+  auto q = SurfaceQuery::build(frames()[1]);
+  const Mesh& key = frames()[0];
+  for (auto _ : state) {
+    for (size_t v = 0; v < key.vertex_count(); v += 10) {
+      const double p[3] = {key.positions[3 * v], key.positions[3 * v + 1], key.positions[3 * v + 2]};
+      benchmark::DoNotOptimize((*q)->closest(p));
+    }
+  }
+  state.counters["queries/s"] = benchmark::Counter(double((key.vertex_count() + 9) / 10), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_RegistrationSolve(benchmark::State& state) {
+  const Mesh& key = frames()[0];
+  TrackerOptions defaults;
+  const tracking::DeformationGraph g = tracking::build_deformation_graph(key, key.vertex_count() / defaults.vertices_per_node);
+  tracking::RegistrationOptions ro;
+  ro.iterations = defaults.iterations;
+  ro.max_samples = defaults.max_samples;
+  ro.smooth_start = defaults.stiffness_start;
+  ro.smooth_end = defaults.stiffness_end;
+  tracking::Registrar reg(key, g, ro);
+  auto q = SurfaceQuery::build(frames()[1]);
+  const tracking::Target t = tracking::make_target(frames()[1], **q);
+  for (auto _ : state) {
+    std::vector<tracking::NodeTransform> tr(g.size());
+    benchmark::DoNotOptimize(reg.solve(t, tr, nullptr));
+  }
+  state.counters["nodes"] = double(g.size());
+}
+
+void BM_Metric(benchmark::State& state) {
+  auto q = SurfaceQuery::build(frames()[1]);
+  SamplingOptions vertices_only;
+  vertices_only.samples_per_triangle = 0;
+  vertices_only.min_area_samples = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(measure_frame_error(frames()[1], **q, frames()[0], vertices_only));
+}
+
+void BM_TrackFrame(benchmark::State& state) {
+  MeshTracker tracker;
+  for (auto _ : state) {
+    state.PauseTiming();
+    tracker.start_segment(frames()[0]);
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(tracker.track(frames()[1]));
+  }
+}
+
+void BM_CodeTrackedSegment(benchmark::State& state) {
+  // A key and the next frames tracked onto it: what the codec gets.
+  MeshTracker tracker;
+  tracker.start_segment(frames()[0]);
+  std::vector<Mesh> deformed = {frames()[0]};
+  for (size_t f = 1; f < frames().size() && f < 5; ++f) {
+    auto t = tracker.track(frames()[f]);
+    if (!t.ok()) break;
+    deformed.push_back(std::move(t->deformed));
+  }
+  std::vector<const Mesh*> seg;
+  for (const Mesh& m : deformed) seg.push_back(&m);
+  for (auto _ : state) benchmark::DoNotOptimize(encode_segment(seg, CodecOptions{}));
+  state.counters["frames/s"] = benchmark::Counter(double(seg.size()), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+}  // namespace
+
+BENCHMARK(BM_AabbBuild)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Correspondence)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RegistrationSolve)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Metric)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrackFrame)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CodeTrackedSegment)->Unit(benchmark::kMillisecond);
+BENCHMARK_MAIN();
