@@ -1,12 +1,15 @@
 #include "ultron/byte_source.h"
 
 #include <fcntl.h>
+#include <poll.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+
+#include "ultron/stop_signal.h"
 
 namespace ultron {
 
@@ -16,6 +19,17 @@ FdByteSource::~FdByteSource() {
 
 Result<size_t> FdByteSource::read(uint8_t* dst, size_t capacity) {
   for (;;) {
+    if (stop_) {
+      // Wait for bytes or the stop request, whichever comes first: a plain
+      // read() would sit out a signal (it is restarted after EINTR).
+      if (stop_->requested()) return StopSignal::cancelled(name_);
+      pollfd p[2] = {{fd_, POLLIN, 0}, {stop_->fd(), POLLIN, 0}};
+      if (::poll(p, 2, -1) < 0) {
+        if (errno == EINTR) continue;
+        return io_error(name_ + ": poll failed");
+      }
+      if (stop_->requested()) return StopSignal::cancelled(name_);
+    }
     ssize_t n = ::read(fd_, dst, capacity);
     if (n >= 0) return static_cast<size_t>(n);
     if (errno == EINTR) continue;

@@ -12,6 +12,8 @@
 
 namespace ultron {
 
+class StopSignal;
+
 class ByteSource {
  public:
   virtual ~ByteSource() = default;
@@ -21,10 +23,12 @@ class ByteSource {
 };
 
 // Reads a file descriptor (stdin, a pipe, a socket, a file); does not own it
-// unless `owns` is set.
+// unless `owns` is set. With a `stop` signal, a read waiting for bytes returns
+// kCancelled as soon as the signal is raised (Ctrl-C on a silent producer).
 class FdByteSource : public ByteSource {
  public:
-  FdByteSource(int fd, std::string name, bool owns = false) : fd_(fd), name_(std::move(name)), owns_(owns) {}
+  FdByteSource(int fd, std::string name, bool owns = false, const StopSignal* stop = nullptr)
+      : fd_(fd), name_(std::move(name)), owns_(owns), stop_(stop) {}
   ~FdByteSource() override;
   FdByteSource(const FdByteSource&) = delete;
   FdByteSource& operator=(const FdByteSource&) = delete;
@@ -35,6 +39,7 @@ class FdByteSource : public ByteSource {
   int fd_;
   std::string name_;
   bool owns_;
+  const StopSignal* stop_;
 };
 
 Result<std::unique_ptr<FdByteSource>> open_file_source(const std::string& path);

@@ -1,0 +1,31 @@
+#include "ultron/stop_signal.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+namespace ultron {
+
+StopSignal::StopSignal() {
+  // Non-blocking both ways: request() from a signal handler must never block,
+  // and nobody ever reads the byte, so the read end stays readable for good.
+  // Without descriptors fd() is -1, which poll() skips: waits then see the
+  // request only through requested(), when they next wake up.
+  if (::pipe2(fds_, O_CLOEXEC | O_NONBLOCK) != 0) fds_[0] = fds_[1] = -1;
+}
+
+StopSignal::~StopSignal() {
+  if (fds_[0] >= 0) ::close(fds_[0]);
+  if (fds_[1] >= 0) ::close(fds_[1]);
+}
+
+void StopSignal::request() {
+  if (requested_.exchange(true, std::memory_order_acq_rel)) return;
+  if (fds_[1] < 0) return;
+  const char byte = 1;
+  ssize_t ignored = ::write(fds_[1], &byte, 1);
+  (void)ignored;
+}
+
+Status StopSignal::cancelled(const std::string& what) { return Status(ErrorCode::kCancelled, what + ": stopped on request"); }
+
+}  // namespace ultron
