@@ -31,11 +31,24 @@ struct StreamEncoder::Impl {
   std::vector<int64_t> open_ticks;
   uint64_t open_first_frame = 0;
   int64_t last_ticks = INT64_MIN;
+  std::optional<double> last_time;       // seconds, of the previous frame
+  std::optional<double> last_interval;   // seconds between the last two frames
   double ticks_per_second = 1e6;
   EncoderTotals totals;
   bool finished = false;
   std::function<void(const DecisionRecord&)> on_decision;
   std::function<void(const SegmentWritten&)> on_segment;
+
+  // With a seconds bound: would a frame one interval after `time_seconds`
+  // fall outside the open segment? The interval is a guess (--fps, else the
+  // last one seen), slightly enlarged so that rounding in `i / fps` times
+  // never leaves a segment waiting for a frame that cannot join it.
+  bool next_frame_cannot_join(double time_seconds) const {
+    if (!options.machine.max_segment_seconds || !machine.open()) return false;
+    const std::optional<double> interval = options.frame_interval_seconds ? options.frame_interval_seconds : last_interval;
+    if (!interval || !(*interval > 0)) return false;
+    return !machine.has_room(time_seconds + *interval * (1 + 1e-6));
+  }
 
   Status close_segment() {
     if (open_frames.empty()) return ok_status();
@@ -146,14 +159,25 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   record.reason = d.reason;
   record.milliseconds = milliseconds_since(t0);
   if (s.on_decision) s.on_decision(record);
+  if (s.last_time && time_seconds > *s.last_time) s.last_interval = time_seconds - *s.last_time;
+  s.last_time = time_seconds;
   // A full segment is written now, not when the next frame arrives: that is
   // the latency bound a live viewer waits for.
-  if (s.machine.open_length() >= s.options.machine.max_segment_frames) {
+  if (s.machine.open_length() >= s.options.machine.max_segment_frames || s.next_frame_cannot_join(time_seconds)) {
     s.machine.finish();
     ULTRON_RETURN_IF_ERROR(s.close_segment());
   }
   return ok_status();
 }
+
+Status StreamEncoder::close_segment() {
+  Impl& s = *impl_;
+  if (s.finished) return invalid_argument("stream already finished");
+  s.machine.finish();
+  return s.close_segment();
+}
+
+size_t StreamEncoder::open_frames() const { return impl_->open_frames.size(); }
 
 Status StreamEncoder::finish() {
   Impl& s = *impl_;

@@ -123,6 +123,56 @@ TEST(StreamEncoder, SegmentIsWrittenTheMomentItIsFull) {
   EXPECT_EQ(n, 3u);
 }
 
+// With a seconds bound the segment is written with the last frame that fits,
+// not when the first frame that does not fit arrives.
+TEST(StreamEncoder, SecondsBoundWritesTheSegmentWithItsLastFrame) {
+  std::vector<Mesh> frames = sample(SampleKind::kConstant, 7, 0.05);
+  for (bool known_rate : {true, false}) {
+    MemoryByteSink sink;
+    StreamEncoderOptions o;
+    o.machine.max_segment_frames = 1000;
+    o.machine.max_segment_seconds = 0.1;  // 3 frames at 30 fps: 0, 1/30, 2/30
+    if (known_rate) o.frame_interval_seconds = 1 / 30.0;
+    auto enc = StreamEncoder::create(sink, o);
+    ASSERT_TRUE(enc.ok());
+    std::vector<size_t> written_after;  // frames added when each segment was written
+    size_t added = 0;
+    (*enc)->on_segment([&](const SegmentWritten& w) {
+      EXPECT_EQ(w.frames, 3u);
+      written_after.push_back(added);
+    });
+    for (size_t i = 0; i < 6; ++i) {
+      ++added;
+      ASSERT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
+    }
+    EXPECT_EQ(written_after, (std::vector<size_t>{3, 6})) << "known rate " << known_rate;
+    EXPECT_EQ((*enc)->open_frames(), 0u);
+    ASSERT_TRUE((*enc)->finish().ok());
+  }
+}
+
+TEST(StreamEncoder, CloseSegmentWritesTheOpenSegmentNow) {
+  std::vector<Mesh> frames = sample(SampleKind::kConstant, 4, 0.05);
+  MemoryByteSink sink;
+  auto enc = StreamEncoder::create(sink, StreamEncoderOptions{});
+  ASSERT_TRUE(enc.ok());
+  ASSERT_TRUE((*enc)->close_segment().ok());  // nothing open: nothing written
+  ASSERT_TRUE((*enc)->add_frame(frames[0], 0).ok());
+  ASSERT_TRUE((*enc)->add_frame(frames[1], 0.1).ok());
+  EXPECT_EQ((*enc)->open_frames(), 2u);
+  ASSERT_TRUE((*enc)->close_segment().ok());
+  EXPECT_EQ((*enc)->open_frames(), 0u);
+  EXPECT_EQ((*enc)->totals().segments, 1u);
+  ASSERT_TRUE((*enc)->add_frame(frames[2], 0.2).ok());
+  ASSERT_TRUE((*enc)->add_frame(frames[3], 0.3).ok());
+  ASSERT_TRUE((*enc)->finish().ok());
+  auto reader = UltReader::open_bytes(sink.bytes);
+  ASSERT_TRUE(reader.ok());
+  ASSERT_EQ((*reader)->segments().size(), 2u);
+  EXPECT_EQ((*reader)->segments()[1].first_frame, 2u);
+  EXPECT_EQ((*reader)->segments()[1].frame_count, 2u);
+}
+
 TEST(StreamEncoder, BadFrameIsRefusedAndEverythingBeforeItStays) {
   std::vector<Mesh> frames = sample(SampleKind::kConstant, 3, 0.05);
   MemoryByteSink sink;

@@ -33,6 +33,10 @@ struct StreamEncoderOptions {
   CodecOptions codec;
   MachineOptions machine;
   std::string metadata_json;  // written as a metadata chunk when not empty
+  // The time between frames when known (--fps). With a seconds bound, a
+  // segment is closed as soon as the next frame could not join it, not when
+  // that frame arrives; without it the last interval seen is the guess.
+  std::optional<double> frame_interval_seconds;
 };
 
 // One line of --log-decisions.
@@ -78,8 +82,13 @@ class StreamEncoder {
   // that is not a valid mesh is refused with the reason, the stream is left as
   // it was: finish() still writes everything before it.
   Status add_frame(const Mesh& mesh, double time_seconds);
+  // Closes the open segment now and writes it (a live source went quiet for
+  // longer than the segment's time bound); the next frame starts a new one.
+  Status close_segment();
   // Closes the open segment and writes the index and footer.
   Status finish();
+  // Frames in the open segment (0: none open).
+  size_t open_frames() const;
 
   void on_decision(std::function<void(const DecisionRecord&)> callback);
   void on_segment(std::function<void(const SegmentWritten&)> callback);
