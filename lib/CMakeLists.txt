@@ -9,7 +9,7 @@ function(ultron_module name)
   target_link_libraries(ultron_${name} PUBLIC ${M_DEPS})
 endfunction()
 
-foreach(module common mesh sample container codec decoder metrics tracking encoder)
+foreach(module common mesh sample container net codec decoder metrics tracking encoder)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     if(module MATCHES "^(metrics|tracking|encoder)$" AND NOT ULTRON_ENCODER)
       continue()

@@ -33,7 +33,7 @@ if(ULTRON_ENCODER)
   ultron_cli_test(cli_encode_decode encode_decode_test.sh)
 endif()
 
-foreach(module container codec decoder encoder tracking server)
+foreach(module container net codec decoder encoder tracking server)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -1,0 +1,196 @@
+// TcpByteSource on loopback: every byte in order whatever the writes, pauses
+// when the parser does not keep up, ends at a close, stops on request.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <random>
+#include <thread>
+
+#include "net/loopback.h"
+#include "ultron/net.h"
+
+namespace ultron {
+namespace {
+
+using namespace std::chrono_literals;
+
+uint16_t port_of(const TcpByteSource& s) {
+  const std::string n = s.name();
+  return static_cast<uint16_t>(std::stoi(n.substr(n.rfind(':') + 1)));
+}
+
+std::unique_ptr<TcpByteSource> listen_any(TcpSourceOptions o = {}) {
+  auto e = parse_tcp_url("tcp://127.0.0.1:0");
+  EXPECT_TRUE(e.ok());
+  auto s = TcpByteSource::open(*e, o);
+  EXPECT_TRUE(s.ok()) << s.status().message();
+  return s.ok() ? std::move(*s) : nullptr;
+}
+
+Result<std::vector<uint8_t>> read_all(ByteSource& s, size_t chunk = 4096) {
+  std::vector<uint8_t> out, buf(chunk);
+  for (;;) {
+    ULTRON_ASSIGN_OR_RETURN(size_t n, s.read(buf.data(), buf.size()));
+    if (n == 0) return out;
+    out.insert(out.end(), buf.begin(), buf.begin() + static_cast<long>(n));
+  }
+}
+
+// Sends `data` in random-sized writes with random short pauses, then closes.
+void send_jittered(int fd, const std::vector<uint8_t>& data, uint32_t seed) {
+  std::mt19937 rng(seed);
+  size_t at = 0;
+  while (at < data.size()) {
+    const size_t n = std::min<size_t>(data.size() - at, 1 + rng() % 5000);
+    ASSERT_TRUE(test::send_all(fd, data.data() + at, n));
+    at += n;
+    if (rng() % 4 == 0) std::this_thread::sleep_for(std::chrono::microseconds(rng() % 3000));
+  }
+  ::close(fd);
+}
+
+TEST(TcpByteSource, ListenGetsEveryByteOfOneProducer) {
+  auto source = listen_any();
+  ASSERT_TRUE(source);
+  EXPECT_NE(port_of(*source), 0);
+  const std::vector<uint8_t> data = test::pattern_bytes(300000, 1);
+  std::thread producer([&] {
+    const int fd = test::connect_loopback(port_of(*source));
+    ASSERT_GE(fd, 0);
+    send_jittered(fd, data, 2);
+  });
+  auto got = read_all(*source, 777);
+  producer.join();
+  ASSERT_TRUE(got.ok()) << got.status().message();
+  EXPECT_EQ(*got, data);
+  // The stream stays ended.
+  uint8_t b;
+  auto again = source->read(&b, 1);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(*again, 0u);
+}
+
+TEST(TcpByteSource, OnlyTheFirstProducerIsServed) {
+  auto source = listen_any();
+  ASSERT_TRUE(source);
+  const int first = test::connect_loopback(port_of(*source));
+  ASSERT_GE(first, 0);
+  uint8_t b;
+  ASSERT_TRUE(test::send_all(first, reinterpret_cast<const uint8_t*>("x"), 1));
+  ASSERT_EQ(*source->read(&b, 1), 1u);  // accepted, and the listener is closed now
+  EXPECT_LT(test::connect_loopback(port_of(*source)), 0);
+  ::close(first);
+  EXPECT_EQ(*source->read(&b, 1), 0u);
+}
+
+TEST(TcpByteSource, ConnectReadsAListeningProducer) {
+  test::Listener producer;
+  ASSERT_NE(producer.port, 0);
+  auto e = parse_tcp_url("tcp-connect://127.0.0.1:" + std::to_string(producer.port));
+  ASSERT_TRUE(e.ok());
+  auto source = TcpByteSource::open(*e);
+  ASSERT_TRUE(source.ok()) << source.status().message();
+  const std::vector<uint8_t> data = test::pattern_bytes(100000, 3);
+  std::thread t([&] { send_jittered(producer.accept_one(), data, 4); });
+  auto got = read_all(**source);
+  t.join();
+  ASSERT_TRUE(got.ok()) << got.status().message();
+  EXPECT_EQ(*got, data);
+}
+
+TEST(TcpByteSource, ARefusedConnectionIsTheFirstReadsError) {
+  uint16_t port;
+  {
+    test::Listener gone;
+    port = gone.port;
+  }
+  auto e = parse_tcp_url("tcp-connect://127.0.0.1:" + std::to_string(port));
+  auto source = TcpByteSource::open(*e);
+  ASSERT_TRUE(source.ok());
+  uint8_t b;
+  auto r = (*source)->read(&b, 1);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), ErrorCode::kIoError);
+  EXPECT_NE(r.status().message().find("cannot connect"), std::string::npos) << r.status().message();
+}
+
+TEST(TcpByteSource, APortInUseIsAnErrorAtOnce) {
+  test::Listener taken;
+  auto e = parse_tcp_url("tcp://127.0.0.1:" + std::to_string(taken.port));
+  auto source = TcpByteSource::open(*e);
+  ASSERT_FALSE(source.ok());
+  EXPECT_NE(source.status().message().find("cannot listen"), std::string::npos) << source.status().message();
+}
+
+TEST(TcpByteSource, PausesWhenTheReaderLagsAndLosesNothing) {
+  TcpSourceOptions o;
+  o.buffer_bytes = 32 * 1024;
+  auto source = listen_any(o);
+  ASSERT_TRUE(source);
+  const std::vector<uint8_t> data = test::pattern_bytes(16 << 20, 5);
+  std::atomic<bool> sent{false};
+  std::thread producer([&] {
+    const int fd = test::connect_loopback(port_of(*source));
+    ASSERT_TRUE(test::send_all(fd, data.data(), data.size()));
+    sent = true;
+    ::close(fd);
+  });
+  std::this_thread::sleep_for(300ms);
+  // The loop stopped reading at the bound; the kernel buffers hold a few MiB,
+  // so the producer of 16 MiB is still blocked in send().
+  EXPECT_GE(source->pauses(), 1u);
+  EXPECT_FALSE(sent.load());
+  auto got = read_all(*source, 1000);
+  producer.join();
+  ASSERT_TRUE(got.ok());
+  EXPECT_EQ(got->size(), data.size());
+  EXPECT_TRUE(*got == data);
+}
+
+TEST(TcpByteSource, StopEndsAReadThatWaitsForAQuietProducer) {
+  StopSignal stop;
+  TcpSourceOptions o;
+  o.stop = &stop;
+  auto source = listen_any(o);
+  ASSERT_TRUE(source);
+  const int fd = test::connect_loopback(port_of(*source));
+  ASSERT_GE(fd, 0);
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(100ms);
+    stop.request();
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  uint8_t b;
+  auto r = source->read(&b, 1);
+  stopper.join();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), ErrorCode::kCancelled);
+  ::close(fd);
+}
+
+TEST(TcpByteSource, StopWhileWaitingForAProducerToConnect) {
+  StopSignal stop;
+  TcpSourceOptions o;
+  o.stop = &stop;
+  auto source = listen_any(o);
+  ASSERT_TRUE(source);
+  stop.request();
+  uint8_t b;
+  auto r = source->read(&b, 1);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), ErrorCode::kCancelled);
+}
+
+TEST(TcpByteSource, DestroyedWhileAProducerIsConnected) {
+  auto source = listen_any();
+  ASSERT_TRUE(source);
+  const int fd = test::connect_loopback(port_of(*source));
+  ASSERT_TRUE(test::send_all(fd, reinterpret_cast<const uint8_t*>("abc"), 3));
+  std::this_thread::sleep_for(20ms);
+  source.reset();  // joins its loop thread, closes every handle
+  ::close(fd);
+}
+
+}  // namespace
+}  // namespace ultron
