@@ -57,7 +57,16 @@ class PlyStreamSource : public FrameSource {
  public:
   PlyStreamSource(std::unique_ptr<ByteSource> bytes, MeshLimits limits)
       : bytes_(std::move(bytes)), reader_(*bytes_, limits) {}
-  Result<std::optional<Frame>> next() override { return reader_.next(); }
+  // An error names the frame it stopped in ("stdin frame 7: byte 81234:
+  // stream ended inside vertex data"): what a user of a live producer needs.
+  Result<std::optional<Frame>> next() override {
+    auto frame = reader_.next();
+    if (frame.ok() || frame.status().code() == ErrorCode::kCancelled) return frame;
+    const std::string name = bytes_->name();
+    std::string message = frame.status().message();
+    if (message.compare(0, name.size() + 2, name + ": ") == 0) message.erase(0, name.size() + 2);
+    return Status(frame.status().code(), name + " frame " + std::to_string(reader_.frames_read()) + ": " + message);
+  }
   std::string describe() const override { return "PLY stream on " + bytes_->name(); }
 
  private:
