@@ -2,21 +2,18 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <thread>
 
 #include "cli_util.h"
+#include "stop_on_signals.h"
+#include "ultron/byte_source.h"
 #include "ultron/decoder.h"
 #include "ultron/frame_sink.h"
 
 namespace ultron::cli {
 namespace {
-
-std::atomic<bool> g_stop{false};
-void request_stop(int) { g_stop = true; }
 
 struct DecodeOptions {
   std::string input;
@@ -92,16 +89,19 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   DecoderOptions options;
   options.from_segment = w.selection.from_segment;
   StreamingDecoder decoder(options);
+  // Reads wait for bytes or Ctrl-C, whichever comes first.
+  const StopSignal& stop = stop_on_signals();
+  FdByteSource in(fd, o.input == "-" ? "stdin" : o.input, false, &stop);
   std::vector<uint8_t> buf(1 << 16);
   auto last_growth = std::chrono::steady_clock::now();
   bool ended = false;
-  while (!g_stop && !ended) {
-    ssize_t n = ::read(fd, buf.data(), buf.size());
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      w.problem(io_error(o.input + ": read failed"));
+  while (!stop.requested() && !ended) {
+    auto got = in.read(buf.data(), buf.size());
+    if (!got.ok()) {
+      if (got.status().code() != ErrorCode::kCancelled) w.problem(got.status());
       break;
     }
+    const size_t n = *got;
     if (n == 0) {
       if (!o.follow) break;
       if (o.idle_timeout > 0 &&
@@ -113,7 +113,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
       continue;
     }
     last_growth = std::chrono::steady_clock::now();
-    Status s = decoder.feed(buf.data(), static_cast<size_t>(n));
+    Status s = decoder.feed(buf.data(), n);
     for (const Status& p : decoder.take_problems()) w.problem(p.with_context(o.input == "-" ? "stdin" : o.input));
     while (auto f = decoder.next_frame()) {
       if (!w.selection.wants_segment(f->segment, f->index, 1)) continue;
@@ -134,7 +134,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
     Status ws = w.write(*f);
     if (!ws.ok()) return report(ws);
   }
-  if (!end.ok() && !g_stop) w.problem(end.with_context(o.input == "-" ? "stdin" : o.input));
+  if (!end.ok() && !stop.requested()) w.problem(end.with_context(o.input == "-" ? "stdin" : o.input));
   return 0;
 }
 
@@ -155,8 +155,6 @@ int run_decode(const DecodeOptions& o) {
   sink_options.ascii = o.ascii;
   auto sink = open_frame_sink(o.output, sink_options);
   if (!sink.ok()) return report(sink.status());
-  std::signal(SIGINT, request_stop);
-  std::signal(SIGTERM, request_stop);
   Writer w{**sink, sel, 0, ok_status()};
   const bool streaming = o.input == "-" || o.follow;
   const int code = streaming ? decode_stream(o, w) : decode_file(o, w);

@@ -1,21 +1,25 @@
 // ultron encode: frames in, a .ult out, a segment written as soon as it closes.
-#include <unistd.h>
-
-#include <atomic>
+// The input is read on a thread of its own (FramePump) while this thread
+// encodes, so a live producer's frames are time-stamped when they arrive.
+#include <algorithm>
 #include <chrono>
-#include <csignal>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
 #include "cli_util.h"
-#include "ultron/frame_source.h"
+#include "encode_io.h"
+#include "stop_on_signals.h"
+#include "ultron/frame_pump.h"
 #include "ultron/stream_encoder.h"
 
 namespace ultron::cli {
 namespace {
 
-std::atomic<bool> g_stop{false};
-void request_stop(int) { g_stop = true; }
+using Clock = std::chrono::steady_clock;
+
+// With --on-overflow drop: one warning at the first drop, then one per this many.
+constexpr uint64_t kDropWarnEvery = 100;
 
 struct EncodeOptions {
   std::vector<std::string> inputs;
@@ -26,6 +30,8 @@ struct EncodeOptions {
   double fps = 0;
   std::string log_decisions;
   std::string metadata;
+  size_t queue = 4;
+  std::string on_overflow = "block";
   bool quiet = false;
 };
 
@@ -50,6 +56,36 @@ Status parse_max_segment(const std::string& text, double fps, MachineOptions* m)
   return ok_status();
 }
 
+// When a frame happened: its own time, else --fps (and files) give i / fps,
+// else (a live stream) its arrival.
+struct Timing {
+  double fps = 30;
+  bool fixed_rate = false;
+  Clock::time_point start = Clock::now();
+  double of(const PumpedFrame& f, bool* arrival) const {
+    *arrival = false;
+    if (f.frame.time_seconds) return *f.frame.time_seconds;
+    if (fixed_rate) return double(f.sequence) / fps;
+    *arrival = true;
+    return std::chrono::duration<double>(f.arrival - start).count();
+  }
+};
+
+void print_summary(const EncoderTotals& t, const FramePump& pump, double seconds, bool signalled) {
+  const double bpvf = t.input_vertices ? 8.0 * double(t.bytes_written) / double(t.input_vertices) : 0;
+  std::string dropped;
+  if (pump.dropped() > 0)
+    dropped = ", " + std::to_string(pump.dropped()) + " of " + std::to_string(pump.frames_read()) +
+              " frames dropped (queue full)";
+  std::fprintf(stderr,
+               "encoded %llu frames in %llu segments (%llu key frames, %llu tracked): %llu bytes, %.3f bits/vertex/frame, "
+               "%.1fx smaller than binary PLY, %.2f s (%.1f frames/s)%s%s\n",
+               (unsigned long long)t.frames, (unsigned long long)t.segments, (unsigned long long)t.key_frames,
+               (unsigned long long)t.tracked_frames, (unsigned long long)t.bytes_written, bpvf,
+               t.bytes_written ? double(t.input_bytes_estimate) / double(t.bytes_written) : 0.0, seconds,
+               seconds > 0 ? double(t.frames) / seconds : 0.0, dropped.c_str(), signalled ? " (stopped by signal)" : "");
+}
+
 int run_encode(const EncodeOptions& o) {
   StreamEncoderOptions options;
   options.codec.position_bits = o.qp;
@@ -60,29 +96,31 @@ int run_encode(const EncodeOptions& o) {
   else if (o.grid != "frame") return report(invalid_argument("--grid is frame or segment, not '" + o.grid + "'"));
   const double fps = o.fps > 0 ? o.fps : 30.0;
   if (Status s = parse_max_segment(o.max_segment, fps, &options.machine); !s.ok()) return report(s);
+  if (o.fps > 0) options.frame_interval_seconds = 1.0 / o.fps;
   options.metadata_json = o.metadata;
+  FramePumpOptions pumping;
+  pumping.queue_frames = o.queue;
+  if (o.on_overflow == "drop") pumping.overflow = OverflowPolicy::kDrop;
+  else if (o.on_overflow != "block") return report(invalid_argument("--on-overflow is block or drop, not '" + o.on_overflow + "'"));
+  pumping.on_drop = [](uint64_t dropped) {
+    if (dropped == 1 || dropped % kDropWarnEvery == 0)
+      std::fprintf(stderr, "ultron encode: warning: %llu frame(s) dropped so far: frames arrive faster than they are encoded\n",
+                   (unsigned long long)dropped);
+  };
 
-  auto source = open_frame_source(o.inputs);
-  if (!source.ok()) return report(source.status());
-  const bool is_stream = o.inputs.size() == 1 && o.inputs[0] == "-";
-
-  std::unique_ptr<ByteSink> sink;
-  if (o.output == "-") {
-    if (isatty(STDOUT_FILENO)) return report(invalid_argument("refusing to write a .ult to a terminal; use -o FILE"));
-    sink = std::make_unique<FdByteSink>(STDOUT_FILENO, "stdout");
-  } else {
-    auto file = create_file_sink(o.output);
-    if (!file.ok()) return report(file.status());
-    sink = std::move(*file);
-  }
+  StopSignal& stop = stop_on_signals();
   std::unique_ptr<std::ofstream> log;
   if (!o.log_decisions.empty()) {
     log = std::make_unique<std::ofstream>(o.log_decisions);
     if (!*log) return report(io_error(o.log_decisions + ": cannot create"));
     *log << "frame\tsegment\trole\treason\tdistortion\titerations\tms\n";
   }
+  auto sink = open_encode_output(o.output);
+  if (!sink.ok()) return report(sink.status());
+  auto input = open_encode_input(o.inputs, stop);
+  if (!input.ok()) return report(input.status());
 
-  auto encoder = StreamEncoder::create(*sink, options);
+  auto encoder = StreamEncoder::create(**sink, options);
   if (!encoder.ok()) return report(encoder.status());
   StreamEncoder& enc = **encoder;
   if (log) {
@@ -104,43 +142,47 @@ int run_encode(const EncodeOptions& o) {
     });
   }
 
-  std::signal(SIGINT, request_stop);
-  std::signal(SIGTERM, request_stop);
-  const auto start = std::chrono::steady_clock::now();
+  Timing timing;
+  timing.fps = fps;
+  timing.fixed_rate = o.fps > 0 || !input->live;
+  FramePump pump(std::move(input->frames), pumping, stop);
+  // Arrival-time segments with a seconds bound close when the bound has
+  // passed since their first frame arrived, even if no frame comes: a later
+  // frame could not have joined them anyway.
+  std::optional<Clock::time_point> close_at;
   Status failure;
-  uint64_t index = 0;
-  while (!g_stop) {
-    auto frame = (*source)->next();
-    if (!frame.ok()) {
-      failure = frame.status();
+  for (;;) {
+    PumpedFrame f;
+    const FramePump::Wait w = pump.next(&f, close_at.value_or(Clock::time_point::max()));
+    if (w == FramePump::Wait::kTimeout) {
+      close_at.reset();
+      if (Status s = enc.close_segment(); !s.ok()) {
+        failure = s;
+        break;
+      }
+      continue;
+    }
+    if (w == FramePump::Wait::kEnd) {
+      Status end = pump.end_status();
+      if (!end.ok() && end.code() != ErrorCode::kCancelled) failure = end;
       break;
     }
-    if (!*frame) break;
-    double t;
-    if ((*frame)->time_seconds) t = *(*frame)->time_seconds;
-    else if (o.fps > 0 || !is_stream) t = double(index) / fps;
-    else t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    Status s = enc.add_frame((*frame)->mesh, t);
-    if (!s.ok()) {
-      failure = s.with_context((*frame)->name);
+    bool by_arrival = false;
+    const double t = timing.of(f, &by_arrival);
+    if (Status s = enc.add_frame(f.frame.mesh, t); !s.ok()) {
+      failure = s.with_context(f.frame.name);
       break;
     }
-    ++index;
+    if (enc.open_frames() == 0) close_at.reset();
+    else if (enc.open_frames() == 1 && by_arrival && options.machine.max_segment_seconds)
+      close_at = f.arrival + std::chrono::duration_cast<Clock::duration>(
+                                 std::chrono::duration<double>(*options.machine.max_segment_seconds));
   }
   // Whatever stopped the input, what was read is closed and indexed.
   Status closed = enc.finish();
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = std::chrono::duration<double>(Clock::now() - timing.start).count();
   const EncoderTotals& t = enc.totals();
-  if (!o.quiet) {
-    const double bpvf = t.input_vertices ? 8.0 * double(t.bytes_written) / double(t.input_vertices) : 0;
-    std::fprintf(stderr,
-                 "encoded %llu frames in %llu segments (%llu key frames, %llu tracked): %llu bytes, %.3f bits/vertex/frame, "
-                 "%.1fx smaller than binary PLY, %.2f s (%.1f frames/s)%s\n",
-                 (unsigned long long)t.frames, (unsigned long long)t.segments, (unsigned long long)t.key_frames,
-                 (unsigned long long)t.tracked_frames, (unsigned long long)t.bytes_written, bpvf,
-                 t.bytes_written ? double(t.input_bytes_estimate) / double(t.bytes_written) : 0.0, seconds,
-                 seconds > 0 ? double(t.frames) / seconds : 0.0, g_stop ? " (stopped by signal)" : "");
-  }
+  if (!o.quiet) print_summary(t, pump, seconds, stopped_by_signal());
   if (!failure.ok()) return report(failure);
   if (!closed.ok()) return report(closed);
   if (t.frames == 0) return report_error("no frames in the input");
@@ -152,9 +194,11 @@ int run_encode(const EncodeOptions& o) {
 void register_encode(CLI::App& root, int& exit_code) {
   auto o = std::make_shared<EncodeOptions>();
   CLI::App* c = root.add_subcommand("encode", "Encode a mesh sequence into a .ult stream");
-  c->add_option("-i,--input", o->inputs, "Frames: directory, pattern (frame_%05d.ply), files, or - (PLY stream on stdin)")
+  c->add_option("-i,--input", o->inputs,
+                 "Frames: directory, pattern (frame_%05d.ply), files, - (PLY stream on stdin), tcp://HOST:PORT (listen "
+                 "for a producer) or tcp-connect://HOST:PORT")
       ->required();
-  c->add_option("-o,--output", o->output, "Output .ult file, or - for stdout")->required();
+  c->add_option("-o,--output", o->output, "Output .ult file, - for stdout, or tcp://HOST:PORT (connect to a listener)")->required();
   c->add_option("--qp", o->qp, "Position quantization bits (as draco_encoder -qp)")->capture_default_str()->check(CLI::Range(1, 20));
   c->add_option("--qt", o->qt, "Texture coordinate quantization bits")->capture_default_str()->check(CLI::Range(1, 30));
   c->add_option("--qn", o->qn, "Normal quantization bits")->capture_default_str()->check(CLI::Range(2, 16));
@@ -165,6 +209,9 @@ void register_encode(CLI::App& root, int& exit_code) {
   c->add_option("--fps", o->fps, "Frame rate for frames without a time (default 30; streams default to arrival time)");
   c->add_option("--log-decisions", o->log_decisions, "Write one line per frame: why it is a key frame or not");
   c->add_option("--metadata", o->metadata, "JSON stored in a metadata chunk (source, rig, licence...)");
+  c->add_option("--queue", o->queue, "Frames read ahead of the encoder, at most")->capture_default_str()->check(CLI::Range(1, 1024));
+  c->add_option("--on-overflow", o->on_overflow, "When the queue is full: block (slow the producer down) or drop (count and warn)")
+      ->capture_default_str();
   c->add_flag("-q,--quiet", o->quiet, "No progress or summary on stderr");
   c->callback([o, &exit_code] { exit_code = run_encode(*o); });
 }
