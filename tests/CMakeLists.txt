@@ -31,6 +31,7 @@ if(ULTRON_ENCODER)
   ultron_test(metrics_test SOURCES metrics/frame_error_test.cpp mesh/test_meshes.cpp DEPS ultron_metrics ultron_sample)
   ultron_cli_test(cli_synth_eval synth_eval_test.sh)
   ultron_cli_test(cli_encode_decode encode_decode_test.sh)
+  ultron_cli_test(cli_live live_test.sh)
 endif()
 
 foreach(module container net codec decoder encoder tracking server)

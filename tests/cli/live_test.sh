@@ -1,0 +1,215 @@
+#!/usr/bin/env bash
+# Live streaming as a user runs it: PLY frames over pipes and TCP (random
+# writes, pauses, a producer that dies), a consumer that stalls, dropping,
+# SIGTERM on a silent producer, SIGKILL mid-stream, decode --follow of a file
+# being written, and frames coming out of a pipeline while it still runs.
+# Python starts slowly on a loaded machine: it is used only where a shell
+# cannot do the job (TCP peers, parsing a PLY stream).
+set -euo pipefail
+ultron=$1 work=$2
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+producer="python3 $here/ply_producer.py"
+rm -rf "$work" && mkdir -p "$work" && cd "$work"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+# Background processes: killed on the way out, so none outlives the test.
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill -9 "$p" 2> /dev/null || true; done; }
+trap cleanup EXIT
+t0=$(date +%s%N)
+step() { echo "[$((($(date +%s%N) - t0) / 1000000)) ms] $*"; }
+
+# wait_for SECONDS COMMAND...: polls COMMAND until it succeeds; false after SECONDS.
+wait_for() {
+  local deadline=$(($(date +%s%N) + $1 * 1000000000))
+  shift
+  until "$@"; do
+    [ "$(date +%s%N)" -lt "$deadline" ] || return 1
+    sleep 0.05
+  done
+}
+alive() { kill -0 "$1" 2> /dev/null; }
+gone() { ! kill -0 "$1" 2> /dev/null; }
+# The port an encoder listening on tcp://127.0.0.1:0 announced on stderr.
+port_in() { sed -n 's/^ultron encode: listening on tcp:\/\/127.0.0.1:\([0-9]*\)$/\1/p' "$1"; }
+has_port() { [ -n "$(port_in "$1")" ]; }
+# same_frames DIR_A DIR_B: the same files, byte for byte.
+same_frames() {
+  [ "$(ls "$1" | wc -l)" = "$(ls "$2" | wc -l)" ] || fail "$2 has $(ls "$2" | wc -l) frames, $1 has $(ls "$1" | wc -l)"
+  for f in "$1"/*; do cmp -s "$f" "$2/$(basename "$f")" || fail "$2/$(basename "$f") differs from $1"; done
+}
+# closed_with FILE FRAMES: index and footer valid, FRAMES frames.
+closed_with() {
+  "$ultron" info "$1" > "$1.info" || fail "info $1: $(cat "$1.info")"
+  grep -q "^$1: .*, closed (index and footer valid)$" "$1.info" || fail "$1 is not closed: $(head -1 "$1.info")"
+  grep -q "^total: [0-9]* segments, $2 frames," "$1.info" || fail "$1: want $2 frames: $(grep '^total' "$1.info")"
+}
+
+step "the reference: the file path"
+"$ultron" synth --kind constant --frames 24 --detail 0.2 -o input 2> /dev/null
+cat input/*.ply > stream.ply  # a PLY stream is the frame files end to end
+"$ultron" encode -i input -o ref.ult --max-segment 5 -q
+"$ultron" decode -i ref.ult -o ref 2> /dev/null
+
+step "pipes end to end give the file path's frames"
+"$ultron" synth --kind constant --frames 24 --detail 0.2 -o - | "$ultron" encode -i - -o - --max-segment 5 -q |
+  "$ultron" decode -i - -o piped 2> /dev/null
+same_frames ref piped
+
+step "TCP, the encoder listening: random-sized writes with random pauses"
+"$ultron" encode -i tcp://127.0.0.1:0 -o listen.ult --max-segment 5 2> listen.err & enc=$!; pids+=($enc)
+wait_for 10 has_port listen.err || fail "no listening line: $(cat listen.err)"
+$producer stream.ply --connect "127.0.0.1:$(port_in listen.err)" --seed 7 --max-write 3000 --max-pause 0.002
+wait "$enc" || fail "encode -i tcp:// failed: $(cat listen.err)"
+"$ultron" decode -i listen.ult -o listen 2> /dev/null
+same_frames ref listen
+
+step "TCP, the producer listening (tcp-connect://)"
+$producer stream.ply --listen port.txt --seed 8 --max-write 50000 --max-pause 0.003 & prod=$!; pids+=($prod)
+wait_for 10 test -s port.txt || fail "the producer did not listen"
+"$ultron" encode -i "tcp-connect://127.0.0.1:$(cat port.txt)" -o connect.ult --max-segment 5 -q
+wait "$prod"
+"$ultron" decode -i connect.ult -o connect 2> /dev/null
+same_frames ref connect
+
+step "a producer that dies inside frame 7: frames 0-6 kept and indexed, one line, exit 1"
+"$ultron" encode -i tcp://127.0.0.1:0 -o died.ult --max-segment 5 -q 2> died.err & enc=$!; pids+=($enc)
+wait_for 10 has_port died.err || fail "no listening line: $(cat died.err)"
+$producer stream.ply --connect "127.0.0.1:$(port_in died.err)" --die-in-frame 7 --max-write 4000 || true
+if wait "$enc"; then fail "encode exited 0 after a truncated frame"; fi
+grep -v '^ultron encode: listening' died.err > died.msg || true
+[ "$(wc -l < died.msg)" = 1 ] || fail "not one line: $(cat died.msg)"
+grep -q "^ultron: tcp://127.0.0.1:[0-9]* frame 7: byte [0-9]*: stream ended inside" died.msg || fail "message: $(cat died.msg)"
+closed_with died.ult 7
+mkdir input7 && cp input/frame_0000[0-6].ply input7/
+"$ultron" encode -i input7 -o ref7.ult --max-segment 5 -q
+"$ultron" decode -i ref7.ult -o ref7 2> /dev/null
+"$ultron" decode -i died.ult -o died 2> /dev/null
+same_frames ref7 died
+
+step "--from-segment on a stream starts at segment 2 (frame 10)"
+"$ultron" decode -i - -o from2 --from-segment 2 < ref.ult 2> /dev/null
+[ "$(ls from2 | head -1)" = frame_00010.ply ] && [ "$(ls from2 | wc -l)" = 14 ] || fail "from-segment 2: $(ls from2)"
+
+step "-o tcp:// pushes the file path's bytes to a listener"
+python3 - > sink_port.txt <<'PY' &
+import socket
+s = socket.socket(); s.bind(("127.0.0.1", 0)); s.listen(1)
+print(s.getsockname()[1], flush=True)
+c, _ = s.accept()
+with open("pushed.ult", "wb") as f:
+    while True:
+        b = c.recv(65536)
+        if not b:
+            break
+        f.write(b)
+PY
+sink=$!; pids+=($sink)
+wait_for 10 test -s sink_port.txt || fail "the listener did not start"
+"$ultron" encode -i input -o "tcp://127.0.0.1:$(cat sink_port.txt)" --max-segment 5 -q
+wait "$sink"
+cmp -s ref.ult pushed.ult || fail "-o tcp:// bytes differ from the file's"
+
+step "a consumer that stalls 2 s: the producer is held back, memory bounded, nothing lost"
+# 120 frames of 370 kB: 44 MB of PLY, far more than the pipes and the queue hold.
+mkfifo frames.fifo ult.fifo
+"$ultron" synth --kind constant --frames 120 -o - > frames.fifo & synth=$!; pids+=($synth)
+"$ultron" encode -i - -o - --max-segment 10 -q < frames.fifo > ult.fifo & enc=$!; pids+=($enc)
+{ sleep 2; exec cat; } < ult.fifo > stalled.ult & reader=$!; pids+=($reader)
+max_rss=0
+for _ in $(seq 15); do
+  sleep 0.1
+  rss=$(awk '/^VmRSS/ {print $2}' "/proc/$enc/status" 2> /dev/null || echo 0)
+  [ "${rss:-0}" -gt "$max_rss" ] && max_rss=$rss
+done
+alive "$synth" || fail "the producer finished during the stall: no back-pressure"
+[ "$max_rss" -lt 65536 ] || fail "encoder RSS ${max_rss} kB during the stall (bound 64 MiB)"
+wait "$enc" || fail "encode failed after the stall"
+wait "$reader"
+closed_with stalled.ult 120
+echo "  encoder RSS during the stall: at most ${max_rss} kB"
+
+step "--on-overflow drop: a producer faster than the encoder, a queue of 2"
+"$ultron" synth --kind constant --frames 60 -o - |
+  "$ultron" encode -i - -o dropped.ult --queue 2 --on-overflow drop --max-segment 10 2> dropped.err
+grep -q "^ultron encode: warning: 1 frame(s) dropped so far" dropped.err || fail "no drop warning: $(cat dropped.err)"
+n=$(sed -n 's/.*, \([0-9]*\) of 60 frames dropped (queue full).*/\1/p' dropped.err)
+[ -n "$n" ] && [ "$n" -gt 0 ] || fail "no drop count in the summary: $(cat dropped.err)"
+"$ultron" verify dropped.ult > /dev/null || fail "dropped.ult does not verify"
+closed_with dropped.ult $((60 - n))
+echo "  $n of 60 frames dropped"
+
+step "SIGTERM while the producer on stdin is silent: closed and finalized at once"
+mkfifo term.fifo
+{ cat input/frame_0000[0-6].ply; exec sleep 60; } > term.fifo & prod=$!; pids+=($prod)
+"$ultron" encode -i - -o term.ult --max-segment 5 < term.fifo 2> term.err & enc=$!; pids+=($enc)
+wait_for 20 grep -q "^segment 0:" term.err || fail "segment 0 never written: $(cat term.err)"
+sleep 0.3  # frames 5 and 6 are read by now: the open segment
+kill -TERM "$enc"
+wait_for 5 gone "$enc" || fail "encode still running 5 s after SIGTERM"
+wait "$enc" || fail "encode exited non-zero after SIGTERM: $(cat term.err)"
+kill "$prod"
+grep -q "(stopped by signal)" term.err || fail "summary: $(cat term.err)"
+closed_with term.ult 7
+
+step "SIGTERM while the producer on TCP is silent"
+"$ultron" encode -i tcp://127.0.0.1:0 -o term_tcp.ult --max-segment 5 2> term_tcp.err & enc=$!; pids+=($enc)
+wait_for 10 has_port term_tcp.err || fail "no listening line"
+$producer stream.ply --connect "127.0.0.1:$(port_in term_tcp.err)" --quiet-after 60 & prod=$!; pids+=($prod)
+wait_for 20 grep -q "^segment 3:" term_tcp.err || fail "segment 3 never written: $(cat term_tcp.err)"
+sleep 0.3
+kill -TERM "$enc"
+wait_for 5 gone "$enc" || fail "encode -i tcp:// still running 5 s after SIGTERM"
+wait "$enc" || fail "encode -i tcp:// exited non-zero after SIGTERM: $(cat term_tcp.err)"
+kill "$prod"
+closed_with term_tcp.ult 24
+
+step "--max-segment 0.5s on arrival times: a quiet producer's segment is written when its time is up"
+# Frames without `comment time` get their arrival time.
+mkfifo quiet.fifo
+$producer stream.ply --stdout --untimed --count 3 --quiet-after 60 > quiet.fifo & prod=$!; pids+=($prod)
+"$ultron" encode -i - -o quiet.ult --max-segment 0.5s < quiet.fifo 2> quiet.err & enc=$!; pids+=($enc)
+wait_for 10 grep -q "^segment 0: frames 0-2" quiet.err || fail "the quiet producer's segment stayed open: $(cat quiet.err)"
+kill -TERM "$enc"
+wait "$enc" || fail "encode after SIGTERM: $(cat quiet.err)"
+kill "$prod"
+
+step "SIGKILL mid-stream: the file reads up to its last complete segment; verify --repair completes it"
+"$ultron" synth --kind constant --frames 90 --detail 0.2 --realtime --fps 30 -o - 2> /dev/null |
+  "$ultron" encode -i - -o killed.ult --max-segment 5 2> killed.err & enc=$!; pids+=($enc)
+wait_for 20 grep -q "^segment 2:" killed.err || fail "segment 2 never written: $(cat killed.err)"
+kill -KILL "$enc"
+wait "$enc" 2> /dev/null || true
+if "$ultron" verify killed.ult > killed.verify 2>&1; then fail "a killed writer's file verified without repair"; fi
+"$ultron" decode -i killed.ult -o killed 2> /dev/null || true
+k=$(ls killed | wc -l)
+[ "$k" -ge 15 ] && [ $((k % 5)) = 0 ] || fail "killed.ult decodes to $k frames"
+"$ultron" verify --repair killed.ult > /dev/null || fail "repair failed"
+"$ultron" verify killed.ult > /dev/null || fail "the repaired file does not verify"
+closed_with killed.ult "$k"
+
+step "decode --follow of a file being written: frames out before the writer ends, stops at the footer"
+"$ultron" synth --kind constant --frames 45 --detail 0.2 --realtime --fps 30 -o - 2> /dev/null |
+  "$ultron" encode -i - -o live.ult --max-segment 10 -q & writer=$!; pids+=($writer)
+wait_for 10 test -s live.ult || fail "live.ult not created"
+"$ultron" decode --follow -i live.ult -o followed --idle-timeout 20 2> /dev/null & follower=$!; pids+=($follower)
+wait_for 20 test -e followed/frame_00009.ply || fail "no frame followed"
+alive "$writer" || fail "the writer had finished before the first segment was followed"
+wait "$writer"
+wait_for 10 gone "$follower" || fail "decode --follow did not stop at the footer"
+wait "$follower" || fail "decode --follow failed"
+"$ultron" decode -i live.ult -o final 2> /dev/null
+same_frames final followed
+
+step "a PLY stream out of a live pipeline: frames come out while it still runs"
+# The producer starts once the consumer runs: a late consumer would make the
+# paced producer catch up in one burst.
+{
+  wait_for 20 test -e ready || exit 1
+  exec "$ultron" synth --kind constant --frames 45 --detail 0.2 --realtime --fps 30 -o - 2> /dev/null
+} | "$ultron" encode -i - -o - --max-segment 5 -q | "$ultron" decode -i - -o - |
+  python3 "$here/ply_stream_times.py" --ready ready > out_times.txt
+[ "$(wc -l < out_times.txt)" = 45 ] || fail "$(wc -l < out_times.txt) frames out of the pipeline"
+# 45 frames at 30 fps take 1.5 s: the first segment (frames 0-4) is out long before the last.
+awk 'NR == 5 {first = $2} END {exit !($2 - first > 0.8)}' out_times.txt ||
+  fail "frames came out together: $(sed -n '5p;$p' out_times.txt)"
+step PASS
