@@ -105,6 +105,49 @@ TEST(StreamEncoder, AnyChunkingGivesTheSameFrames) {
   }
 }
 
+// A player's view: each segment's frames come out of feed() exactly when the
+// segment's last byte goes in, whatever the chunking; seek() mid-stream skips
+// the earlier segments (and drops their frames not yet taken).
+TEST(StreamingDecoder, FramesAtTheLastByteOfTheirSegmentAndSeekMidStream) {
+  std::vector<Mesh> frames = sample(SampleKind::kConstant, 20, 0.05);
+  std::vector<uint8_t> bytes = encode_all(frames, 5);
+  auto reader = UltReader::open_bytes(bytes);
+  ASSERT_TRUE(reader.ok());
+  const std::vector<IndexEntry>& index = (*reader)->segments();
+  ASSERT_EQ(index.size(), 4u);
+  StreamingDecoder d;
+  size_t fed = 0, seen = 0;
+  uint32_t chunk = 1;
+  for (size_t s = 0; s < 2; ++s) {
+    const size_t end = index[s].offset + index[s].size;
+    while (fed + 1 < end) {  // everything but the segment's last byte, in growing odd chunks
+      const size_t n = std::min<size_t>(chunk, end - 1 - fed);
+      ASSERT_TRUE(d.feed(bytes.data() + fed, n).ok());
+      fed += n;
+      chunk = chunk * 3 % 997 + 1;
+      ASSERT_FALSE(d.next_frame().has_value()) << "segment " << s << " out before its last byte";
+    }
+    ASSERT_TRUE(d.feed(bytes.data() + fed++, 1).ok());
+    for (size_t f = 0; f < 5; ++f) {
+      auto frame = d.next_frame();
+      ASSERT_TRUE(frame.has_value()) << "segment " << s << " frame " << f;
+      EXPECT_EQ(frame->index, seen);
+      EXPECT_EQ(frame->segment, s);
+      EXPECT_NEAR(frame->time_seconds, seen / 30.0, 1e-6);
+      ++seen;
+      if (s == 1 && f == 1) break;  // leave frames 7-9 untaken
+    }
+  }
+  d.seek(3);  // frames 7-9 are dropped, segment 2 is skipped undecoded
+  ASSERT_TRUE(d.feed(bytes.data() + fed, bytes.size() - fed).ok());
+  ASSERT_TRUE(d.finish().ok());
+  std::vector<uint64_t> rest;
+  while (auto f = d.next_frame()) rest.push_back(f->index);
+  EXPECT_EQ(rest, (std::vector<uint64_t>{15, 16, 17, 18, 19}));
+  EXPECT_TRUE(d.ended());
+  EXPECT_EQ(d.segments_decoded(), 3u);
+}
+
 TEST(StreamEncoder, SegmentIsWrittenTheMomentItIsFull) {
   std::vector<Mesh> frames = sample(SampleKind::kConstant, 5, 0.05);
   MemoryByteSink sink;
