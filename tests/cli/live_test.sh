@@ -33,10 +33,7 @@ gone() { ! kill -0 "$1" 2> /dev/null; }
 port_in() { sed -n 's/^ultron encode: listening on tcp:\/\/127.0.0.1:\([0-9]*\)$/\1/p' "$1"; }
 has_port() { [ -n "$(port_in "$1")" ]; }
 # same_frames DIR_A DIR_B: the same files, byte for byte.
-same_frames() {
-  [ "$(ls "$1" | wc -l)" = "$(ls "$2" | wc -l)" ] || fail "$2 has $(ls "$2" | wc -l) frames, $1 has $(ls "$1" | wc -l)"
-  for f in "$1"/*; do cmp -s "$f" "$2/$(basename "$f")" || fail "$2/$(basename "$f") differs from $1"; done
-}
+same_frames() { diff -rq "$1" "$2" > /dev/null || fail "$2 differs from $1: $(diff -rq "$1" "$2" | head -3)"; }
 # closed_with FILE FRAMES: index and footer valid, FRAMES frames.
 closed_with() {
   "$ultron" info "$1" > "$1.info" || fail "info $1: $(cat "$1.info")"
@@ -141,9 +138,10 @@ echo "  $n of 60 frames dropped"
 step "SIGTERM while the producer on stdin is silent: closed and finalized at once"
 mkfifo term.fifo
 { cat input/frame_0000[0-6].ply; exec sleep 60; } > term.fifo & prod=$!; pids+=($prod)
-"$ultron" encode -i - -o term.ult --max-segment 5 < term.fifo 2> term.err & enc=$!; pids+=($enc)
-wait_for 20 grep -q "^segment 0:" term.err || fail "segment 0 never written: $(cat term.err)"
-sleep 0.3  # frames 5 and 6 are read by now: the open segment
+"$ultron" encode -i - -o term.ult --max-segment 5 --log-decisions term.log < term.fifo 2> term.err & enc=$!; pids+=($enc)
+# The decision log has a line per frame the encoder took: all 7 (frames 5-6 in the open segment).
+lines_in() { [ "$(wc -l < "$1" 2> /dev/null || echo 0)" -ge "$2" ]; }
+wait_for 20 lines_in term.log 8 || fail "the 7 frames were not all read: $(cat term.err)"
 kill -TERM "$enc"
 wait_for 5 gone "$enc" || fail "encode still running 5 s after SIGTERM"
 wait "$enc" || fail "encode exited non-zero after SIGTERM: $(cat term.err)"
@@ -152,11 +150,11 @@ grep -q "(stopped by signal)" term.err || fail "summary: $(cat term.err)"
 closed_with term.ult 7
 
 step "SIGTERM while the producer on TCP is silent"
-"$ultron" encode -i tcp://127.0.0.1:0 -o term_tcp.ult --max-segment 5 2> term_tcp.err & enc=$!; pids+=($enc)
+"$ultron" encode -i tcp://127.0.0.1:0 -o term_tcp.ult --max-segment 5 --log-decisions term_tcp.log 2> term_tcp.err &
+enc=$!; pids+=($enc)
 wait_for 10 has_port term_tcp.err || fail "no listening line"
 $producer stream.ply --connect "127.0.0.1:$(port_in term_tcp.err)" --quiet-after 60 & prod=$!; pids+=($prod)
-wait_for 20 grep -q "^segment 3:" term_tcp.err || fail "segment 3 never written: $(cat term_tcp.err)"
-sleep 0.3
+wait_for 20 lines_in term_tcp.log 25 || fail "the 24 frames were not all read: $(cat term_tcp.err)"
 kill -TERM "$enc"
 wait_for 5 gone "$enc" || fail "encode -i tcp:// still running 5 s after SIGTERM"
 wait "$enc" || fail "encode -i tcp:// exited non-zero after SIGTERM: $(cat term_tcp.err)"
@@ -188,7 +186,7 @@ k=$(ls killed | wc -l)
 closed_with killed.ult "$k"
 
 step "decode --follow of a file being written: frames out before the writer ends, stops at the footer"
-"$ultron" synth --kind constant --frames 45 --detail 0.2 --realtime --fps 30 -o - 2> /dev/null |
+"$ultron" synth --kind constant --frames 60 --detail 0.2 --realtime --fps 30 -o - 2> /dev/null |
   "$ultron" encode -i - -o live.ult --max-segment 10 -q & writer=$!; pids+=($writer)
 wait_for 10 test -s live.ult || fail "live.ult not created"
 "$ultron" decode --follow -i live.ult -o followed --idle-timeout 20 2> /dev/null & follower=$!; pids+=($follower)
@@ -205,11 +203,11 @@ step "a PLY stream out of a live pipeline: frames come out while it still runs"
 # paced producer catch up in one burst.
 {
   wait_for 20 test -e ready || exit 1
-  exec "$ultron" synth --kind constant --frames 45 --detail 0.2 --realtime --fps 30 -o - 2> /dev/null
+  exec "$ultron" synth --kind constant --frames 60 --detail 0.2 --realtime --fps 30 -o - 2> /dev/null
 } | "$ultron" encode -i - -o - --max-segment 5 -q | "$ultron" decode -i - -o - |
   python3 "$here/ply_stream_times.py" --ready ready > out_times.txt
-[ "$(wc -l < out_times.txt)" = 45 ] || fail "$(wc -l < out_times.txt) frames out of the pipeline"
-# 45 frames at 30 fps take 1.5 s: the first segment (frames 0-4) is out long before the last.
+[ "$(wc -l < out_times.txt)" = 60 ] || fail "$(wc -l < out_times.txt) frames out of the pipeline"
+# 60 frames at 30 fps take 2 s: the first segment (frames 0-4) is out long before the last.
 awk 'NR == 5 {first = $2} END {exit !($2 - first > 0.8)}' out_times.txt ||
   fail "frames came out together: $(sed -n '5p;$p' out_times.txt)"
 step PASS

@@ -19,7 +19,10 @@ uint16_t port_of(const TcpByteSource& s) {
   return static_cast<uint16_t>(std::stoi(n.substr(n.rfind(':') + 1)));
 }
 
-std::unique_ptr<TcpByteSource> listen_any(TcpSourceOptions o = {}) {
+std::unique_ptr<TcpByteSource> listen_any(const StopSignal* stop = nullptr, size_t buffer_bytes = 1 << 20) {
+  TcpSourceOptions o;
+  o.stop = stop;
+  o.buffer_bytes = buffer_bytes;
   auto e = parse_tcp_url("tcp://127.0.0.1:0");
   EXPECT_TRUE(e.ok());
   auto s = TcpByteSource::open(*e, o);
@@ -123,9 +126,7 @@ TEST(TcpByteSource, APortInUseIsAnErrorAtOnce) {
 }
 
 TEST(TcpByteSource, PausesWhenTheReaderLagsAndLosesNothing) {
-  TcpSourceOptions o;
-  o.buffer_bytes = 32 * 1024;
-  auto source = listen_any(o);
+  auto source = listen_any(nullptr, 32 * 1024);
   ASSERT_TRUE(source);
   const std::vector<uint8_t> data = test::pattern_bytes(16 << 20, 5);
   std::atomic<bool> sent{false};
@@ -149,9 +150,7 @@ TEST(TcpByteSource, PausesWhenTheReaderLagsAndLosesNothing) {
 
 TEST(TcpByteSource, StopEndsAReadThatWaitsForAQuietProducer) {
   StopSignal stop;
-  TcpSourceOptions o;
-  o.stop = &stop;
-  auto source = listen_any(o);
+  auto source = listen_any(&stop);
   ASSERT_TRUE(source);
   const int fd = test::connect_loopback(port_of(*source));
   ASSERT_GE(fd, 0);
@@ -171,9 +170,7 @@ TEST(TcpByteSource, StopEndsAReadThatWaitsForAQuietProducer) {
 
 TEST(TcpByteSource, StopWhileWaitingForAProducerToConnect) {
   StopSignal stop;
-  TcpSourceOptions o;
-  o.stop = &stop;
-  auto source = listen_any(o);
+  auto source = listen_any(&stop);
   ASSERT_TRUE(source);
   stop.request();
   uint8_t b;
