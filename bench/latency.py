@@ -127,6 +127,7 @@ def main():
             else:
                 print("latency.py: %s absent, skipped" % d, file=sys.stderr)
 
+        print("load average before: %.2f %.2f %.2f (%d cores)" % (os.getloadavg() + (os.cpu_count(),)))
         print("| sequence | frames | vertices | max-segment | frame latency p50 / p99 / max (ms) | "
               "segment latency p50 / p99 / max (ms) | throughput (frames/s) |")
         print("|---|---|---|---|---|---|---|")
@@ -145,6 +146,7 @@ def main():
                 print("| %s | %d | %s | %s | %.0f / %.0f / %.0f | %.0f / %.0f / %.0f | %.1f |" % (
                     name, len(starts), vertices, seg, percentile(lat, 50), percentile(lat, 99), max(lat),
                     percentile(seg_lat, 50), percentile(seg_lat, 99), max(seg_lat), throughput), flush=True)
+        print("load average after: %.2f %.2f %.2f" % os.getloadavg())
 
 
 if __name__ == "__main__":
