@@ -32,8 +32,18 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "tests", "cli"))
-from ply_producer import load_frames  # noqa: E402
 from ply_stream_times import Reader, read_frame  # noqa: E402
+
+
+def load_frames(path):
+    """A directory of .ply frames (sorted by name) as one stream, and where each frame starts."""
+    names = sorted(n for n in os.listdir(path) if n.endswith(".ply"))
+    data, starts = bytearray(), []
+    for n in names:
+        starts.append(len(data))
+        with open(os.path.join(path, n), "rb") as f:
+            data += f.read()
+    return bytes(data), starts
 
 
 def percentile(values, p):

@@ -31,7 +31,11 @@ if(ULTRON_ENCODER)
   ultron_test(metrics_test SOURCES metrics/frame_error_test.cpp mesh/test_meshes.cpp DEPS ultron_metrics ultron_sample)
   ultron_cli_test(cli_synth_eval synth_eval_test.sh)
   ultron_cli_test(cli_encode_decode encode_decode_test.sh)
-  ultron_cli_test(cli_live live_test.sh)
+  # The live test's TCP and stdin producer is a native helper: Python starts too slowly on a loaded machine.
+  add_executable(live_peer cli/live_peer.cpp)
+  add_test(NAME cli_live COMMAND bash ${ULTRON_TESTS_ROOT}/cli/live_test.sh $<TARGET_FILE:ultron>
+                                 ${CMAKE_CURRENT_BINARY_DIR}/cli_work/cli_live $<TARGET_FILE:live_peer>)
+  set_tests_properties(cli_live PROPERTIES TIMEOUT 900)
 endif()
 
 foreach(module container net codec decoder encoder tracking server)

@@ -3,12 +3,12 @@
 # writes, pauses, a producer that dies), a consumer that stalls, dropping,
 # SIGTERM on a silent producer, SIGKILL mid-stream, decode --follow of a file
 # being written, and frames coming out of a pipeline while it still runs.
-# Python starts slowly on a loaded machine: it is used only where a shell
-# cannot do the job (TCP peers, parsing a PLY stream).
+# The TCP peers are tests/cli/live_peer.cpp (Python starts slowly on a loaded
+# machine; it only parses the PLY stream of the last step).
 set -euo pipefail
-ultron=$1 work=$2
+ultron=$1 work=$2 peer=$3
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-producer="python3 $here/ply_producer.py"
+producer="$peer send"
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 # Background processes: killed on the way out, so none outlives the test.
@@ -32,6 +32,7 @@ gone() { ! kill -0 "$1" 2> /dev/null; }
 # The port an encoder listening on tcp://127.0.0.1:0 announced on stderr.
 port_in() { sed -n 's/^ultron encode: listening on tcp:\/\/127.0.0.1:\([0-9]*\)$/\1/p' "$1"; }
 has_port() { [ -n "$(port_in "$1")" ]; }
+lines_in() { [ -e "$1" ] && [ "$(wc -l < "$1")" -ge "$2" ]; }  # FILE has at least N lines
 # same_frames DIR_A DIR_B: the same files, byte for byte.
 same_frames() { diff -rq "$1" "$2" > /dev/null || fail "$2 differs from $1: $(diff -rq "$1" "$2" | head -3)"; }
 # closed_with FILE FRAMES: index and footer valid, FRAMES frames.
@@ -55,13 +56,13 @@ same_frames ref piped
 step "TCP, the encoder listening: random-sized writes with random pauses"
 "$ultron" encode -i tcp://127.0.0.1:0 -o listen.ult --max-segment 5 2> listen.err & enc=$!; pids+=($enc)
 wait_for 10 has_port listen.err || fail "no listening line: $(cat listen.err)"
-$producer stream.ply --connect "127.0.0.1:$(port_in listen.err)" --seed 7 --max-write 3000 --max-pause 0.002
+$producer stream.ply --connect "127.0.0.1:$(port_in listen.err)" --seed 7 --max-write 3000 --max-pause-us 2000
 wait "$enc" || fail "encode -i tcp:// failed: $(cat listen.err)"
 "$ultron" decode -i listen.ult -o listen 2> /dev/null
 same_frames ref listen
 
 step "TCP, the producer listening (tcp-connect://)"
-$producer stream.ply --listen port.txt --seed 8 --max-write 50000 --max-pause 0.003 & prod=$!; pids+=($prod)
+$producer stream.ply --listen port.txt --seed 8 --max-write 50000 --max-pause-us 3000 & prod=$!; pids+=($prod)
 wait_for 10 test -s port.txt || fail "the producer did not listen"
 "$ultron" encode -i "tcp-connect://127.0.0.1:$(cat port.txt)" -o connect.ult --max-segment 5 -q
 wait "$prod"
@@ -88,28 +89,16 @@ step "--from-segment on a stream starts at segment 2 (frame 10)"
 [ "$(ls from2 | head -1)" = frame_00010.ply ] && [ "$(ls from2 | wc -l)" = 14 ] || fail "from-segment 2: $(ls from2)"
 
 step "-o tcp:// pushes the file path's bytes to a listener"
-python3 - > sink_port.txt <<'PY' &
-import socket
-s = socket.socket(); s.bind(("127.0.0.1", 0)); s.listen(1)
-print(s.getsockname()[1], flush=True)
-c, _ = s.accept()
-with open("pushed.ult", "wb") as f:
-    while True:
-        b = c.recv(65536)
-        if not b:
-            break
-        f.write(b)
-PY
-sink=$!; pids+=($sink)
+$peer receive sink_port.txt pushed.ult & sink=$!; pids+=($sink)
 wait_for 10 test -s sink_port.txt || fail "the listener did not start"
 "$ultron" encode -i input -o "tcp://127.0.0.1:$(cat sink_port.txt)" --max-segment 5 -q
 wait "$sink"
 cmp -s ref.ult pushed.ult || fail "-o tcp:// bytes differ from the file's"
 
 step "a consumer that stalls 2 s: the producer is held back, memory bounded, nothing lost"
-# 120 frames of 370 kB: 44 MB of PLY, far more than the pipes and the queue hold.
+# 80 frames of 370 kB: 30 MB of PLY, far more than the pipes and the queue hold.
 mkfifo frames.fifo ult.fifo
-"$ultron" synth --kind constant --frames 120 -o - > frames.fifo & synth=$!; pids+=($synth)
+"$ultron" synth --kind constant --frames 80 -o - > frames.fifo & synth=$!; pids+=($synth)
 "$ultron" encode -i - -o - --max-segment 10 -q < frames.fifo > ult.fifo & enc=$!; pids+=($enc)
 { sleep 2; exec cat; } < ult.fifo > stalled.ult & reader=$!; pids+=($reader)
 max_rss=0
@@ -122,7 +111,7 @@ alive "$synth" || fail "the producer finished during the stall: no back-pressure
 [ "$max_rss" -lt 65536 ] || fail "encoder RSS ${max_rss} kB during the stall (bound 64 MiB)"
 wait "$enc" || fail "encode failed after the stall"
 wait "$reader"
-closed_with stalled.ult 120
+closed_with stalled.ult 80
 echo "  encoder RSS during the stall: at most ${max_rss} kB"
 
 step "--on-overflow drop: a producer faster than the encoder, a queue of 2"
@@ -140,7 +129,6 @@ mkfifo term.fifo
 { cat input/frame_0000[0-6].ply; exec sleep 60; } > term.fifo & prod=$!; pids+=($prod)
 "$ultron" encode -i - -o term.ult --max-segment 5 --log-decisions term.log < term.fifo 2> term.err & enc=$!; pids+=($enc)
 # The decision log has a line per frame the encoder took: all 7 (frames 5-6 in the open segment).
-lines_in() { [ "$(wc -l < "$1" 2> /dev/null || echo 0)" -ge "$2" ]; }
 wait_for 20 lines_in term.log 8 || fail "the 7 frames were not all read: $(cat term.err)"
 kill -TERM "$enc"
 wait_for 5 gone "$enc" || fail "encode still running 5 s after SIGTERM"

@@ -57,19 +57,47 @@ Status parse_max_segment(const std::string& text, double fps, MachineOptions* m)
 }
 
 // When a frame happened: its own time, else --fps (and files) give i / fps,
-// else (a live stream) its arrival.
+// else (a live stream) its arrival, counted from the first frame's.
 struct Timing {
   double fps = 30;
   bool fixed_rate = false;
-  Clock::time_point start = Clock::now();
-  double of(const PumpedFrame& f, bool* arrival) const {
+  std::optional<Clock::time_point> first_arrival;
+  double of(const PumpedFrame& f, bool* arrival) {
     *arrival = false;
     if (f.frame.time_seconds) return *f.frame.time_seconds;
     if (fixed_rate) return double(f.sequence) / fps;
     *arrival = true;
-    return std::chrono::duration<double>(f.arrival - start).count();
+    if (!first_arrival) first_arrival = f.arrival;
+    return std::chrono::duration<double>(f.arrival - *first_arrival).count();
   }
 };
+
+// Frames from the pump into the encoder until the input ends. Arrival-time
+// segments with a seconds bound are closed when the bound has passed since
+// their first frame arrived, even if no frame comes: a later frame could not
+// have joined them anyway, and the viewer gets the segment now.
+Status encode_stream(FramePump& pump, StreamEncoder& enc, Timing& timing, std::optional<double> seconds_bound) {
+  std::optional<Clock::time_point> close_at;
+  for (;;) {
+    PumpedFrame f;
+    const FramePump::Wait w = pump.next(&f, close_at.value_or(Clock::time_point::max()));
+    if (w == FramePump::Wait::kTimeout) {
+      close_at.reset();
+      ULTRON_RETURN_IF_ERROR(enc.close_segment());
+      continue;
+    }
+    if (w == FramePump::Wait::kEnd) {
+      Status end = pump.end_status();
+      return end.code() == ErrorCode::kCancelled ? ok_status() : end;
+    }
+    bool by_arrival = false;
+    const double t = timing.of(f, &by_arrival);
+    ULTRON_RETURN_IF_ERROR(enc.add_frame(f.frame.mesh, t).with_context(f.frame.name));
+    if (enc.open_frames() == 0) close_at.reset();
+    else if (enc.open_frames() == 1 && by_arrival && seconds_bound)
+      close_at = f.arrival + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(*seconds_bound));
+  }
+}
 
 void print_summary(const EncoderTotals& t, const FramePump& pump, double seconds, bool signalled) {
   const double bpvf = t.input_vertices ? 8.0 * double(t.bytes_written) / double(t.input_vertices) : 0;
@@ -142,45 +170,15 @@ int run_encode(const EncodeOptions& o) {
     });
   }
 
+  const auto start = Clock::now();
   Timing timing;
   timing.fps = fps;
   timing.fixed_rate = o.fps > 0 || !input->live;
   FramePump pump(std::move(input->frames), pumping, stop);
-  // Arrival-time segments with a seconds bound close when the bound has
-  // passed since their first frame arrived, even if no frame comes: a later
-  // frame could not have joined them anyway.
-  std::optional<Clock::time_point> close_at;
-  Status failure;
-  for (;;) {
-    PumpedFrame f;
-    const FramePump::Wait w = pump.next(&f, close_at.value_or(Clock::time_point::max()));
-    if (w == FramePump::Wait::kTimeout) {
-      close_at.reset();
-      if (Status s = enc.close_segment(); !s.ok()) {
-        failure = s;
-        break;
-      }
-      continue;
-    }
-    if (w == FramePump::Wait::kEnd) {
-      Status end = pump.end_status();
-      if (!end.ok() && end.code() != ErrorCode::kCancelled) failure = end;
-      break;
-    }
-    bool by_arrival = false;
-    const double t = timing.of(f, &by_arrival);
-    if (Status s = enc.add_frame(f.frame.mesh, t); !s.ok()) {
-      failure = s.with_context(f.frame.name);
-      break;
-    }
-    if (enc.open_frames() == 0) close_at.reset();
-    else if (enc.open_frames() == 1 && by_arrival && options.machine.max_segment_seconds)
-      close_at = f.arrival + std::chrono::duration_cast<Clock::duration>(
-                                 std::chrono::duration<double>(*options.machine.max_segment_seconds));
-  }
+  const Status failure = encode_stream(pump, enc, timing, options.machine.max_segment_seconds);
   // Whatever stopped the input, what was read is closed and indexed.
   Status closed = enc.finish();
-  const double seconds = std::chrono::duration<double>(Clock::now() - timing.start).count();
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   const EncoderTotals& t = enc.totals();
   if (!o.quiet) print_summary(t, pump, seconds, stopped_by_signal());
   if (!failure.ok()) return report(failure);
