@@ -105,6 +105,49 @@ TEST(StreamEncoder, AnyChunkingGivesTheSameFrames) {
   }
 }
 
+// A player's view: each segment's frames come out of feed() exactly when the
+// segment's last byte goes in, whatever the chunking; seek() mid-stream skips
+// the earlier segments (and drops their frames not yet taken).
+TEST(StreamingDecoder, FramesAtTheLastByteOfTheirSegmentAndSeekMidStream) {
+  std::vector<Mesh> frames = sample(SampleKind::kConstant, 20, 0.05);
+  std::vector<uint8_t> bytes = encode_all(frames, 5);
+  auto reader = UltReader::open_bytes(bytes);
+  ASSERT_TRUE(reader.ok());
+  const std::vector<IndexEntry>& index = (*reader)->segments();
+  ASSERT_EQ(index.size(), 4u);
+  StreamingDecoder d;
+  size_t fed = 0, seen = 0;
+  uint32_t chunk = 1;
+  for (size_t s = 0; s < 2; ++s) {
+    const size_t end = index[s].offset + index[s].size;
+    while (fed + 1 < end) {  // everything but the segment's last byte, in growing odd chunks
+      const size_t n = std::min<size_t>(chunk, end - 1 - fed);
+      ASSERT_TRUE(d.feed(bytes.data() + fed, n).ok());
+      fed += n;
+      chunk = chunk * 3 % 997 + 1;
+      ASSERT_FALSE(d.next_frame().has_value()) << "segment " << s << " out before its last byte";
+    }
+    ASSERT_TRUE(d.feed(bytes.data() + fed++, 1).ok());
+    for (size_t f = 0; f < 5; ++f) {
+      auto frame = d.next_frame();
+      ASSERT_TRUE(frame.has_value()) << "segment " << s << " frame " << f;
+      EXPECT_EQ(frame->index, seen);
+      EXPECT_EQ(frame->segment, s);
+      EXPECT_NEAR(frame->time_seconds, seen / 30.0, 1e-6);
+      ++seen;
+      if (s == 1 && f == 1) break;  // leave frames 7-9 untaken
+    }
+  }
+  d.seek(3);  // frames 7-9 are dropped, segment 2 is skipped undecoded
+  ASSERT_TRUE(d.feed(bytes.data() + fed, bytes.size() - fed).ok());
+  ASSERT_TRUE(d.finish().ok());
+  std::vector<uint64_t> rest;
+  while (auto f = d.next_frame()) rest.push_back(f->index);
+  EXPECT_EQ(rest, (std::vector<uint64_t>{15, 16, 17, 18, 19}));
+  EXPECT_TRUE(d.ended());
+  EXPECT_EQ(d.segments_decoded(), 3u);
+}
+
 TEST(StreamEncoder, SegmentIsWrittenTheMomentItIsFull) {
   std::vector<Mesh> frames = sample(SampleKind::kConstant, 5, 0.05);
   MemoryByteSink sink;
@@ -121,6 +164,56 @@ TEST(StreamEncoder, SegmentIsWrittenTheMomentItIsFull) {
   size_t n = 0;
   while (d.next_frame()) ++n;
   EXPECT_EQ(n, 3u);
+}
+
+// With a seconds bound the segment is written with the last frame that fits,
+// not when the first frame that does not fit arrives.
+TEST(StreamEncoder, SecondsBoundWritesTheSegmentWithItsLastFrame) {
+  std::vector<Mesh> frames = sample(SampleKind::kConstant, 7, 0.05);
+  for (bool known_rate : {true, false}) {
+    MemoryByteSink sink;
+    StreamEncoderOptions o;
+    o.machine.max_segment_frames = 1000;
+    o.machine.max_segment_seconds = 0.1;  // 3 frames at 30 fps: 0, 1/30, 2/30
+    if (known_rate) o.frame_interval_seconds = 1 / 30.0;
+    auto enc = StreamEncoder::create(sink, o);
+    ASSERT_TRUE(enc.ok());
+    std::vector<size_t> written_after;  // frames added when each segment was written
+    size_t added = 0;
+    (*enc)->on_segment([&](const SegmentWritten& w) {
+      EXPECT_EQ(w.frames, 3u);
+      written_after.push_back(added);
+    });
+    for (size_t i = 0; i < 6; ++i) {
+      ++added;
+      ASSERT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
+    }
+    EXPECT_EQ(written_after, (std::vector<size_t>{3, 6})) << "known rate " << known_rate;
+    EXPECT_EQ((*enc)->open_frames(), 0u);
+    ASSERT_TRUE((*enc)->finish().ok());
+  }
+}
+
+TEST(StreamEncoder, CloseSegmentWritesTheOpenSegmentNow) {
+  std::vector<Mesh> frames = sample(SampleKind::kConstant, 4, 0.05);
+  MemoryByteSink sink;
+  auto enc = StreamEncoder::create(sink, StreamEncoderOptions{});
+  ASSERT_TRUE(enc.ok());
+  ASSERT_TRUE((*enc)->close_segment().ok());  // nothing open: nothing written
+  ASSERT_TRUE((*enc)->add_frame(frames[0], 0).ok());
+  ASSERT_TRUE((*enc)->add_frame(frames[1], 0.1).ok());
+  EXPECT_EQ((*enc)->open_frames(), 2u);
+  ASSERT_TRUE((*enc)->close_segment().ok());
+  EXPECT_EQ((*enc)->open_frames(), 0u);
+  EXPECT_EQ((*enc)->totals().segments, 1u);
+  ASSERT_TRUE((*enc)->add_frame(frames[2], 0.2).ok());
+  ASSERT_TRUE((*enc)->add_frame(frames[3], 0.3).ok());
+  ASSERT_TRUE((*enc)->finish().ok());
+  auto reader = UltReader::open_bytes(sink.bytes);
+  ASSERT_TRUE(reader.ok());
+  ASSERT_EQ((*reader)->segments().size(), 2u);
+  EXPECT_EQ((*reader)->segments()[1].first_frame, 2u);
+  EXPECT_EQ((*reader)->segments()[1].frame_count, 2u);
 }
 
 TEST(StreamEncoder, BadFrameIsRefusedAndEverythingBeforeItStays) {
