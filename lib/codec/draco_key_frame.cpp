@@ -20,15 +20,14 @@ namespace {
 
 struct DracoMesh {
   draco::Mesh mesh;
-  int position_id = -1, normal_id = -1, uv_id = -1, color_id = -1;
+  int position_id = -1, uv_id = -1;
   std::vector<uint32_t> kept_triangles;  // source triangles Draco is given, 3 per face
 };
 
 int add_attribute(draco::Mesh& m, draco::GeometryAttribute::Type type, int components, draco::DataType dt,
                   size_t bytes_per_component, const void* values, size_t count) {
   draco::GeometryAttribute ga;
-  ga.Init(type, nullptr, static_cast<uint8_t>(components), dt, dt == draco::DT_UINT8 && type == draco::GeometryAttribute::COLOR,
-          static_cast<int64_t>(components * bytes_per_component), 0);
+  ga.Init(type, nullptr, static_cast<uint8_t>(components), dt, false, static_cast<int64_t>(components * bytes_per_component), 0);
   const int id = m.AddAttribute(ga, true, static_cast<uint32_t>(count));
   const auto* p = static_cast<const uint8_t*>(values);
   for (size_t i = 0; i < count; ++i)
@@ -45,13 +44,8 @@ std::unique_ptr<DracoMesh> build_draco_mesh(const Mesh& key, const KeyFrameConte
   d->mesh.set_num_points(static_cast<uint32_t>(n));
   d->position_id = add_attribute(d->mesh, draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32, 4,
                                  key.positions.data(), n);
-  if (content.normals)
-    d->normal_id = add_attribute(d->mesh, draco::GeometryAttribute::NORMAL, 3, draco::DT_FLOAT32, 4, key.normals.data(), n);
   if (content.uvs)
     d->uv_id = add_attribute(d->mesh, draco::GeometryAttribute::TEX_COORD, 2, draco::DT_FLOAT32, 4, key.uvs.data(), n);
-  if (content.colors)
-    d->color_id = add_attribute(d->mesh, draco::GeometryAttribute::COLOR, content.color_channels, draco::DT_UINT8, 1,
-                                key.colors.data(), n);
   for (size_t t = 0; t < key.triangle_count(); ++t) {
     const uint32_t* f = &key.triangles[3 * t];
     // A face that repeats a vertex stays degenerate whatever the vertices do: Draco drops it, so do we.
@@ -73,7 +67,6 @@ draco::EncoderOptions encoder_options(const DracoMesh& d, const SegmentGrid& gri
   o.SetAttributeInt(d.position_id, "quantization_bits", grid.bits);
   o.SetAttributeVector(d.position_id, "quantization_origin", 3, grid.origin);
   o.SetAttributeFloat(d.position_id, "quantization_range", grid.range);
-  if (d.normal_id >= 0) o.SetAttributeInt(d.normal_id, "quantization_bits", content.normal_bits);
   if (d.uv_id >= 0) o.SetAttributeInt(d.uv_id, "quantization_bits", content.uv_bits);
   return o;
 }
@@ -173,7 +166,7 @@ Result<DecodedKeyFrame> decode_key_frame(const uint8_t* data, size_t size, const
   if (m->num_points() > limits.max_points) return limit_exceeded("key frame: too many points");
   if (m->num_faces() > limits.max_triangles) return limit_exceeded("key frame: too many faces");
   if (m->num_points() == 0 || m->num_faces() == 0) return corrupt("key frame: empty mesh");
-  if (m->num_attributes() != 1 + int(content.normals) + int(content.uvs) + int(content.colors))
+  if (m->num_attributes() != 1 + int(content.uvs))
     return corrupt("key frame: Draco attributes do not match the segment header");
   const draco::PointAttribute* pos = m->GetNamedAttribute(draco::GeometryAttribute::POSITION);
   if (!pos || pos->num_components() != 3 || pos->data_type() != draco::DT_INT32)
@@ -210,19 +203,7 @@ Result<DecodedKeyFrame> decode_key_frame(const uint8_t* data, size_t size, const
     }
     return ok_status();
   };
-  if (content.normals) ULTRON_RETURN_IF_ERROR(read_floats(draco::GeometryAttribute::NORMAL, 3, &out.normals));
   if (content.uvs) ULTRON_RETURN_IF_ERROR(read_floats(draco::GeometryAttribute::TEX_COORD, 2, &out.uvs));
-  if (content.colors) {
-    const draco::PointAttribute* a = m->GetNamedAttribute(draco::GeometryAttribute::COLOR);
-    if (!a || a->num_components() != content.color_channels) return corrupt("key frame: colour attribute malformed");
-    out.colors.resize(size_t(content.color_channels) * n);
-    for (uint32_t p = 0; p < n; ++p) {
-      uint8_t v[4] = {0, 0, 0, 255};
-      if (!a->ConvertValue<uint8_t>(a->mapped_index(draco::PointIndex(p)), static_cast<int8_t>(content.color_channels), v))
-        return corrupt("key frame: unreadable colour");
-      for (int k = 0; k < content.color_channels; ++k) out.colors[size_t(content.color_channels) * p + k] = v[k];
-    }
-  }
   return out;
 }
 

@@ -13,22 +13,18 @@
 
 namespace ultron::codec {
 
-// Which attributes the Draco bitstream carries, and at what precision.
+// What the Draco bitstream carries besides positions: texture coordinates
+// (constant over a segment). Normals and colours, which may change from
+// frame to frame, have their own streams.
 struct KeyFrameContent {
-  bool normals = false;
   bool uvs = false;
-  bool colors = false;
-  uint8_t color_channels = 0;
-  int normal_bits = 8;
   int uv_bits = 11;
 };
 
 struct DecodedKeyFrame {
   std::vector<int32_t> positions;   // on the segment grid, 3 per point
   std::vector<uint32_t> triangles;  // point indices
-  std::vector<float> normals;       // 3 per point, when carried
   std::vector<float> uvs;           // 2 per point, when carried
-  std::vector<uint8_t> colors;      // color_channels per point, when carried
   size_t point_count() const { return positions.size() / 3; }
 };
 

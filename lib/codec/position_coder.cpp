@@ -1,75 +1,71 @@
 #include "position_coder.h"
 
-#include "predictor_fit.h"
-
 namespace ultron::codec {
-namespace {
 
-// Runs the predictor over the segment with `params`, feeding every
-// observation to `fit`.
-PredictorFit fit_pass(const Traversal& tr, const std::vector<std::vector<int32_t>>& frames,
-                      const PredictorParams& params) {
-  PredictorFit fit;
-  PositionPredictor predictor(tr, static_cast<uint32_t>(frames.size()), frames[0]);
-  for (uint32_t t = 1; t < frames.size(); ++t) {
-    const std::vector<int32_t>& target = frames[t];
-    predictor.code_frame(t, params, [&](size_t i, int c, const Prediction& p) {
-      const int32_t x = target[3 * i + c];
-      fit.add(c, p.features, static_cast<double>((int64_t(x) << kStateShift) - p.base));
-      return x;
-    });
-  }
-  return fit;
+PredictorParams default_params() {
+  PredictorParams p;
+  for (int c = 0; c < 3; ++c) p.weights[c][0] = 1 << kWeightShift;
+  return p;
 }
 
-}  // namespace
+PositionEncoder::PositionEncoder(const Traversal& traversal, const std::vector<int32_t>& frame0)
+    : tr_(traversal), predictor_(traversal, frame0), rc_(bytes_) {}
 
-EncodedPositions encode_positions(const Traversal& tr, const std::vector<std::vector<int32_t>>& frames) {
-  EncodedPositions out;
-  if (frames.size() < 2) return out;
-  // Start from "move with the neighbours", then refit on the states the
-  // fitted predictor itself produces (the states depend on the weights).
-  PredictorParams params;
-  for (int c = 0; c < 3; ++c) params.weights[c][0] = 1 << kWeightShift;
-  for (int pass = 0; pass < 2; ++pass) params = fit_pass(tr, frames, params).solve(kDefaultStateMargin);
-  out.params = params;
+void PositionEncoder::add_frame(const std::vector<int32_t>& target) {
+  // A trial pass with the last frame's weights gives the observations the
+  // least-squares fit needs; the committed pass codes with the fitted ones.
+  const PredictorParams start = params_.empty() ? default_params() : params_.back();
+  PredictorFit fit;
+  predictor_.code_frame(
+      start,
+      [&](size_t i, int c, const Prediction& p) {
+        const int32_t x = target[3 * i + c];
+        fit.add(c, p.features, static_cast<double>((int64_t(x) << kStateShift) - p.base));
+        return x;
+      },
+      &scratch_, false);
+  const PredictorParams params = fit.solve(kDefaultStateMargin);
+  predictor_.code_frame(
+      params,
+      [&](size_t i, int c, const Prediction& p) {
+        const int32_t x = target[3 * i + c];
+        models_[c].encode(rc_, x - p.rounded, p.activity, p.fraction);
+        return x;
+      },
+      &scratch_, true);
+  params_.push_back(params);
+}
 
-  RangeEncoder rc(out.bytes);
-  ResidualModel models[3];
-  PositionPredictor predictor(tr, static_cast<uint32_t>(frames.size()), frames[0]);
-  for (uint32_t t = 1; t < frames.size(); ++t) {
-    const std::vector<int32_t>& target = frames[t];
-    predictor.code_frame(t, params, [&](size_t i, int c, const Prediction& p) {
-      const int32_t x = target[3 * i + c];
-      models[c].encode(rc, x - p.rounded, p.activity, p.fraction);
-      return x;
-    });
-  }
-  rc.finish();
-  return out;
+std::vector<uint8_t> PositionEncoder::finish() {
+  rc_.finish();
+  return std::move(bytes_);
 }
 
 Result<std::vector<std::vector<int32_t>>> decode_positions(const Traversal& tr, uint32_t frame_count,
                                                            const std::vector<int32_t>& frame0,
-                                                           const PredictorParams& params, uint32_t max_value,
-                                                           const uint8_t* data, size_t size) {
-  PositionPredictor predictor(tr, frame_count, frame0);
+                                                           const std::vector<PredictorParams>& params,
+                                                           uint32_t max_value, const uint8_t* data, size_t size) {
+  if (params.size() + 1 != frame_count) return corrupt("position stream: one set of weights per frame needed");
+  PositionPredictor predictor(tr, frame0);
   RangeDecoder rc(data, size);
   ResidualModel models[3];
+  std::vector<std::vector<int32_t>> frames(frame_count > 0 ? frame_count - 1 : 0);
   for (uint32_t t = 1; t < frame_count; ++t) {
-    const bool ok = predictor.code_frame(t, params, [&](size_t, int c, const Prediction& p) {
-      int32_t r;
-      if (!models[c].decode(rc, p.activity, p.fraction, &r)) return INT32_MIN;
-      const int64_t x = int64_t(p.rounded) + r;
-      if (x < 0 || x > int64_t(max_value)) return INT32_MIN;
-      return static_cast<int32_t>(x);
-    });
+    const bool ok = predictor.code_frame(
+        params[t - 1],
+        [&](size_t, int c, const Prediction& p) {
+          int32_t r;
+          if (!models[c].decode(rc, p.activity, p.fraction, &r)) return INT32_MIN;
+          const int64_t x = int64_t(p.rounded) + r;
+          if (x < 0 || x > int64_t(max_value)) return INT32_MIN;
+          return static_cast<int32_t>(x);
+        },
+        &frames[t - 1], true);
     if (!ok || rc.overran())
       return corrupt("positions of frame " + std::to_string(t) + (rc.overran() ? ": stream truncated" : ": value off the grid"));
   }
-  if (rc.overran()) return truncated("position stream truncated");
   if (rc.unread() != 0) return trailing_bytes("position stream: " + std::to_string(rc.unread()) + " unused byte(s)");
-  return predictor.take_values();
+  return frames;
 }
 
 }  // namespace ultron::codec

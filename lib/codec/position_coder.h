@@ -1,32 +1,51 @@
 // Frames 1.. of a segment: positions on the grid, in traversal order,
 // predicted by PositionPredictor and range coded with one ResidualModel per
-// coordinate.
+// coordinate. The encoder codes each frame as it arrives (its predictor
+// weights are fitted on that frame), so closing a segment costs nothing but
+// the flush.
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
 #include "position_predictor.h"
+#include "predictor_fit.h"
 #include "traversal.h"
 #include "ultron/status.h"
 
 namespace ultron::codec {
 
-struct EncodedPositions {
-  PredictorParams params;
-  std::vector<uint8_t> bytes;
+class PositionEncoder {
+ public:
+  // frame0: the key frame's grid values as decoded, in traversal order.
+  PositionEncoder(const Traversal& traversal, const std::vector<int32_t>& frame0);
+  // Codes the next frame (3 grid values per vertex, traversal order).
+  void add_frame(const std::vector<int32_t>& values);
+  // The weights each coded frame used (what the decoder must be told).
+  const std::vector<PredictorParams>& params() const { return params_; }
+  uint32_t frames() const { return predictor_.frames_done(); }
+  // The range-coded stream of every frame added; the encoder is done.
+  std::vector<uint8_t> finish();
+
+ private:
+  const Traversal& tr_;
+  PositionPredictor predictor_;
+  std::vector<uint8_t> bytes_;
+  RangeEncoder rc_;
+  ResidualModel models_[3];
+  std::vector<PredictorParams> params_;
+  std::vector<int32_t> scratch_;
 };
 
-// frames[t] holds frame t's grid values in traversal order (3 per vertex);
-// frames[0] is the key frame as decoded. Fits the predictor weights (a few
-// passes over the segment), then codes frames 1.. with them.
-EncodedPositions encode_positions(const Traversal& traversal, const std::vector<std::vector<int32_t>>& frames);
+// The default weights a segment starts from ("move with the neighbours").
+PredictorParams default_params();
 
-// Returns all frames' grid values (frame 0 is `frame0`), rejecting values off
-// the grid, truncated streams and unused bytes.
+// Returns frames 1..frame_count-1's grid values (traversal order), one set of
+// weights per frame, rejecting values off the grid, truncated streams and
+// unused bytes.
 Result<std::vector<std::vector<int32_t>>> decode_positions(const Traversal& traversal, uint32_t frame_count,
                                                            const std::vector<int32_t>& frame0,
-                                                           const PredictorParams& params, uint32_t max_value,
-                                                           const uint8_t* data, size_t size);
+                                                           const std::vector<PredictorParams>& params,
+                                                           uint32_t max_value, const uint8_t* data, size_t size);
 
 }  // namespace ultron::codec

@@ -54,20 +54,15 @@ void rotation_feature(const uint32_t* neighbours, uint32_t count, const int32_t*
   }
 }
 
-PositionPredictor::PositionPredictor(const Traversal& traversal, uint32_t frame_count,
-                                     const std::vector<int32_t>& frame0)
-    : tr_(traversal),
-      values_(frame_count, std::vector<int32_t>(3 * traversal.size())),
-      states_(frame_count, std::vector<int32_t>(3 * traversal.size())),
-      residual_prev_(3 * traversal.size(), 0),
-      residual_cur_(3 * traversal.size(), 0) {
+PositionPredictor::PositionPredictor(const Traversal& traversal, const std::vector<int32_t>& frame0)
+    : tr_(traversal), residual_prev_(3 * traversal.size(), 0), residual_cur_(3 * traversal.size(), 0) {
   const size_t n = traversal.size();
+  for (auto& v : states_) v.assign(3 * n, 0);
   for (auto& v : causal_sum_) v.assign(3 * n, 0);
   for (auto& v : ring_sum_) v.assign(3 * n, 0);
-  values_[0] = frame0;
-  for (size_t i = 0; i < frame0.size(); ++i) states_[0][i] = frame0[i] << kStateShift;
+  for (size_t i = 0; i < frame0.size(); ++i) states(0)[i] = frame0[i] << kStateShift;
   std::vector<int64_t>& c0 = causal_sums(0);
-  const std::vector<int32_t>& s0 = states_[0];
+  const std::vector<int32_t>& s0 = states(0);
   for (size_t i = 0; i < n; ++i)
     for (uint32_t e = tr_.causal_begin[i]; e < tr_.causal_begin[i + 1]; ++e)
       for (int c = 0; c < 3; ++c) c0[3 * i + c] += s0[3 * size_t(tr_.causal[e]) + c];
@@ -76,7 +71,7 @@ PositionPredictor::PositionPredictor(const Traversal& traversal, uint32_t frame_
 
 void PositionPredictor::sum_rings(uint32_t t) {
   std::vector<int64_t>& ring = ring_sums(t);
-  const std::vector<int32_t>& s = states_[t];
+  const std::vector<int32_t>& s = states(t);
   const size_t n = tr_.size();
   for (size_t i = 0; i < n; ++i) {
     int64_t sum[3] = {0, 0, 0};

@@ -6,7 +6,7 @@
 // (at most kStateMargin from the cell edge). States are closer to the true
 // positions than the rounded grid values, and predictions are made from them.
 //
-// The prediction of vertex v at frame t is  S[t-1](v) + sum_j w_j f_j / 4096
+// The prediction of vertex v at frame t is  S[t-1](v) + sum_j w_j f_j / 256
 // with features (means over the causal neighbours D, already coded in
 // frame t, and over all neighbours A; frames before 0 read as frame 0):
 //   f0 = mean_D (S[t](u) - S[t-1](u))      the neighbours' motion now
@@ -22,7 +22,7 @@
 // (rotation vector) that best carries their offsets from c at t-1 to those
 // from their centroid at t, regularised towards no rotation; it is computed
 // in IEEE binary64 without fused multiply-add and rounded to 1/256 step.
-// The weights are fitted by the encoder for each segment and coordinate.
+// The weights are fitted by the encoder for each frame and coordinate.
 #pragma once
 
 #include <cstdint>
@@ -34,10 +34,10 @@
 namespace ultron::codec {
 
 constexpr int kFeatures = 8;
-constexpr int kWeightShift = 12;
+constexpr int kWeightShift = 8;
 constexpr int kStateShift = 8;
 constexpr int32_t kDefaultStateMargin = 77;  // 0.3 of a step
-constexpr int32_t kMaxWeight = 4 << kWeightShift;
+constexpr int32_t kMaxWeight = 4 << kWeightShift;  // weights in [-4, 4]
 
 struct PredictorParams {
   int32_t weights[3][kFeatures] = {};
@@ -67,43 +67,48 @@ struct Prediction {
 class PositionPredictor {
  public:
   // grid values of frame 0 (in traversal order, 3 per vertex) start the states.
-  PositionPredictor(const Traversal& traversal, uint32_t frame_count, const std::vector<int32_t>& frame0);
+  PositionPredictor(const Traversal& traversal, const std::vector<int32_t>& frame0);
 
-  // Codes frame t >= 1 vertex by vertex: `decide(i, c, prediction)` returns
-  // the grid value of coordinate c of the i-th vertex (the encoder knows it,
-  // the decoder reads it), or INT32_MIN to stop (bad input). Frames must be
-  // coded in order.
+  // Codes the next frame (number frames_done()) vertex by vertex:
+  // `decide(i, c, prediction)` returns the grid value of coordinate c of the
+  // i-th vertex (the encoder knows it, the decoder reads it), or INT32_MIN to
+  // stop (bad input). The values go to `out` (3 per vertex). Only with
+  // `commit` does the frame become history for the next one: the encoder
+  // runs trial passes (to fit weights) before the committed one.
   template <class Decide>
-  bool code_frame(uint32_t t, const PredictorParams& params, Decide&& decide);
+  bool code_frame(const PredictorParams& params, Decide&& decide, std::vector<int32_t>* out, bool commit);
 
-  const std::vector<int32_t>& values(uint32_t t) const { return values_[t]; }
-  std::vector<std::vector<int32_t>> take_values() { return std::move(values_); }
+  uint32_t frames_done() const { return frames_; }
 
  private:
-  // Sums of neighbour states per vertex, kept for the last four frames
-  // (frame t in slot t % 4): every feature is a difference of two of them,
-  // so each neighbour is read once per frame, not once per feature.
+  // Frame t's states and neighbour-state sums live in slot t % 4: every
+  // feature is a difference of two of these sums, so each neighbour is read
+  // once per frame, not once per feature.
+  std::vector<int32_t>& states(uint32_t t) { return states_[t & 3]; }
   std::vector<int64_t>& causal_sums(uint32_t t) { return causal_sum_[t & 3]; }
   std::vector<int64_t>& ring_sums(uint32_t t) { return ring_sum_[t & 3]; }
   void sum_rings(uint32_t t);
 
   const Traversal& tr_;
-  std::vector<std::vector<int32_t>> values_;  // grid values per frame
-  std::vector<std::vector<int32_t>> states_;  // per frame
+  uint32_t frames_ = 1;
+  std::vector<int32_t> states_[4];
   std::vector<int64_t> causal_sum_[4], ring_sum_[4];
   std::vector<int32_t> residual_prev_, residual_cur_;
 };
 
 template <class Decide>
-bool PositionPredictor::code_frame(uint32_t t, const PredictorParams& params, Decide&& decide) {
+bool PositionPredictor::code_frame(const PredictorParams& params, Decide&& decide, std::vector<int32_t>* out,
+                                   bool commit) {
   const size_t n = tr_.size();
+  const uint32_t t = frames_;
   // Frames before 0 read as frame 0.
   const uint32_t t1 = t - 1, t2 = t >= 2 ? t - 2 : 0, t3 = t >= 3 ? t - 3 : 0;
-  const std::vector<int32_t>& s1 = states_[t1];
-  const std::vector<int32_t>& s2 = states_[t2];
-  const std::vector<int32_t>& s3 = states_[t3];
-  std::vector<int32_t>& s0 = states_[t];
-  std::vector<int32_t>& x0 = values_[t];
+  const std::vector<int32_t>& s1 = states(t1);
+  const std::vector<int32_t>& s2 = states(t2);
+  const std::vector<int32_t>& s3 = states(t3);
+  std::vector<int32_t>& s0 = states(t);
+  std::vector<int32_t>& x0 = *out;
+  x0.resize(3 * n);
   std::vector<int64_t>& c0 = causal_sums(t);
   const std::vector<int64_t>& c1 = causal_sums(t1);
   const std::vector<int64_t>& c2 = causal_sums(t2);
@@ -164,8 +169,11 @@ bool PositionPredictor::code_frame(uint32_t t, const PredictorParams& params, De
       s0[v + c] = static_cast<int32_t>(p.value < lo ? lo : p.value > hi ? hi : p.value);
     }
   }
-  residual_prev_.swap(residual_cur_);
-  sum_rings(t);
+  if (commit) {
+    residual_prev_.swap(residual_cur_);
+    sum_rings(t);
+    ++frames_;
+  }
   return true;
 }
 

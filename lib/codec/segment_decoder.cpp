@@ -13,11 +13,17 @@ namespace {
 
 KeyFrameContent content_of(const SegmentHeader& h) {
   KeyFrameContent c;
-  c.normals = h.flags & kFlagKeyNormals;
-  c.uvs = h.flags & kFlagKeyUvs;
-  c.colors = h.flags & kFlagKeyColors;
-  c.color_channels = h.color_channels;
+  c.uvs = h.flags & kFlagUvs;
   return c;
+}
+
+// An attribute stream: every frame when it varies, else frame 0 for all.
+Result<std::vector<std::vector<int32_t>>> decode_attribute(const Traversal& tr, int comps, int32_t max, bool vary,
+                                                           uint32_t frame_count, const uint8_t* data, size_t size) {
+  ULTRON_ASSIGN_OR_RETURN(std::vector<std::vector<int32_t>> v,
+                          decode_attribute_frames(tr, comps, max, vary ? frame_count : 1, data, size));
+  v.resize(frame_count, v[0]);
+  return v;
 }
 
 }  // namespace
@@ -28,11 +34,10 @@ Result<std::vector<Mesh>> decode_segment(const uint8_t* payload, size_t size, ui
   using namespace codec;
   SegmentHeader h;
   SegmentSections s;
-  ULTRON_RETURN_IF_ERROR(parse_segment(payload, size, &h, &s));
+  ULTRON_RETURN_IF_ERROR(parse_segment(payload, size, &h, &s, limits.max_frames));
   if (h.frame_count != frame_count)
     return corrupt("segment payload holds " + std::to_string(h.frame_count) + " frames, the container says " +
                    std::to_string(frame_count));
-  if (h.frame_count > limits.max_frames) return limit_exceeded("segment has more frames than the limit");
   if (h.key_points > limits.max_vertices || h.key_triangles > limits.max_triangles)
     return limit_exceeded("segment key frame is larger than the limit");
   // Decoded frames take frame_count * points * 12 bytes: refuse what the
@@ -54,20 +59,20 @@ Result<std::vector<Mesh>> decode_segment(const uint8_t* payload, size_t size, ui
     for (int c = 0; c < 3; ++c) frame0[3 * i + c] = key.positions[3 * size_t(tr.order[i]) + c];
   std::vector<std::vector<int32_t>> positions;
   if (h.frame_count > 1) {
-    auto decoded = decode_positions(tr, h.frame_count, frame0, h.predictor, h.grid.max_value(), s.positions, s.positions_size);
+    auto decoded =
+        decode_positions(tr, h.frame_count, frame0, h.predictor, h.grid.max_value(), s.positions, s.positions_size);
     if (!decoded.ok()) return decoded.status();
     positions = std::move(*decoded);
-  } else {
-    positions.push_back(std::move(frame0));
   }
+  positions.insert(positions.begin(), std::move(frame0));
   std::vector<std::vector<int32_t>> normals, colors;
-  if (h.flags & kFlagFrameNormals) {
-    ULTRON_ASSIGN_OR_RETURN(normals, decode_attribute_frames(tr, 3, (1 << h.normal_bits) - 1, h.frame_count,
-                                                             s.normals, s.normals_size));
+  if (h.flags & kFlagNormals) {
+    ULTRON_ASSIGN_OR_RETURN(normals, decode_attribute(tr, 3, (1 << h.normal_bits) - 1, h.flags & kFlagNormalsVary,
+                                                      h.frame_count, s.normals, s.normals_size));
   }
-  if (h.flags & kFlagFrameColors) {
-    ULTRON_ASSIGN_OR_RETURN(colors, decode_attribute_frames(tr, h.color_channels, 255, h.frame_count, s.colors,
-                                                            s.colors_size));
+  if (h.flags & kFlagColors) {
+    ULTRON_ASSIGN_OR_RETURN(colors, decode_attribute(tr, h.color_channels, 255, h.flags & kFlagColorsVary,
+                                                     h.frame_count, s.colors, s.colors_size));
   }
 
   std::vector<Mesh> out(h.frame_count);
@@ -80,17 +85,15 @@ Result<std::vector<Mesh>> decode_segment(const uint8_t* payload, size_t size, ui
     }
     m.triangles = key.triangles;
     m.uvs = key.uvs;
-    if (h.flags & kFlagKeyNormals) m.normals = key.normals;
-    if (h.flags & kFlagFrameNormals) {
+    if (h.flags & kFlagNormals) {
       m.normals.resize(3 * n);
       for (size_t i = 0; i < n; ++i)
         for (int c = 0; c < 3; ++c)
           m.normals[3 * size_t(tr.order[i]) + c] = dequantize_normal(normals[f][3 * i + c], h.normal_bits);
     }
-    m.color_channels = (h.flags & (kFlagKeyColors | kFlagFrameColors)) ? h.color_channels : 0;
-    if (h.flags & kFlagKeyColors) m.colors = key.colors;
-    if (h.flags & kFlagFrameColors) {
+    if (h.flags & kFlagColors) {
       const int ch = h.color_channels;
+      m.color_channels = h.color_channels;
       m.colors.resize(ch * n);
       for (size_t i = 0; i < n; ++i)
         for (int c = 0; c < ch; ++c) m.colors[ch * size_t(tr.order[i]) + c] = static_cast<uint8_t>(colors[f][ch * i + c]);

@@ -1,5 +1,5 @@
-// encode_segment: the key frame through Draco, then every frame in the
-// decoded key frame's point order.
+// SegmentEncoder: the key frame through Draco at the start, then every frame
+// coded when it arrives, in the decoded key frame's point order.
 #include <algorithm>
 #include <cmath>
 
@@ -11,31 +11,11 @@
 
 namespace ultron {
 namespace codec {
-namespace {
-
-Status check_frames(const std::vector<const Mesh*>& frames) {
-  if (frames.empty()) return invalid_argument("a segment needs at least one frame");
-  const Mesh& key = *frames[0];
-  ULTRON_RETURN_IF_ERROR(validate_mesh(key).with_context("key frame"));
-  for (size_t f = 1; f < frames.size(); ++f) {
-    const Mesh& m = *frames[f];
-    const std::string where = "frame " + std::to_string(f) + " of the segment";
-    if (!same_connectivity(key, m)) return invalid_argument(where + " does not share the key frame's connectivity");
-    ULTRON_RETURN_IF_ERROR(validate_mesh(m).with_context(where));
-    if (m.has_normals() != key.has_normals() || m.color_channels != key.color_channels)
-      return invalid_argument(where + " does not carry the key frame's attributes");
-    if (m.uvs != key.uvs) return invalid_argument(where + " has other texture coordinates than the key frame");
-  }
-  return ok_status();
-}
 
 int32_t quantize_normal(float n, int bits) {
   const double max = double((1 << bits) - 1);
-  const double q = std::floor((std::clamp(double(n), -1.0, 1.0) + 1.0) * 0.5 * max + 0.5);
-  return static_cast<int32_t>(q);
+  return static_cast<int32_t>(std::floor((std::clamp(double(n), -1.0, 1.0) + 1.0) * 0.5 * max + 0.5));
 }
-
-}  // namespace
 
 float dequantize_normal(int32_t q, int bits) {
   return static_cast<float>(double(q) / double((1 << bits) - 1) * 2.0 - 1.0);
@@ -43,88 +23,198 @@ float dequantize_normal(int32_t q, int bits) {
 
 }  // namespace codec
 
-Result<EncodedSegment> encode_segment(const std::vector<const Mesh*>& frames, const CodecOptions& options) {
+SegmentBounds bounds_of(const std::vector<const Mesh*>& frames) {
+  SegmentBounds b;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    const Bounds fb = compute_bounds(*frames[f]);
+    for (int k = 0; k < 3; ++k) {
+      b.min[k] = f ? std::min(b.min[k], fb.min[k]) : fb.min[k];
+      b.max[k] = f ? std::max(b.max[k], fb.max[k]) : fb.max[k];
+    }
+    if (fb.max_extent() > 0 && (b.finest_extent == 0 || fb.max_extent() < b.finest_extent)) b.finest_extent = fb.max_extent();
+  }
+  return b;
+}
+
+struct SegmentEncoder::Impl {
+  CodecOptions options;
+  Mesh key;  // what frames are checked against (connectivity, attributes, UVs)
+  codec::SegmentGrid grid;
+  codec::SegmentHeader header;
+  codec::EncodedKeyFrame kf;
+  codec::Traversal tr;
+  std::unique_ptr<codec::PositionEncoder> positions;
+  // Normals and colours: every frame is coded; if none changed from the key
+  // frame's, only frame 0 is kept.
+  std::unique_ptr<codec::AttributeEncoder> normals, colors;
+  std::vector<int32_t> normals0, colors0;
+  bool normals_vary = false, colors_vary = false;
+  uint32_t frames = 0;
+  std::vector<int32_t> scratch;
+
+  // The attribute values of mesh `m`, in traversal order.
+  void quantized_normals(const Mesh& m, std::vector<int32_t>* out) const {
+    out->resize(3 * tr.size());
+    for (size_t i = 0; i < tr.size(); ++i)
+      for (int c = 0; c < 3; ++c)
+        (*out)[3 * i + c] = codec::quantize_normal(m.normals[3 * size_t(kf.source_vertex[tr.order[i]]) + c], header.normal_bits);
+  }
+  void color_values(const Mesh& m, std::vector<int32_t>* out) const {
+    const int ch = header.color_channels;
+    out->resize(ch * tr.size());
+    for (size_t i = 0; i < tr.size(); ++i)
+      for (int c = 0; c < ch; ++c) (*out)[ch * i + c] = m.colors[ch * size_t(kf.source_vertex[tr.order[i]]) + c];
+  }
+};
+
+SegmentEncoder::SegmentEncoder() : impl_(std::make_unique<Impl>()) {}
+SegmentEncoder::~SegmentEncoder() = default;
+uint32_t SegmentEncoder::frames() const { return impl_->frames; }
+
+Result<std::unique_ptr<SegmentEncoder>> SegmentEncoder::start(const Mesh& key, const CodecOptions& options,
+                                                               const SegmentBounds* bounds) {
   using namespace codec;
-  ULTRON_RETURN_IF_ERROR(check_frames(frames));
+  ULTRON_RETURN_IF_ERROR(validate_mesh(key).with_context("key frame"));
   if (options.uv_bits < 1 || options.uv_bits > 30) return invalid_argument("--qt must be in 1..30");
   if (options.normal_bits < 2 || options.normal_bits > 16) return invalid_argument("--qn must be in 2..16");
-  const Mesh& key = *frames[0];
-  ULTRON_ASSIGN_OR_RETURN(SegmentGrid grid, choose_grid(frames, options.position_bits, options.grid));
-  if (grid.bits > kMaxGridBits) return invalid_argument("segment needs a grid of more than 22 bits: lower --qp");
-
-  // Attributes that change within the segment are coded per frame; constant
-  // ones go into the key frame once.
-  bool normals_vary = false, colors_vary = false;
-  for (const Mesh* m : frames) {
-    normals_vary |= m->normals != key.normals;
-    colors_vary |= m->colors != key.colors;
+  if (!(options.grid_margin >= 0 && options.grid_margin <= 16)) return invalid_argument("grid margin must be in [0, 16]");
+  std::unique_ptr<SegmentEncoder> e(new SegmentEncoder());
+  Impl& s = *e->impl_;
+  s.options = options;
+  s.key = key;
+  SegmentBounds b;
+  if (bounds) {
+    b = *bounds;
+  } else {
+    const Bounds kb = compute_bounds(key);
+    const double margin = options.grid_margin * kb.max_extent();
+    for (int k = 0; k < 3; ++k) b.min[k] = kb.min[k] - margin, b.max[k] = kb.max[k] + margin;
+    b.finest_extent = kb.max_extent();
   }
-  SegmentHeader h;
+  ULTRON_ASSIGN_OR_RETURN(s.grid, choose_grid(b, options.position_bits, options.grid));
+  if (s.grid.bits > kMaxGridBits) return invalid_argument("segment needs a grid of more than 22 bits: lower --qp");
+
   KeyFrameContent content;
-  content.normals = key.has_normals() && !normals_vary;
   content.uvs = key.has_uvs();
-  content.colors = key.has_colors() && !colors_vary;
-  content.color_channels = key.color_channels;
-  content.normal_bits = options.normal_bits;
   content.uv_bits = options.uv_bits;
-  h.flags = static_cast<uint8_t>((content.normals ? kFlagKeyNormals : 0) | (content.uvs ? kFlagKeyUvs : 0) |
-                                 (content.colors ? kFlagKeyColors : 0) |
-                                 (key.has_normals() && normals_vary ? kFlagFrameNormals : 0) |
-                                 (key.has_colors() && colors_vary ? kFlagFrameColors : 0));
+  SegmentHeader& h = s.header;
+  h.flags = static_cast<uint8_t>((key.has_uvs() ? kFlagUvs : 0) | (key.has_normals() ? kFlagNormals : 0) |
+                                 (key.has_colors() ? kFlagColors : 0));
   h.color_channels = key.color_channels;
-  h.normal_bits = (h.flags & kFlagFrameNormals) ? static_cast<uint8_t>(options.normal_bits) : 0;
-  h.grid = grid;
-  h.frame_count = static_cast<uint32_t>(frames.size());
+  h.normal_bits = key.has_normals() ? static_cast<uint8_t>(options.normal_bits) : 0;
+  h.grid = s.grid;
+  ULTRON_ASSIGN_OR_RETURN(s.kf, encode_key_frame(key, s.grid, content, options.compression_level));
+  s.tr = make_traversal(s.kf.decoded.point_count(), s.kf.decoded.triangles);
+  h.key_points = static_cast<uint32_t>(s.kf.decoded.point_count());
+  h.key_triangles = static_cast<uint32_t>(s.kf.decoded.triangles.size() / 3);
 
-  ULTRON_ASSIGN_OR_RETURN(EncodedKeyFrame kf, encode_key_frame(key, grid, content, options.compression_level));
-  const Traversal tr = make_traversal(kf.decoded.point_count(), kf.decoded.triangles);
-  h.key_points = static_cast<uint32_t>(kf.decoded.point_count());
-  h.key_triangles = static_cast<uint32_t>(kf.decoded.triangles.size() / 3);
+  std::vector<int32_t> frame0(3 * s.tr.size());
+  for (size_t i = 0; i < s.tr.size(); ++i)
+    for (int c = 0; c < 3; ++c) frame0[3 * i + c] = s.kf.decoded.positions[3 * size_t(s.tr.order[i]) + c];
+  s.positions = std::make_unique<PositionEncoder>(s.tr, frame0);
+  if (key.has_normals()) {
+    s.normals = std::make_unique<AttributeEncoder>(s.tr, 3, (1 << h.normal_bits) - 1);
+    s.quantized_normals(key, &s.normals0);
+    s.normals->add_frame(s.normals0);
+  }
+  if (key.has_colors()) {
+    s.colors = std::make_unique<AttributeEncoder>(s.tr, h.color_channels, 255);
+    s.color_values(key, &s.colors0);
+    s.colors->add_frame(s.colors0);
+  }
+  s.frames = 1;
+  return e;
+}
 
-  // Every frame in traversal order; frame 0 as Draco decoded it.
-  const size_t n = tr.size();
-  std::vector<std::vector<int32_t>> positions(frames.size(), std::vector<int32_t>(3 * n));
+Status SegmentEncoder::accepts(const Mesh& m) const {
+  const Impl& s = *impl_;
+  if (!same_connectivity(s.key, m)) return invalid_argument("connectivity differs from the key frame's");
+  if (m.has_normals() != s.key.has_normals() || m.color_channels != s.key.color_channels)
+    return invalid_argument("attributes differ from the key frame's");
+  if (m.uvs != s.key.uvs) return invalid_argument("texture coordinates differ from the key frame's");
+  const double half = 0.5 * double(s.grid.delta());
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    const int axis = static_cast<int>(i % 3);
+    const double x = m.positions[i];
+    if (!std::isfinite(x)) return invalid_argument("vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
+    const double lo = double(s.grid.origin[axis]) - half;
+    const double hi = double(s.grid.origin[axis]) + double(s.grid.max_value()) * s.grid.delta() + half;
+    if (x < lo || x > hi) return invalid_argument("vertex " + std::to_string(i / 3) + " leaves the segment's grid");
+  }
+  return ok_status();
+}
+
+Status SegmentEncoder::add(const Mesh& m) {
+  Impl& s = *impl_;
+  if (!s.positions) return invalid_argument("segment already finished");
+  ULTRON_RETURN_IF_ERROR(accepts(m).with_context("frame " + std::to_string(s.frames) + " of the segment"));
+  const size_t n = s.tr.size();
+  s.scratch.resize(3 * n);
   for (size_t i = 0; i < n; ++i) {
-    const uint32_t p = tr.order[i], src = kf.source_vertex[p];
-    for (int c = 0; c < 3; ++c) {
-      positions[0][3 * i + c] = kf.decoded.positions[3 * size_t(p) + c];
-      for (size_t f = 1; f < frames.size(); ++f)
-        positions[f][3 * i + c] = grid.quantize(frames[f]->positions[3 * size_t(src) + c], c);
-    }
+    const uint32_t src = s.kf.source_vertex[s.tr.order[i]];
+    for (int c = 0; c < 3; ++c) s.scratch[3 * i + c] = s.grid.quantize(m.positions[3 * size_t(src) + c], c);
   }
-  EncodedPositions coded = encode_positions(tr, positions);
-  h.predictor = coded.params;
+  s.positions->add_frame(s.scratch);
+  if (s.normals) {
+    s.quantized_normals(m, &s.scratch);
+    s.normals_vary |= s.scratch != s.normals0;
+    s.normals->add_frame(s.scratch);
+  }
+  if (s.colors) {
+    s.color_values(m, &s.scratch);
+    s.colors_vary |= s.scratch != s.colors0;
+    s.colors->add_frame(s.scratch);
+  }
+  ++s.frames;
+  return ok_status();
+}
 
-  std::vector<uint8_t> normals, colors;
-  if (h.flags & kFlagFrameNormals) {
-    std::vector<std::vector<int32_t>> q(frames.size(), std::vector<int32_t>(3 * n));
-    for (size_t f = 0; f < frames.size(); ++f)
-      for (size_t i = 0; i < n; ++i)
-        for (int c = 0; c < 3; ++c)
-          q[f][3 * i + c] = quantize_normal(frames[f]->normals[3 * size_t(kf.source_vertex[tr.order[i]]) + c], h.normal_bits);
-    normals = encode_attribute_frames(tr, 3, (1 << h.normal_bits) - 1, q);
-  }
-  if (h.flags & kFlagFrameColors) {
-    const int ch = h.color_channels;
-    std::vector<std::vector<int32_t>> q(frames.size(), std::vector<int32_t>(ch * n));
-    for (size_t f = 0; f < frames.size(); ++f)
-      for (size_t i = 0; i < n; ++i)
-        for (int c = 0; c < ch; ++c) q[f][ch * i + c] = frames[f]->colors[ch * size_t(kf.source_vertex[tr.order[i]]) + c];
-    colors = encode_attribute_frames(tr, ch, 255, q);
-  }
+Result<EncodedSegment> SegmentEncoder::finish() {
+  using namespace codec;
+  Impl& s = *impl_;
+  if (!s.positions) return invalid_argument("segment already finished");
+  SegmentHeader& h = s.header;
+  h.frame_count = s.frames;
+  h.predictor = s.positions->params();
+  std::vector<uint8_t> positions = s.positions->finish();
+  s.positions.reset();
+  // An attribute that never changed keeps only its frame 0.
+  auto close_attribute = [&](std::unique_ptr<AttributeEncoder>& enc, bool vary, const std::vector<int32_t>& first,
+                             int comps, int32_t max, uint8_t vary_flag) {
+    if (!enc) return std::vector<uint8_t>();
+    if (vary || s.frames == 1) {
+      if (vary) h.flags |= vary_flag;
+      return enc->finish();
+    }
+    AttributeEncoder once(s.tr, comps, max);
+    once.add_frame(first);
+    return once.finish();
+  };
+  std::vector<uint8_t> normals = close_attribute(s.normals, s.normals_vary, s.normals0, 3, (1 << h.normal_bits) - 1, kFlagNormalsVary);
+  std::vector<uint8_t> colors = close_attribute(s.colors, s.colors_vary, s.colors0, h.color_channels, 255, kFlagColorsVary);
 
   EncodedSegment out;
-  write_segment(out.payload, h, kf.bytes, coded.bytes, normals, colors);
+  write_segment(out.payload, h, s.kf.bytes, s.frames > 1 ? positions : std::vector<uint8_t>(), normals, colors);
   out.stats.frames = h.frame_count;
   out.stats.key_vertices = h.key_points;
   out.stats.key_triangles = h.key_triangles;
-  out.stats.key_bytes = kf.bytes.size();
-  out.stats.position_bytes = coded.bytes.size();
+  out.stats.key_bytes = s.kf.bytes.size();
+  out.stats.position_bytes = s.frames > 1 ? positions.size() : 0;
   out.stats.attribute_bytes = normals.size() + colors.size();
-  out.stats.grid_bits = grid.bits;
-  out.stats.grid_step = grid.delta();
-  out.source_vertex = std::move(kf.source_vertex);
+  out.stats.grid_bits = s.grid.bits;
+  out.stats.grid_step = s.grid.delta();
+  out.source_vertex = s.kf.source_vertex;
   return out;
+}
+
+Result<EncodedSegment> encode_segment(const std::vector<const Mesh*>& frames, const CodecOptions& options) {
+  if (frames.empty()) return invalid_argument("a segment needs at least one frame");
+  for (size_t f = 0; f < frames.size(); ++f)
+    ULTRON_RETURN_IF_ERROR(validate_mesh(*frames[f]).with_context(f ? "frame " + std::to_string(f) + " of the segment" : "key frame"));
+  const SegmentBounds b = bounds_of(frames);
+  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SegmentEncoder> enc, SegmentEncoder::start(*frames[0], options, &b));
+  for (size_t f = 1; f < frames.size(); ++f) ULTRON_RETURN_IF_ERROR(enc->add(*frames[f]));
+  return enc->finish();
 }
 
 }  // namespace ultron

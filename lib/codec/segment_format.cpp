@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "position_coder.h"
+
 namespace ultron::codec {
 
 void write_segment(std::vector<uint8_t>& out, const SegmentHeader& h, const std::vector<uint8_t>& key,
@@ -21,23 +23,29 @@ void write_segment(std::vector<uint8_t>& out, const SegmentHeader& h, const std:
   w.varint(key.size());
   w.bytes(key);
   if (h.frame_count > 1) {
-    w.u8(static_cast<uint8_t>(h.predictor.state_margin));
-    for (const auto& coordinate : h.predictor.weights)
-      for (int32_t weight : coordinate) w.svarint(weight);
+    w.u8(static_cast<uint8_t>(h.state_margin));
+    // Each frame's weights as the change from the previous frame's (the
+    // first from the defaults): they drift slowly, so the changes are short.
+    PredictorParams previous = default_params();
+    for (const PredictorParams& p : h.predictor) {
+      for (int c = 0; c < 3; ++c)
+        for (int j = 0; j < kFeatures; ++j) w.svarint(int64_t(p.weights[c][j]) - previous.weights[c][j]);
+      previous = p;
+    }
     w.varint(positions.size());
     w.bytes(positions);
   }
-  if (h.flags & kFlagFrameNormals) {
+  if (h.flags & kFlagNormals) {
     w.varint(normals.size());
     w.bytes(normals);
   }
-  if (h.flags & kFlagFrameColors) {
+  if (h.flags & kFlagColors) {
     w.varint(colors.size());
     w.bytes(colors);
   }
 }
 
-Status parse_segment(const uint8_t* data, size_t size, SegmentHeader* h, SegmentSections* s) {
+Status parse_segment(const uint8_t* data, size_t size, SegmentHeader* h, SegmentSections* s, uint32_t max_frames) {
   ByteReader r(data, size, "segment payload");
   const uint8_t version = r.u8();
   if (r.ok() && version != kPayloadVersion)
@@ -48,17 +56,16 @@ Status parse_segment(const uint8_t* data, size_t size, SegmentHeader* h, Segment
   h->grid.bits = r.u8();
   for (float& o : h->grid.origin) o = r.f32();
   h->grid.range = r.f32();
-  h->frame_count = static_cast<uint32_t>(r.count(r.varint(), 1u << 20, 0, "frame count"));
+  h->frame_count = static_cast<uint32_t>(r.count(r.varint(), max_frames, 0, "frame count"));
   h->key_points = static_cast<uint32_t>(r.count(r.varint(), 1u << 26, 0, "key frame point count"));
   h->key_triangles = static_cast<uint32_t>(r.count(r.varint(), 1u << 27, 0, "key frame triangle count"));
   if (!r.ok()) return r.status();
   if (h->flags & kFlagsReserved) return corrupt("segment payload: reserved flag bits set");
-  if ((h->flags & kFlagKeyNormals) && (h->flags & kFlagFrameNormals)) return corrupt("segment payload: normals flagged twice");
-  if ((h->flags & kFlagKeyColors) && (h->flags & kFlagFrameColors)) return corrupt("segment payload: colours flagged twice");
-  const bool colors = h->flags & (kFlagKeyColors | kFlagFrameColors);
-  if (colors ? (h->color_channels != 3 && h->color_channels != 4) : h->color_channels != 0)
+  if ((h->flags & kFlagNormalsVary) && !(h->flags & kFlagNormals)) return corrupt("segment payload: normals vary but are absent");
+  if ((h->flags & kFlagColorsVary) && !(h->flags & kFlagColors)) return corrupt("segment payload: colours vary but are absent");
+  if ((h->flags & kFlagColors) ? (h->color_channels != 3 && h->color_channels != 4) : h->color_channels != 0)
     return corrupt("segment payload: colour channels " + std::to_string(h->color_channels) + " do not match the flags");
-  if ((h->flags & kFlagFrameNormals) ? (h->normal_bits < 2 || h->normal_bits > 16) : h->normal_bits != 0)
+  if ((h->flags & kFlagNormals) ? (h->normal_bits < 2 || h->normal_bits > 16) : h->normal_bits != 0)
     return corrupt("segment payload: normal bits " + std::to_string(h->normal_bits) + " do not match the flags");
   if (h->grid.bits < 1 || h->grid.bits > kMaxGridBits)
     return corrupt("segment payload: grid bits " + std::to_string(h->grid.bits) + " outside 1.." + std::to_string(kMaxGridBits));
@@ -73,21 +80,31 @@ Status parse_segment(const uint8_t* data, size_t size, SegmentHeader* h, Segment
     *p = r.bytes(*n);
   };
   section("key frame size", &s->key, &s->key_size);
+  h->predictor.clear();
   if (h->frame_count > 1) {
     const uint8_t margin = r.u8();
     if (r.ok() && margin > 128) return corrupt("segment payload: state margin over half a step");
-    h->predictor.state_margin = margin;
-    for (auto& coordinate : h->predictor.weights) {
-      for (int32_t& weight : coordinate) {
-        const int64_t w = r.svarint();
-        if (r.ok() && (w < -kMaxWeight || w > kMaxWeight)) return corrupt("segment payload: predictor weight out of range");
-        weight = static_cast<int32_t>(w);
+    h->state_margin = margin;
+    // Each frame's weights take at least 24 bytes: bounded by what is left.
+    r.count(h->frame_count - 1, max_frames, 3 * kFeatures, "frames with weights");
+    if (!r.ok()) return r.status();
+    h->predictor.resize(h->frame_count - 1);
+    PredictorParams previous = default_params();
+    for (PredictorParams& p : h->predictor) {
+      p.state_margin = margin;
+      for (int c = 0; c < 3; ++c) {
+        for (int j = 0; j < kFeatures; ++j) {
+          const int64_t w = previous.weights[c][j] + r.svarint();
+          if (r.ok() && (w < -kMaxWeight || w > kMaxWeight)) return corrupt("segment payload: predictor weight out of range");
+          p.weights[c][j] = static_cast<int32_t>(w);
+        }
       }
+      previous = p;
     }
     section("position stream size", &s->positions, &s->positions_size);
   }
-  if (h->flags & kFlagFrameNormals) section("normal stream size", &s->normals, &s->normals_size);
-  if (h->flags & kFlagFrameColors) section("colour stream size", &s->colors, &s->colors_size);
+  if (h->flags & kFlagNormals) section("normal stream size", &s->normals, &s->normals_size);
+  if (h->flags & kFlagColors) section("colour stream size", &s->colors, &s->colors_size);
   return r.finish();
 }
 

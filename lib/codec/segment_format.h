@@ -15,28 +15,29 @@ constexpr uint8_t kPayloadVersion = 1;
 constexpr int kMaxGridBits = 22;  // states are grid values * 256 in 32 bits
 
 enum : uint8_t {
-  kFlagKeyNormals = 1 << 0,     // normals in the Draco key frame (constant in the segment)
-  kFlagKeyUvs = 1 << 1,         // texture coordinates in the Draco key frame
-  kFlagKeyColors = 1 << 2,      // colours in the Draco key frame (constant in the segment)
-  kFlagFrameNormals = 1 << 3,   // normals coded for every frame
-  kFlagFrameColors = 1 << 4,    // colours coded for every frame
+  kFlagUvs = 1 << 0,           // texture coordinates in the Draco key frame
+  kFlagNormals = 1 << 1,       // a normal stream
+  kFlagColors = 1 << 2,        // a colour stream
+  kFlagNormalsVary = 1 << 3,   // the normal stream codes every frame (else frame 0 only)
+  kFlagColorsVary = 1 << 4,    // the colour stream codes every frame
   kFlagsReserved = 0xE0,
 };
 
 struct SegmentHeader {
   uint8_t flags = 0;
   uint8_t color_channels = 0;
-  uint8_t normal_bits = 0;  // quantization of per-frame normals
+  uint8_t normal_bits = 0;
   SegmentGrid grid;
   uint32_t frame_count = 0;
   uint32_t key_points = 0;
   uint32_t key_triangles = 0;
-  PredictorParams predictor;  // frame_count > 1
+  int32_t state_margin = kDefaultStateMargin;
+  std::vector<PredictorParams> predictor;  // one per frame after the key
 };
 
 // Sections follow the header, each a varint byte length then bytes: the
-// Draco key frame, then (frame_count > 1) positions, then per-frame normals
-// and colours when flagged.
+// Draco key frame, then (frame_count > 1) positions, then the normal and
+// colour streams when flagged.
 struct SegmentSections {
   const uint8_t* key = nullptr;
   size_t key_size = 0;
@@ -53,6 +54,7 @@ void write_segment(std::vector<uint8_t>& out, const SegmentHeader& header, const
                    const std::vector<uint8_t>& colors);
 
 // Parses and checks the header and section boundaries (no trailing bytes).
-Status parse_segment(const uint8_t* data, size_t size, SegmentHeader* header, SegmentSections* sections);
+Status parse_segment(const uint8_t* data, size_t size, SegmentHeader* header, SegmentSections* sections,
+                     uint32_t max_frames = 1u << 20);
 
 }  // namespace ultron::codec

@@ -34,24 +34,15 @@ int32_t SegmentGrid::quantize(float x, int axis) const {
   return static_cast<int32_t>(std::clamp(q, 0.0, static_cast<double>(max_value())));
 }
 
-Result<SegmentGrid> choose_grid(const std::vector<const Mesh*>& frames, int position_bits, GridMode mode) {
-  if (frames.empty()) return invalid_argument("no frames");
+Result<SegmentGrid> choose_grid(const SegmentBounds& b, int position_bits, GridMode mode) {
   if (position_bits < 1 || position_bits > 24) return invalid_argument("--qp must be in 1..24");
   const double levels = static_cast<double>((1u << position_bits) - 1);
   double lo[3], hi[3];
-  double finest = INFINITY;
-  for (size_t f = 0; f < frames.size(); ++f) {
-    const Bounds b = compute_bounds(*frames[f]);
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = f ? std::min(lo[k], b.min[k]) : b.min[k];
-      hi[k] = f ? std::max(hi[k], b.max[k]) : b.max[k];
-    }
-    // Draco's per-frame step at this qp: its largest extent over 2^qp - 1.
-    if (b.max_extent() > 0) finest = std::min(finest, b.max_extent() / levels);
-  }
+  for (int k = 0; k < 3; ++k) lo[k] = b.min[k], hi[k] = b.max[k];
   const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
-  double step = mode == GridMode::kSegmentBox ? extent / levels : finest;
-  if (!(step > 0) || !std::isfinite(step)) step = 1.0 / levels;  // every vertex in one place
+  // Draco's per-frame step at this qp is a frame's largest extent over 2^qp - 1.
+  double step = mode == GridMode::kSegmentBox ? extent / levels : b.finest_extent / levels;
+  if (!(step > 0) || !std::isfinite(step)) step = (extent > 0 ? extent : 1.0) / levels;  // every vertex in one place
 
   SegmentGrid g;
   double reach = 0;  // farthest coordinate from the origin

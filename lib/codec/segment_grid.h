@@ -28,11 +28,12 @@ struct SegmentGrid {
   float dequantize(int32_t q, int axis) const { return static_cast<float>(q) * delta() + origin[axis]; }
 };
 
-// Chooses the grid for a segment's frames (design in codec.h, GridMode).
+// Chooses the grid for a segment whose frames lie in `bounds` (design in
+// codec.h, GridMode).
 // Draco keeps encoder options as text with six decimals (std::to_string), so
 // origin and range are chosen among the values that survive that round trip:
 // the grid Draco quantizes the key frame on is exactly this one.
-Result<SegmentGrid> choose_grid(const std::vector<const Mesh*>& frames, int position_bits, GridMode mode);
+Result<SegmentGrid> choose_grid(const SegmentBounds& bounds, int position_bits, GridMode mode);
 
 // Quantized positions of a mesh, vertex by vertex (3 per vertex).
 std::vector<int32_t> quantize_positions(const Mesh& mesh, const SegmentGrid& grid);

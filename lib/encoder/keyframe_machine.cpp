@@ -36,6 +36,8 @@ Decision KeyframeMachine::on_frame(const FrameFacts& facts) {
     d.reason = buf;
   } else if (!facts.compatible) {
     d.reason = "attributes differ from the key frame";
+  } else if (!facts.on_grid) {
+    d.reason = "leaves the segment's quantization grid";
   } else if (facts.same_connectivity) {
     d.role = FrameRole::kSameConnectivity;
     d.closes_previous = false;

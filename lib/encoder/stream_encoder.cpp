@@ -27,7 +27,10 @@ struct StreamEncoder::Impl {
   FrameTracker* tracker = nullptr;
   std::unique_ptr<UltWriter> writer;
   KeyframeMachine machine{MachineOptions{}};
-  std::vector<Mesh> open_frames;  // key first; tracked frames as deformed keys
+  // The open segment: its key (what later frames are compared with) and the
+  // encoder that has already coded every frame it took.
+  std::unique_ptr<SegmentEncoder> segment;
+  Mesh key;
   std::vector<int64_t> open_ticks;
   uint64_t open_first_frame = 0;
   int64_t last_ticks = INT64_MIN;
@@ -51,11 +54,11 @@ struct StreamEncoder::Impl {
   }
 
   Status close_segment() {
-    if (open_frames.empty()) return ok_status();
+    if (!segment) return ok_status();
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<const Mesh*> frames;
-    for (const Mesh& m : open_frames) frames.push_back(&m);
-    auto encoded = encode_segment(frames, options.codec);
+    const uint32_t frames = segment->frames();
+    auto encoded = segment->finish();
+    segment.reset();
     if (!encoded.ok()) return encoded.status().with_context("segment " + std::to_string(totals.segments));
     SegmentPacket packet;
     packet.info.number = totals.segments;
@@ -67,14 +70,13 @@ struct StreamEncoder::Impl {
     SegmentWritten report;
     report.number = totals.segments;
     report.first_frame = open_first_frame;
-    report.frames = static_cast<uint32_t>(open_frames.size());
+    report.frames = frames;
     report.bytes = writer->bytes_written() - before;
     report.stats = encoded->stats;
     report.encode_milliseconds = milliseconds_since(t0);
     ++totals.segments;
     totals.bytes_written = writer->bytes_written();
-    open_first_frame += open_frames.size();
-    open_frames.clear();
+    open_first_frame += frames;
     open_ticks.clear();
     if (on_segment) on_segment(report);
     return ok_status();
@@ -115,15 +117,16 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   DecisionRecord record;
   record.frame = s.totals.frames;
   std::optional<FrameTracker::Tracked> tracked;
-  if (!s.open_frames.empty()) {
-    const Mesh& key = s.open_frames.front();
-    facts.same_connectivity = same_connectivity(key, mesh);
-    facts.compatible = compatible_attributes(key, mesh);
+  if (s.segment) {
+    facts.same_connectivity = same_connectivity(s.key, mesh);
+    facts.compatible = compatible_attributes(s.key, mesh);
+    if (facts.same_connectivity) facts.on_grid = s.segment->accepts(mesh).ok();
     if (!facts.same_connectivity && facts.compatible && s.tracker && s.options.machine.tolerance &&
         s.machine.has_room(time_seconds)) {
       auto t = s.tracker->track(mesh);
       if (!t.ok()) return t.status().with_context("frame " + std::to_string(s.totals.frames) + ": tracking");
       facts.distortion = t->distortion;
+      facts.on_grid = s.segment->accepts(t->deformed).ok();
       record.distortion = t->distortion;
       record.registration_iterations = t->iterations;
       tracked = std::move(*t);
@@ -135,17 +138,23 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   int64_t ticks = std::llround(time_seconds * s.ticks_per_second);
   if (ticks < s.last_ticks) ticks = s.last_ticks;  // times never go back
   s.last_ticks = ticks;
+  // Each frame is coded now: closing the segment later only flushes it.
+  const std::string where = "frame " + std::to_string(s.totals.frames);
   switch (d.role) {
-    case FrameRole::kKey:
-      s.open_frames.push_back(mesh);
+    case FrameRole::kKey: {
+      auto started = SegmentEncoder::start(mesh, s.options.codec);
+      if (!started.ok()) return started.status().with_context(where);
+      s.segment = std::move(*started);
+      s.key = mesh;
       if (s.tracker) s.tracker->start_segment(mesh);
       ++s.totals.key_frames;
       break;
+    }
     case FrameRole::kSameConnectivity:
-      s.open_frames.push_back(mesh);
+      ULTRON_RETURN_IF_ERROR(s.segment->add(mesh).with_context(where));
       break;
     case FrameRole::kTracked:
-      s.open_frames.push_back(std::move(tracked->deformed));
+      ULTRON_RETURN_IF_ERROR(s.segment->add(tracked->deformed).with_context(where));
       ++s.totals.tracked_frames;
       break;
   }
@@ -177,7 +186,7 @@ Status StreamEncoder::close_segment() {
   return s.close_segment();
 }
 
-size_t StreamEncoder::open_frames() const { return impl_->open_frames.size(); }
+size_t StreamEncoder::open_frames() const { return impl_->segment ? impl_->segment->frames() : 0; }
 
 Status StreamEncoder::finish() {
   Impl& s = *impl_;

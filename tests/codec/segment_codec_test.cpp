@@ -260,15 +260,22 @@ TEST(SegmentCodec, PerFrameNormalsAndColoursAreCodedEveryFrame) {
   expect_attributes(frames, *e, *d, 8, true);
 }
 
-TEST(SegmentCodec, ConstantAttributesGoIntoTheKeyFrameOnce) {
+TEST(SegmentCodec, ConstantAttributesAreCodedOnce) {
   std::vector<Mesh> frames = attributed_frames(5, false, false);
   auto e = encode_segment(pointers(frames), CodecOptions{});
   ASSERT_TRUE(e.ok()) << e.status().message();
-  EXPECT_EQ(e->stats.attribute_bytes, 0u);
+  // Frame 0's normals and colours only: what a one-frame segment of the key holds.
+  std::vector<Mesh> key_only(frames.begin(), frames.begin() + 1);
+  auto one = encode_segment(pointers(key_only), CodecOptions{});
+  ASSERT_TRUE(one.ok());
+  EXPECT_EQ(e->stats.attribute_bytes, one->stats.attribute_bytes);
+  auto varying = encode_segment(pointers(attributed_frames(5, true, true)), CodecOptions{});
+  ASSERT_TRUE(varying.ok());
+  EXPECT_GT(varying->stats.attribute_bytes, e->stats.attribute_bytes);
   auto d = decode_segment(e->payload.data(), e->payload.size(), 5);
   ASSERT_TRUE(d.ok()) << d.status().message();
   expect_exact_on_grid(frames, *e, *d);
-  expect_attributes(frames, *e, *d, 8, false);
+  expect_attributes(frames, *e, *d, 8, true);
 }
 
 TEST(SegmentCodec, RejectsFramesThatDoNotShareTheKeyFrame) {

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -35,7 +36,21 @@ struct CodecOptions {
   int normal_bits = 8;        // --qn
   int compression_level = 7;  // Draco's -cl for the key frame (0..10)
   GridMode grid = GridMode::kFinestFrame;
+  // A live segment's grid is fixed by its key frame: the key's box grown by
+  // this share of its largest extent on every side. Frames that leave it
+  // start a new segment.
+  double grid_margin = 0.25;
 };
+
+// The box and finest per-frame extent of frames known in advance (a batch),
+// so that the grid fits them all: what SegmentEncoder::start takes instead
+// of guessing from the key frame.
+struct SegmentBounds {
+  double min[3] = {0, 0, 0};
+  double max[3] = {0, 0, 0};
+  double finest_extent = 0;  // the smallest per-frame largest-extent
+};
+SegmentBounds bounds_of(const std::vector<const Mesh*>& frames);
 
 struct SegmentStats {
   uint32_t frames = 0;
@@ -57,9 +72,32 @@ struct EncodedSegment {
   std::vector<uint32_t> source_vertex;
 };
 
-// frames[0] is the key frame. All frames must have its vertex count and
-// triangle list (and its UVs, when it has UVs); attributes present in the key
-// must be present in every frame.
+// Codes a segment frame by frame, each frame when it arrives, so that closing
+// the segment only flushes. Holds three frames of predictor state, not the
+// frames.
+class SegmentEncoder {
+ public:
+  // Encodes the key frame (Draco) and fixes the grid: from `bounds` when the
+  // frames are known in advance, else from the key frame and grid_margin.
+  static Result<std::unique_ptr<SegmentEncoder>> start(const Mesh& key, const CodecOptions& options,
+                                                       const SegmentBounds* bounds = nullptr);
+  ~SegmentEncoder();
+  // Ok when `frame` can join: the key's vertex count, triangles, attribute
+  // layout and UVs, finite, and every vertex on the segment's grid.
+  Status accepts(const Mesh& frame) const;
+  Status add(const Mesh& frame);
+  uint32_t frames() const;
+  // The payload; the encoder is done.
+  Result<EncodedSegment> finish();
+
+ private:
+  SegmentEncoder();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// frames[0] is the key frame; the others must be accepted by it (see
+// SegmentEncoder::accepts). The grid fits all of them.
 Result<EncodedSegment> encode_segment(const std::vector<const Mesh*>& frames, const CodecOptions& options);
 
 struct SegmentDecodeLimits {

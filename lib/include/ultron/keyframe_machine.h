@@ -24,6 +24,7 @@ struct FrameFacts {
   double time_seconds = 0;
   bool same_connectivity = false;  // same vertex count and triangle list as the key
   bool compatible = true;          // same attribute layout (and UVs) as the key
+  bool on_grid = true;             // inside the open segment's quantization grid
   // The registered key frame's distortion against this frame (same units as
   // the tolerance), when the caller tracked it.
   std::optional<double> distortion;
