@@ -20,7 +20,7 @@ void PositionEncoder::add_frame(const std::vector<int32_t>& target) {
       start,
       [&](size_t i, int c, const Prediction& p) {
         const int32_t x = target[3 * i + c];
-        fit.add(c, p.features, static_cast<double>((int64_t(x) << kStateShift) - p.base));
+        fit.add(c, p.features, static_cast<double>(int64_t(x) * (1 << kStateShift) - p.base));
         return x;
       },
       &scratch_, false);

@@ -60,7 +60,7 @@ PositionPredictor::PositionPredictor(const Traversal& traversal, const std::vect
   for (auto& v : states_) v.assign(3 * n, 0);
   for (auto& v : causal_sum_) v.assign(3 * n, 0);
   for (auto& v : ring_sum_) v.assign(3 * n, 0);
-  for (size_t i = 0; i < frame0.size(); ++i) states(0)[i] = frame0[i] << kStateShift;
+  for (size_t i = 0; i < frame0.size(); ++i) states(0)[i] = frame0[i] * (1 << kStateShift);
   std::vector<int64_t>& c0 = causal_sums(0);
   const std::vector<int32_t>& s0 = states(0);
   for (size_t i = 0; i < n; ++i)

@@ -152,7 +152,7 @@ bool PositionPredictor::code_frame(const PredictorParams& params, Decide&& decid
       p.value = p.base + ((acc + (int64_t(1) << (kWeightShift - 1))) >> kWeightShift);
       const int64_t rounded = (p.value + half) >> kStateShift;
       p.rounded = static_cast<int32_t>(rounded);
-      p.fraction = static_cast<int>((p.value + half - (rounded << kStateShift)) >> (kStateShift - 3));
+      p.fraction = static_cast<int>((p.value + half - rounded * (1 << kStateShift)) >> (kStateShift - 3));
       const int32_t rprev = residual_prev_[v + c];
       const uint32_t activity4 = static_cast<uint32_t>(
           (k ? mean_of(4 * sum_act[c], rk) : 0) + 2 * int64_t(rprev < 0 ? -rprev : rprev) +
@@ -164,7 +164,7 @@ bool PositionPredictor::code_frame(const PredictorParams& params, Decide&& decid
       const int32_t r = x - p.rounded;
       residual_cur_[v + c] = r;
       previous_coordinate_residual = r;
-      const int64_t centre = int64_t(x) << kStateShift;
+      const int64_t centre = int64_t(x) * (1 << kStateShift);
       const int64_t lo = centre - half + params.state_margin, hi = centre + half - params.state_margin;
       s0[v + c] = static_cast<int32_t>(p.value < lo ? lo : p.value > hi ? hi : p.value);
     }

@@ -12,6 +12,8 @@
 namespace ultron {
 namespace codec {
 
+constexpr double kLiveStepScale = 0.95;
+
 int32_t quantize_normal(float n, int bits) {
   const double max = double((1 << bits) - 1);
   return static_cast<int32_t>(std::floor((std::clamp(double(n), -1.0, 1.0) + 1.0) * 0.5 * max + 0.5));
@@ -89,9 +91,13 @@ Result<std::unique_ptr<SegmentEncoder>> SegmentEncoder::start(const Mesh& key, c
     const Bounds kb = compute_bounds(key);
     const double margin = options.grid_margin * kb.max_extent();
     for (int k = 0; k < 3; ++k) b.min[k] = kb.min[k] - margin, b.max[k] = kb.max[k] + margin;
-    b.finest_extent = kb.max_extent();
+    // 5% finer than the key frame's Draco step: frames whose extent is up to
+    // 5% smaller than the key's still get a step no coarser than per-frame
+    // Draco's (measured: +1.9% bytes on vlasic-samba, max error 0.00145 ->
+    // 0.00139 against Draco's 0.00143).
+    b.finest_extent = kb.max_extent() * codec::kLiveStepScale;
   }
-  ULTRON_ASSIGN_OR_RETURN(s.grid, choose_grid(b, options.position_bits, options.grid));
+  ULTRON_ASSIGN_OR_RETURN(s.grid, codec::choose_grid(b, options.position_bits, options.grid));
   if (s.grid.bits > kMaxGridBits) return invalid_argument("segment needs a grid of more than 22 bits: lower --qp");
 
   KeyFrameContent content;
