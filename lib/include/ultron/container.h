@@ -246,6 +246,22 @@ Status splice_segments(const UltReader& reader, size_t first, size_t last, ByteS
 // The same in memory (tests, the server).
 Result<std::vector<uint8_t>> splice_segments(const UltReader& reader, size_t first, size_t last);
 
+// The index and footer as bytes, for code that does not hold the whole file:
+// a server streaming a splice (prefix + segment chunks + these bytes), a
+// client that fetches a remote file's footer and index with two range
+// requests (format-spec/ult.md, "Footer").
+constexpr size_t kUltFooterSize = 32;  // the footer chunk: the last bytes of a closed file
+// The index chunk of `entries` at `index_offset`, then a footer pointing to it.
+std::vector<uint8_t> index_and_footer(const std::vector<IndexEntry>& entries, uint64_t index_offset);
+uint64_t index_and_footer_size(size_t entries);
+// The index offset named by the last kUltFooterSize bytes of a file; kCorrupt
+// when they are not a valid footer (a live or crashed file has none).
+Result<uint64_t> parse_footer(const uint8_t* bytes, size_t size);
+// The entries of a whole index chunk (header, payload, checksum) that lies at
+// `index_offset`: checksum verified, entries checked to lie in order before it.
+Result<std::vector<IndexEntry>> parse_index_chunk(const uint8_t* bytes, size_t size, uint64_t index_offset,
+                                                  const ContainerLimits& limits = {});
+
 // What repair_file did.
 struct RepairOutcome {
   bool changed = false;        // false: the file was already complete
