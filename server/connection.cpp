@@ -1,0 +1,388 @@
+#include "connection.h"
+
+#include <algorithm>
+#include <ctime>
+
+#include "ultron/container.h"
+
+namespace ultron::server {
+namespace {
+
+constexpr uint32_t kSegmentType = make_fourcc('S', 'E', 'G', 'M');
+constexpr double kLingerSeconds = 2;
+
+std::string peer_name(uv_tcp_t* tcp) {
+  sockaddr_storage sa;
+  int len = sizeof sa;
+  if (uv_tcp_getpeername(tcp, reinterpret_cast<sockaddr*>(&sa), &len) != 0) return "-";
+  char ip[64] = "?";
+  int port = 0;
+  if (sa.ss_family == AF_INET6) {
+    const auto* a = reinterpret_cast<const sockaddr_in6*>(&sa);
+    uv_ip6_name(a, ip, sizeof ip);
+    port = ntohs(a->sin6_port);
+    return std::string("[") + ip + "]:" + std::to_string(port);
+  }
+  const auto* a = reinterpret_cast<const sockaddr_in*>(&sa);
+  uv_ip4_name(a, ip, sizeof ip);
+  port = ntohs(a->sin_port);
+  return std::string(ip) + ":" + std::to_string(port);
+}
+
+uv_buf_t buf_of(const void* data, size_t n) {
+  return uv_buf_init(const_cast<char*>(static_cast<const char*>(data)), static_cast<unsigned>(n));
+}
+
+}  // namespace
+
+Connection::Connection(ServerContext& ctx) : ctx_(ctx), parser_(ctx.options.limits) {
+  uv_tcp_init(ctx_.loop, &tcp_);
+  uv_timer_init(ctx_.loop, &timer_);
+  tcp_.data = timer_.data = write_req_.data = fs_req_.data = shutdown_req_.data = this;
+  open_handles_ = 2;
+  ctx_.add(this);
+}
+
+bool Connection::accept(uv_stream_t* listener) {
+  if (uv_accept(listener, reinterpret_cast<uv_stream_t*>(&tcp_)) != 0) {
+    close("");
+    return false;
+  }
+  peer_ = peer_name(&tcp_);
+  uv_tcp_nodelay(&tcp_, 1);
+  resume_reading();
+  arm(TimerUse::kIdle, ctx_.options.idle_timeout_s);
+  return true;
+}
+
+void Connection::reject() {
+  LogLine l;
+  l.peer = peer_;
+  l.note = "over the connection limit";
+  stop_after_response_ = true;
+  ResponsePlan plan = error_response(503, "too many connections, try again", false);
+  plan.head.add("Retry-After", "1");
+  respond(std::move(l), std::move(plan), false);
+}
+
+void Connection::stop_gracefully() {
+  stop_after_response_ = true;
+  if (!active_ && !write_busy_) close("");
+}
+
+void Connection::on_file_changed() { pump(); }
+
+void Connection::resume_reading() {
+  if (reading_ || closing_) return;
+  if (uv_read_start(reinterpret_cast<uv_stream_t*>(&tcp_), on_alloc, on_read) == 0) reading_ = true;
+}
+
+void Connection::on_alloc(uv_handle_t* h, size_t, uv_buf_t* buf) {
+  auto* c = static_cast<Connection*>(h->data);
+  *buf = uv_buf_init(c->ctx_.read_buffer, sizeof c->ctx_.read_buffer);
+}
+
+void Connection::on_read(uv_stream_t* s, ssize_t n, const uv_buf_t* buf) {
+  auto* c = static_cast<Connection*>(s->data);
+  if (n < 0) {
+    const bool gone = c->active_.has_value();
+    c->close(!gone ? "" : n == UV_EOF ? "aborted: the client closed the connection"
+                                        : std::string("aborted: ") + uv_strerror(static_cast<int>(n)));
+    return;
+  }
+  if (n == 0 || c->lingering_) return;  // lingering: what still comes is dropped
+  c->input_.append(buf->base, static_cast<size_t>(n));
+  const RequestLimits& lim = c->ctx_.options.limits;
+  if (c->active_) {
+    // Pipelined requests wait for the response in progress, up to a bound.
+    if (c->input_.size() > lim.max_target + lim.max_header_bytes) {
+      uv_read_stop(s);
+      c->reading_ = false;
+    }
+    return;
+  }
+  c->handle_input();
+}
+
+void Connection::handle_input() {
+  while (!active_ && !closing_ && !lingering_ && !input_.empty()) {
+    const RequestParser::Outcome out = parser_.feed(input_.data(), input_.size());
+    input_.erase(0, out.consumed);
+    if (out.state == RequestParser::State::kNeedMore) {
+      if (parser_.started() && timer_use_ != TimerUse::kHeader) arm(TimerUse::kHeader, ctx_.options.header_timeout_s);
+      break;
+    }
+    if (out.state == RequestParser::State::kError) {
+      LogLine l;
+      l.peer = peer_;
+      l.note = out.error;
+      respond(std::move(l), error_response(out.error_status, out.error, false), false);
+      break;
+    }
+    HttpRequest req = parser_.take();
+    LogLine l;
+    l.peer = peer_;
+    l.method = req.method;
+    l.target = req.target;
+    ResponsePlan plan = route_request(req, ctx_.catalogue, LiveContext{ctx_.options.live_timeout_s, &ctx_.stopping});
+    respond(std::move(l), std::move(plan), req.head, req.http_minor);
+  }
+  if (!active_) resume_reading();
+}
+
+void Connection::respond(LogLine log, ResponsePlan plan, bool head_only, int http_minor) {
+  arm(TimerUse::kNone, 0);
+  active_.emplace();
+  Active& a = *active_;
+  a.log = std::move(log);
+  a.start_ns = uv_hrtime();
+  a.plan = std::move(plan);
+  a.send_body = !head_only && a.plan.head.status != 304 && a.plan.body != nullptr;
+  if (ctx_.stopping || stop_after_response_) a.plan.head.keep_alive = false;
+  head_ = render_head(a.plan.head, http_minor, static_cast<int64_t>(std::time(nullptr)));
+  if (!a.plan.head.keep_alive) stop_after_response_ = true;
+  a.chunked = a.plan.head.status != 304 && framing_of(a.plan.head, http_minor) == Framing::kChunked;
+  write({buf_of(head_.data(), head_.size())}, AfterWrite::kPump);
+}
+
+void Connection::pump() {
+  if (closing_ || write_busy_ || fs_busy_ || !active_) return;
+  Active& a = *active_;
+  while (true) {
+    if (!a.send_body) {
+      end_response();
+      return;
+    }
+    if (a.queue.empty()) {
+      if (a.body_done) {
+        if (a.chunked) {
+          write({buf_of(kLastChunk, 5)}, AfterWrite::kEnd);
+        } else {
+          end_response();
+        }
+        return;
+      }
+      std::string why;
+      switch (a.plan.body->pull(a.queue, &why)) {
+        case BodySource::Pull::kPieces: continue;
+        case BodySource::Pull::kWait: ctx_.live.wait(a.plan.file, this); return;
+        case BodySource::Pull::kEnd: a.body_done = true; continue;
+        case BodySource::Pull::kFail: close("aborted: " + why); return;
+      }
+    }
+    BodyPiece& p = a.queue.front();
+    if (p.length == 0) {
+      if (p.bytes.empty()) {
+        a.queue.pop_front();
+        continue;
+      }
+      a.in_flight = p.bytes.size();
+      send_piece_bytes(p.bytes.data(), p.bytes.size());
+      return;
+    }
+    if (p.verify && !a.check) {
+      a.check = std::make_unique<ChunkCheck>(p.length, kSegmentType);
+      a.check_at = p.offset;
+    }
+    const size_t n = static_cast<size_t>(std::min<uint64_t>(ctx_.options.chunk_size, p.length));
+    read_buf_.resize(ctx_.options.chunk_size);
+    uv_buf_t b = buf_of(read_buf_.data(), n);
+    fs_busy_ = true;
+    const int r = uv_fs_read(ctx_.loop, &fs_req_, a.plan.file->fd(), &b, 1, static_cast<int64_t>(p.offset), on_fs_read);
+    if (r < 0) {
+      fs_busy_ = false;
+      close(std::string("aborted: read failed: ") + uv_strerror(r));
+    }
+    return;
+  }
+}
+
+void Connection::on_fs_read(uv_fs_t* req) {
+  auto* c = static_cast<Connection*>(req->data);
+  const ssize_t r = req->result;
+  uv_fs_req_cleanup(req);
+  c->fs_busy_ = false;
+  if (c->closing_) {
+    c->maybe_free();
+    return;
+  }
+  Active& a = *c->active_;
+  const BodyPiece& p = a.queue.front();
+  if (r <= 0) {
+    c->close(r == 0 ? "aborted: the file ends before byte " + std::to_string(p.offset + p.length)
+                    : std::string("aborted: read failed: ") + uv_strerror(static_cast<int>(r)));
+    return;
+  }
+  if (a.check) {
+    const Status s = a.check->update(c->read_buf_.data(), static_cast<size_t>(r));
+    if (!s.ok()) {
+      c->close("aborted: " + a.plan.file->name() + ": segment chunk at byte " + std::to_string(a.check_at) + ": " +
+               s.message());
+      return;
+    }
+  }
+  a.in_flight = static_cast<size_t>(r);
+  c->send_piece_bytes(c->read_buf_.data(), static_cast<size_t>(r));
+}
+
+void Connection::send_piece_bytes(const uint8_t* data, size_t n) {
+  if (!active_->chunked) {
+    write({buf_of(data, n)}, AfterWrite::kPump);
+    return;
+  }
+  size_line_ = chunk_size_line(n);
+  write({buf_of(size_line_.data(), size_line_.size()), buf_of(data, n), buf_of(kChunkEnd, 2)}, AfterWrite::kPump);
+}
+
+void Connection::write(std::vector<uv_buf_t> bufs, AfterWrite after) {
+  write_busy_ = true;
+  after_write_ = after;
+  arm(TimerUse::kWrite, ctx_.options.idle_timeout_s);
+  const int r = uv_write(&write_req_, reinterpret_cast<uv_stream_t*>(&tcp_), bufs.data(),
+                         static_cast<unsigned>(bufs.size()), on_write);
+  if (r < 0) {
+    write_busy_ = false;
+    close(std::string("aborted: write failed: ") + uv_strerror(r));
+  }
+}
+
+void Connection::on_write(uv_write_t* req, int status) {
+  auto* c = static_cast<Connection*>(req->data);
+  c->write_busy_ = false;
+  if (c->closing_) {
+    c->maybe_free();
+    return;
+  }
+  if (status < 0) {
+    c->close(std::string("aborted: ") + uv_strerror(status));
+    return;
+  }
+  c->arm(TimerUse::kNone, 0);
+  switch (c->after_write_) {
+    case AfterWrite::kEnd: c->end_response(); return;
+    case AfterWrite::kLinger: c->linger(); return;
+    case AfterWrite::kPump: break;
+  }
+  if (c->active_ && c->active_->in_flight > 0) {
+    Active& a = *c->active_;
+    BodyPiece& p = a.queue.front();
+    a.log.bytes += a.in_flight;
+    if (p.length == 0) {
+      a.queue.pop_front();
+    } else {
+      p.offset += a.in_flight;
+      p.length -= a.in_flight;
+      if (p.length == 0) {
+        a.queue.pop_front();
+        a.check.reset();
+      }
+    }
+    a.in_flight = 0;
+  }
+  c->pump();
+}
+
+void Connection::end_response() {
+  Active& a = *active_;
+  a.log.status = a.plan.head.status;
+  a.log.ms = static_cast<double>(uv_hrtime() - a.start_ns) / 1e6;
+  ctx_.log.request(a.log);
+  const bool keep = a.plan.head.keep_alive && !stop_after_response_ && !ctx_.stopping;
+  active_.reset();
+  read_buf_ = std::vector<uint8_t>();
+  if (!keep) {
+    linger();
+    return;
+  }
+  arm(TimerUse::kIdle, ctx_.options.idle_timeout_s);
+  handle_input();
+}
+
+// Closing at once with unread bytes in the socket would reset the connection
+// and could destroy the response in flight: shut the sending side, drain
+// what the client still sends, then close.
+void Connection::linger() {
+  if (lingering_ || closing_) return;
+  lingering_ = true;
+  arm(TimerUse::kLinger, kLingerSeconds);
+  input_.clear();
+  if (uv_shutdown(&shutdown_req_, reinterpret_cast<uv_stream_t*>(&tcp_), on_shutdown) != 0) {
+    close("");
+    return;
+  }
+  write_busy_ = true;  // the shutdown request is in flight like a write
+  resume_reading();
+}
+
+void Connection::on_shutdown(uv_shutdown_t* req, int status) {
+  auto* c = static_cast<Connection*>(req->data);
+  c->write_busy_ = false;
+  if (c->closing_) {
+    c->maybe_free();
+    return;
+  }
+  if (status < 0) c->close("");
+}
+
+void Connection::arm(TimerUse use, double seconds) {
+  timer_use_ = use;
+  if (use == TimerUse::kNone) {
+    uv_timer_stop(&timer_);
+    return;
+  }
+  uv_timer_start(&timer_, on_timer, static_cast<uint64_t>(std::max(0.001, seconds) * 1000), 0);
+}
+
+void Connection::on_timer(uv_timer_t* t) {
+  auto* c = static_cast<Connection*>(t->data);
+  switch (c->timer_use_) {
+    case TimerUse::kHeader:
+      if (!c->active_) {
+        LogLine l;
+        l.peer = c->peer_;
+        l.note = "header timeout";
+        c->respond(std::move(l), error_response(408, "the request headers took too long", false), false);
+      }
+      return;
+    case TimerUse::kWrite:
+      c->close("aborted: no write progress for " + std::to_string(static_cast<int>(c->ctx_.options.idle_timeout_s)) +
+               " s (slow client dropped)");
+      return;
+    case TimerUse::kIdle:
+    case TimerUse::kLinger:
+    case TimerUse::kNone:
+      c->close("");
+      return;
+  }
+}
+
+void Connection::close(const std::string& why) {
+  if (closing_) return;
+  closing_ = true;
+  if (active_) {
+    Active& a = *active_;
+    a.log.status = a.plan.head.status;
+    a.log.ms = static_cast<double>(uv_hrtime() - a.start_ns) / 1e6;
+    a.log.note = why.empty() ? "aborted" : why;
+    ctx_.log.request(a.log);
+  }
+  ctx_.live.cancel(this);
+  uv_timer_stop(&timer_);
+  uv_close(reinterpret_cast<uv_handle_t*>(&tcp_), on_close);
+  uv_close(reinterpret_cast<uv_handle_t*>(&timer_), on_close);
+}
+
+void Connection::on_close(uv_handle_t* h) {
+  auto* c = static_cast<Connection*>(h->data);
+  --c->open_handles_;
+  c->maybe_free();
+}
+
+void Connection::maybe_free() {
+  if (open_handles_ > 0 || fs_busy_ || write_busy_) return;
+  ServerContext& ctx = ctx_;
+  ctx.remove(this);
+  delete this;
+}
+
+}  // namespace ultron::server

@@ -1,0 +1,139 @@
+#include "http_request.h"
+
+#include <llhttp.h>
+
+#include <cctype>
+
+namespace ultron::server {
+
+const std::string* HttpRequest::header(std::string_view lowercase_name) const {
+  for (const auto& [name, value] : headers)
+    if (name == lowercase_name) return &value;
+  return nullptr;
+}
+
+struct RequestParser::Impl {
+  llhttp_t parser;
+  llhttp_settings_t settings;
+  RequestLimits limits;
+  HttpRequest req;
+  bool started = false;
+  bool in_value = false;
+  size_t header_bytes = 0;
+  int limit_status = 0;  // set by a callback that refused: 414 or 431
+  std::string limit_error;
+
+  static Impl* of(llhttp_t* p) { return static_cast<Impl*>(p->data); }
+
+  int refuse(int status, const char* why) {
+    limit_status = status;
+    limit_error = why;
+    return HPE_USER;
+  }
+
+  static int on_message_begin(llhttp_t* p) {
+    Impl* m = of(p);
+    m->req = HttpRequest{};
+    m->started = true;
+    m->in_value = false;
+    m->header_bytes = 0;
+    return HPE_OK;
+  }
+  static int on_url(llhttp_t* p, const char* at, size_t n) {
+    Impl* m = of(p);
+    if (m->req.target.size() + n > m->limits.max_target) return m->refuse(414, "request target too long");
+    m->req.target.append(at, n);
+    return HPE_OK;
+  }
+  int count_header_bytes(size_t n) {
+    header_bytes += n;
+    return header_bytes > limits.max_header_bytes ? refuse(431, "request headers too large") : HPE_OK;
+  }
+  static int on_header_field(llhttp_t* p, const char* at, size_t n) {
+    Impl* m = of(p);
+    if (m->in_value || m->req.headers.empty()) {
+      if (m->req.headers.size() >= m->limits.max_headers) return m->refuse(431, "too many request headers");
+      m->req.headers.emplace_back();
+      m->in_value = false;
+    }
+    for (size_t i = 0; i < n; ++i)
+      m->req.headers.back().first += static_cast<char>(std::tolower(static_cast<unsigned char>(at[i])));
+    return m->count_header_bytes(n);
+  }
+  static int on_header_value(llhttp_t* p, const char* at, size_t n) {
+    Impl* m = of(p);
+    m->in_value = true;
+    m->req.headers.back().second.append(at, n);
+    return m->count_header_bytes(n);
+  }
+  static int on_headers_complete(llhttp_t* p) {
+    Impl* m = of(p);
+    HttpRequest& r = m->req;
+    const auto method = static_cast<llhttp_method_t>(llhttp_get_method(p));
+    r.method = llhttp_method_name(method);
+    r.get_or_head = method == HTTP_GET || method == HTTP_HEAD;
+    r.head = method == HTTP_HEAD;
+    r.http_minor = llhttp_get_http_major(p) == 1 ? llhttp_get_http_minor(p) : 0;
+    r.keep_alive = llhttp_should_keep_alive(p) != 0;
+    r.has_body = (p->flags & F_CHUNKED) != 0 || ((p->flags & F_CONTENT_LENGTH) != 0 && p->content_length > 0);
+    // Nothing to read after these: stop here, the caller answers and closes.
+    if (!r.get_or_head || r.has_body) {
+      r.keep_alive = false;
+      return HPE_PAUSED;
+    }
+    return HPE_OK;
+  }
+  static int on_message_complete(llhttp_t*) { return HPE_PAUSED; }
+};
+
+RequestParser::RequestParser(RequestLimits limits) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.limits = limits;
+  llhttp_settings_init(&m.settings);
+  m.settings.on_message_begin = Impl::on_message_begin;
+  m.settings.on_url = Impl::on_url;
+  m.settings.on_header_field = Impl::on_header_field;
+  m.settings.on_header_value = Impl::on_header_value;
+  m.settings.on_headers_complete = Impl::on_headers_complete;
+  m.settings.on_message_complete = Impl::on_message_complete;
+  llhttp_init(&m.parser, HTTP_REQUEST, &m.settings);
+  m.parser.data = &m;
+}
+
+RequestParser::~RequestParser() = default;
+
+RequestParser::Outcome RequestParser::feed(const char* data, size_t size) {
+  Impl& m = *impl_;
+  Outcome out;
+  if (size == 0) return out;
+  const llhttp_errno_t err = llhttp_execute(&m.parser, data, size);
+  if (err == HPE_OK) {
+    out.consumed = size;
+    return out;
+  }
+  if (err == HPE_PAUSED) {
+    // Paused at the end of a request (or of its headers): resume where it stopped.
+    const char* pos = llhttp_get_error_pos(&m.parser);
+    out.consumed = pos ? static_cast<size_t>(pos - data) : size;
+    llhttp_resume(&m.parser);
+    out.state = State::kRequest;
+    m.started = false;
+    return out;
+  }
+  out.state = State::kError;
+  out.consumed = size;
+  if (err == HPE_USER && m.limit_status != 0) {
+    out.error_status = m.limit_status;
+    out.error = m.limit_error;
+  } else {
+    out.error_status = 400;
+    out.error = std::string("bad request: ") + llhttp_errno_name(err) + ": " + llhttp_get_error_reason(&m.parser);
+  }
+  return out;
+}
+
+HttpRequest RequestParser::take() { return std::move(impl_->req); }
+
+bool RequestParser::started() const { return impl_->started; }
+
+}  // namespace ultron::server

@@ -1,0 +1,63 @@
+// ultron-server --root DIR [--listen 127.0.0.1:8080] [limits...]
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "server.h"
+
+namespace {
+
+// "HOST:PORT", "[V6]:PORT" or "PORT" (on 127.0.0.1).
+bool parse_listen(const std::string& s, std::string* host, int* port) {
+  std::string h = "127.0.0.1", p = s;
+  if (!s.empty() && s.front() == '[') {
+    const size_t close = s.find("]:");
+    if (close == std::string::npos) return false;
+    h = s.substr(1, close - 1);
+    p = s.substr(close + 2);
+  } else if (const size_t colon = s.rfind(':'); colon != std::string::npos) {
+    h = s.substr(0, colon);
+    p = s.substr(colon + 1);
+  }
+  if (h.empty() || p.empty() || p.size() > 5 || p.find_first_not_of("0123456789") != std::string::npos) return false;
+  *port = std::stoi(p);
+  *host = h;
+  return *port <= 65535;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ultron::server::ServerOptions o;
+  std::string listen = "127.0.0.1:8080";
+  CLI::App app{"ultron-server: serves the .ult files under a directory over HTTP/1.1 (ranges, splices from a "
+               "segment, index.json, live files as they grow)"};
+  app.option_defaults()->always_capture_default();
+  app.add_option("--root", o.root, "Directory whose .ult files are served")->required();
+  app.add_option("--listen", listen, "HOST:PORT, [V6]:PORT or PORT; port 0 picks a free one (printed)");
+  app.add_option("--max-connections", o.max_connections, "More connections are answered 503");
+  app.add_option("--header-timeout", o.header_timeout_s, "Seconds from a request's first byte to its last header");
+  app.add_option("--idle-timeout", o.idle_timeout_s,
+                 "Seconds a kept-alive connection may wait for a request, and a write may make no progress");
+  app.add_option("--refresh-interval", o.refresh_interval_s, "Seconds between catalogue rescans (0: never)");
+  app.add_option("--poll-interval", o.poll_interval_s, "Seconds between checks of live files");
+  app.add_option("--live-timeout", o.live_timeout_s,
+                 "A file without footer is live while modified this recently; a live response ends after this long "
+                 "without growth");
+  app.add_option("--shutdown-timeout", o.shutdown_timeout_s, "Seconds responses get to finish after SIGTERM");
+  app.add_option("--chunk-size", o.chunk_size, "Bytes read and written at a time per connection")
+      ->check(CLI::Range(size_t{4096}, size_t{16} << 20));
+  app.add_option("--max-target", o.limits.max_target, "Longest request target (414 beyond)");
+  app.add_option("--max-header-bytes", o.limits.max_header_bytes, "Most header bytes (431 beyond)");
+  app.add_option("--log", o.log, "Request log: - (stderr), none, or a file to append to");
+  CLI11_PARSE(app, argc, argv);
+  if (!parse_listen(listen, &o.host, &o.port)) {
+    std::fprintf(stderr, "ultron-server: --listen %s: want HOST:PORT\n", listen.c_str());
+    return 2;
+  }
+  const ultron::Status s = ultron::server::run_server(o);
+  if (!s.ok()) {
+    std::fprintf(stderr, "ultron-server: %s\n", s.message().c_str());
+    return 1;
+  }
+  return 0;
+}
