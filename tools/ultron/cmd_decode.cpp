@@ -2,6 +2,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -9,6 +10,8 @@
 #include <thread>
 
 #include "cli_util.h"
+#include "http_client.h"
+#include "http_ult_source.h"
 #include "ultron/decoder.h"
 #include "ultron/frame_sink.h"
 
@@ -138,6 +141,46 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   return 0;
 }
 
+// http://HOST:PORT/PATH: the bytes come over HTTP (http_ult_source.h, which
+// seeks to --from-segment / --segments with index.json or range requests).
+int decode_http(const DecodeOptions& o, Writer& w) {
+  HttpUltSelection sel;
+  sel.first_segment = std::max(o.from_segment, w.selection.segments.first);
+  sel.last_segment = w.selection.segments.last;
+  if (o.idle_timeout > 0) sel.timeout_s = o.idle_timeout;
+  std::string how;
+  auto source = open_http_ult(o.input, sel, &how);
+  if (!source.ok()) return report(source.status());
+  std::fprintf(stderr, "ultron decode: %s: %s\n", o.input.c_str(), how.c_str());
+  DecoderOptions options;
+  options.from_segment = sel.first_segment;
+  StreamingDecoder decoder(options);
+  std::vector<uint8_t> buf(1 << 16);
+  auto drain = [&]() -> Status {
+    for (const Status& p : decoder.take_problems()) w.problem(p.with_context(o.input));
+    while (auto f = decoder.next_frame())
+      if (w.selection.wants_segment(f->segment, f->index, 1)) ULTRON_RETURN_IF_ERROR(w.write(*f));
+    return ok_status();
+  };
+  while (!g_stop) {
+    Result<size_t> n = (*source)->read(buf.data(), buf.size());
+    if (!n.ok() || *n == 0) {
+      if (!n.ok()) w.problem(n.status());
+      break;
+    }
+    const Status fed = decoder.feed(buf.data(), *n);
+    if (Status ws = drain(); !ws.ok()) return report(ws);
+    if (!fed.ok()) {
+      w.problem(fed.with_context(o.input));
+      break;
+    }
+  }
+  const Status end = decoder.finish();
+  if (Status ws = drain(); !ws.ok()) return report(ws);
+  if (!end.ok() && !g_stop) w.problem(end.with_context(o.input));
+  return 0;
+}
+
 int run_decode(const DecodeOptions& o) {
   Selection sel;
   if (!o.segments.empty()) {
@@ -159,7 +202,7 @@ int run_decode(const DecodeOptions& o) {
   std::signal(SIGTERM, request_stop);
   Writer w{**sink, sel, 0, ok_status()};
   const bool streaming = o.input == "-" || o.follow;
-  const int code = streaming ? decode_stream(o, w) : decode_file(o, w);
+  const int code = is_http_url(o.input) ? decode_http(o, w) : streaming ? decode_stream(o, w) : decode_file(o, w);
   if (code != 0) return code;
   if (o.output != "-") std::fprintf(stderr, "ultron decode: wrote %llu frames to %s\n", (unsigned long long)w.written, o.output.c_str());
   if (!w.first_problem.ok()) return kExitFailure;  // already printed
@@ -171,7 +214,7 @@ int run_decode(const DecodeOptions& o) {
 void register_decode(CLI::App& root, int& exit_code) {
   auto o = std::make_shared<DecodeOptions>();
   CLI::App* c = root.add_subcommand("decode", "Decode a .ult into frames");
-  c->add_option("-i,--input", o->input, "A .ult file, or - for a stream on stdin")->required();
+  c->add_option("-i,--input", o->input, "A .ult file, - for a stream on stdin, or http://HOST:PORT/PATH")->required();
   c->add_option("-o,--output", o->output, "Directory (frame_%05d.ply), pattern (.ply/.obj), or - for a PLY stream")->required();
   c->add_option("--segments", o->segments, "Only these segments, A:B (0-based, inclusive)");
   c->add_option("--frames", o->frames, "Only these frames, A:B (0-based, inclusive)");
