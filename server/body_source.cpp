@@ -91,11 +91,9 @@ class SpliceBody : public BodySource {
       source_end_ = segments[i].offset + segments[i].size;
     }
     const bool last_sent = span_.last && next_ > *span_.last;
-    if (last_sent || v.closed || gap) {
+    if (last_sent || v.over || gap) {
       out.push_back(BodyPiece::memory(splice_.tail()));
       done_ = true;
-    } else if (v.over) {
-      done_ = true;  // stalled writer or shutdown: the segments sent are a valid stream
     }
     if (out.size() > before) return Pull::kPieces;
     return done_ ? Pull::kEnd : Pull::kWait;

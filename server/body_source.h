@@ -55,9 +55,10 @@ std::unique_ptr<BodySource> live_file_body(std::shared_ptr<ServedFile> file, uin
 
 // A splice: the prefix, the segments of `span` (those there now and, while the
 // file is live, those appended later), then an index and footer of what was
-// sent, once the span's last segment was sent or the writer closed the file.
-// A live body that ends otherwise ends after its last whole segment, without
-// an index (still a valid stream). Each segment is verified as it is read.
+// sent, once the span's last segment was sent or the live body is over (the
+// writer closed the file, stalled, or the server stops), so that every splice
+// is a closed, seekable file. A segment after a gap (a damaged one was
+// skipped) is not sent. Each segment is verified as it is read.
 std::unique_ptr<BodySource> splice_body(std::shared_ptr<ServedFile> file, std::vector<uint8_t> prefix,
                                         SegmentSpan span, LiveContext ctx);
 

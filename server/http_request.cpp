@@ -18,6 +18,7 @@ struct RequestParser::Impl {
   RequestLimits limits;
   HttpRequest req;
   bool started = false;
+  bool finished = false;  // a request that closes the connection was returned: nothing more is parsed
   bool in_value = false;
   size_t header_bytes = 0;
   int limit_status = 0;  // set by a callback that refused: 414 or 431
@@ -105,6 +106,10 @@ RequestParser::~RequestParser() = default;
 RequestParser::Outcome RequestParser::feed(const char* data, size_t size) {
   Impl& m = *impl_;
   Outcome out;
+  if (m.finished) {
+    out.consumed = size;
+    return out;
+  }
   if (size == 0) return out;
   const llhttp_errno_t err = llhttp_execute(&m.parser, data, size);
   if (err == HPE_OK) {
@@ -118,6 +123,7 @@ RequestParser::Outcome RequestParser::feed(const char* data, size_t size) {
     llhttp_resume(&m.parser);
     out.state = State::kRequest;
     m.started = false;
+    m.finished = !m.req.keep_alive;
     return out;
   }
   out.state = State::kError;

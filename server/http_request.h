@@ -48,7 +48,9 @@ class RequestParser {
 
   // kRequest: take() the request; the parser is ready for the next one. A
   // request that announces a body (or a method other than GET/HEAD) is
-  // returned at the end of its headers, and the caller closes after answering.
+  // returned at the end of its headers, and the caller closes after answering;
+  // after a request that does not keep the connection alive, the rest of the
+  // input is ignored.
   Outcome feed(const char* data, size_t size);
   HttpRequest take();
   // Bytes of a request have arrived (the header timeout runs from here).
