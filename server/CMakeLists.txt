@@ -25,6 +25,7 @@ target_link_libraries(ultron-server PRIVATE ultron_server_core CLI11::CLI11)
 
 # The load client of bench/server_load.sh (not a test: it needs minutes and many sockets).
 if(ULTRON_BENCH AND EXISTS ${CMAKE_SOURCE_DIR}/bench/server_load.cpp)
-  add_executable(ultron-server-load ${CMAKE_SOURCE_DIR}/bench/server_load.cpp)
-  target_link_libraries(ultron-server-load PRIVATE PkgConfig::LIBUV)
+  add_executable(ultron-server-load ${CMAKE_SOURCE_DIR}/bench/server_load.cpp ${CMAKE_SOURCE_DIR}/tools/ultron/http_client.cpp)
+  target_include_directories(ultron-server-load PRIVATE ${CMAKE_SOURCE_DIR}/tools/ultron)
+  target_link_libraries(ultron-server-load PRIVATE ultron_common PkgConfig::LIBUV)
 endif()

@@ -185,8 +185,8 @@ void Connection::pump() {
       a.check_at = p.offset;
     }
     const size_t n = static_cast<size_t>(std::min<uint64_t>(ctx_.options.chunk_size, p.length));
-    read_buf_.resize(ctx_.options.chunk_size);
-    uv_buf_t b = buf_of(read_buf_.data(), n);
+    if (!read_buf_) read_buf_.reset(new uint8_t[ctx_.options.chunk_size]);
+    uv_buf_t b = buf_of(read_buf_.get(), n);
     fs_busy_ = true;
     const int r = uv_fs_read(ctx_.loop, &fs_req_, a.plan.file->fd(), &b, 1, static_cast<int64_t>(p.offset), on_fs_read);
     if (r < 0) {
@@ -214,7 +214,7 @@ void Connection::on_fs_read(uv_fs_t* req) {
     return;
   }
   if (a.check) {
-    const Status s = a.check->update(c->read_buf_.data(), static_cast<size_t>(r));
+    const Status s = a.check->update(c->read_buf_.get(), static_cast<size_t>(r));
     if (!s.ok()) {
       c->close("aborted: " + a.plan.file->name() + ": segment chunk at byte " + std::to_string(a.check_at) + ": " +
                s.message());
@@ -222,7 +222,7 @@ void Connection::on_fs_read(uv_fs_t* req) {
     }
   }
   a.in_flight = static_cast<size_t>(r);
-  c->send_piece_bytes(c->read_buf_.data(), static_cast<size_t>(r));
+  c->send_piece_bytes(c->read_buf_.get(), static_cast<size_t>(r));
 }
 
 void Connection::send_piece_bytes(const uint8_t* data, size_t n) {
@@ -246,13 +246,16 @@ void Connection::write(std::vector<uv_buf_t> bufs, AfterWrite after) {
   }
 }
 
+bool Connection::write_done() {
+  write_busy_ = false;
+  if (!closing_) return true;
+  maybe_free();  // a cancelled request of a closed connection: it may be the last thing it waited for
+  return false;
+}
+
 void Connection::on_write(uv_write_t* req, int status) {
   auto* c = static_cast<Connection*>(req->data);
-  c->write_busy_ = false;
-  if (c->closing_) {
-    c->maybe_free();
-    return;
-  }
+  if (!c->write_done()) return;
   if (status < 0) {
     c->close(std::string("aborted: ") + uv_strerror(status));
     return;
@@ -289,7 +292,7 @@ void Connection::end_response() {
   ctx_.log.request(a.log);
   const bool keep = a.plan.head.keep_alive && !stop_after_response_ && !ctx_.stopping;
   active_.reset();
-  read_buf_ = std::vector<uint8_t>();
+  read_buf_.reset();
   if (!keep) {
     linger();
     return;
@@ -316,12 +319,7 @@ void Connection::linger() {
 
 void Connection::on_shutdown(uv_shutdown_t* req, int status) {
   auto* c = static_cast<Connection*>(req->data);
-  c->write_busy_ = false;
-  if (c->closing_) {
-    c->maybe_free();
-    return;
-  }
-  if (status < 0) c->close("");
+  if (c->write_done() && status < 0) c->close("");
 }
 
 void Connection::arm(TimerUse use, double seconds) {

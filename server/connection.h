@@ -71,6 +71,7 @@ class Connection final : public LiveWaiter {
   void pump();
   void send_piece_bytes(const uint8_t* data, size_t n);
   void write(std::vector<uv_buf_t> bufs, AfterWrite after);
+  bool write_done();  // a write or the shutdown completed; false when the connection is closing
   void end_response();
   void linger();
   void arm(TimerUse use, double seconds);
@@ -98,7 +99,7 @@ class Connection final : public LiveWaiter {
   std::optional<Active> active_;
   std::string head_;        // the response head being written
   std::string size_line_;   // chunked framing of the data being written
-  std::vector<uint8_t> read_buf_;  // file bytes between uv_fs_read and uv_write
+  std::unique_ptr<uint8_t[]> read_buf_;  // chunk_size bytes between uv_fs_read and uv_write (untouched pages stay free)
 };
 
 }  // namespace ultron::server

@@ -9,15 +9,7 @@ server=$1 ultron=$2 work=$3
 here=$(cd "$(dirname "$0")" && pwd)
 probe="python3 $here/http_probe.py"
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
-fail() {
-  echo "FAIL: $*" >&2
-  [ -f server.log ] && tail -n 20 server.log >&2
-  exit 1
-}
-pids=()
-cleanup() { for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done; }
-trap cleanup EXIT
-curl=(curl -sS --max-time 20)
+source "$here/server_test_lib.sh"
 
 # ---- the files: x.ult (5 segments of 8 frames), a copy in a subdirectory, a large
 # file for the slow clients, and links in and out of the root.
@@ -33,23 +25,7 @@ echo notes > root/notes.txt
 size=$(stat -c %s root/x.ult)
 "$ultron" decode -i root/x.ult -o ref 2> /dev/null
 
-start_server() {  # extra options; sets port and server_pid
-  rm -f server.log
-  "$server" --root root --listen 127.0.0.1:0 --log server.log --refresh-interval 0.2 --poll-interval 0.05 "$@" \
-    2> server.err &
-  server_pid=$!
-  pids+=("$server_pid")
-  port=
-  for _ in $(seq 200); do
-    port=$(sed -n 's|.*on http://127.0.0.1:\([0-9]*\)/$|\1|p' server.log 2> /dev/null || true)
-    [ -n "$port" ] && break
-    kill -0 "$server_pid" 2> /dev/null || fail "the server exited: $(cat server.err)"
-    sleep 0.05
-  done
-  [ -n "$port" ] || fail "the server did not start"
-  url=http://127.0.0.1:$port
-}
-start_server --header-timeout 2 --idle-timeout 3 --live-timeout 3 --max-connections 16
+start_server "$server" root --refresh-interval 0.2 --poll-interval 0.05 --header-timeout 2 --idle-timeout 3 --live-timeout 3 --max-connections 16
 status() { "${curl[@]}" -o /dev/null -w '%{http_code}' "$@"; }
 header() { grep -i "^$1:" | head -1 | cut -d' ' -f2- | tr -d '\r'; }
 

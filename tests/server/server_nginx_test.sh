@@ -5,6 +5,7 @@
 # nginx is not installed.
 set -euo pipefail
 server=$1 ultron=$2 work=$3
+here=$(cd "$(dirname "$0")" && pwd)
 nginx=$(command -v nginx || echo /usr/sbin/nginx)
 if [ ! -x "$nginx" ]; then
   echo "SKIP: nginx is not installed"
@@ -12,15 +13,8 @@ if [ ! -x "$nginx" ]; then
 fi
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
 work=$(pwd)
-fail() {
-  echo "FAIL: $*" >&2
-  [ -f ng/logs/error.log ] && tail -n 5 ng/logs/error.log >&2
-  exit 1
-}
-pids=()
-cleanup() { for p in "${pids[@]}"; do kill "$p" 2> /dev/null || true; done; }
-trap cleanup EXIT
-curl=(curl -sS --max-time 20)
+source "$here/server_test_lib.sh"
+failed_nginx() { [ -f ng/logs/error.log ] && tail -n 5 ng/logs/error.log >&2; fail "$@"; }
 
 "$ultron" synth --kind constant --frames 40 --detail 0.2 -o frames
 mkdir -p root
@@ -32,11 +26,8 @@ d = json.loads(subprocess.check_output([sys.argv[1], 'info', 'root/x.ult', '--js
 s = d['segments'][3]
 open('root/open.ult', 'wb').write(open('root/x.ult', 'rb').read()[: s['offset'] + s['size']])" "$ultron"
 
-"$server" --root root --listen 127.0.0.1:0 --log server.log 2> server.err &
-pids+=($!)
-for _ in $(seq 200); do grep -q "on http://" server.log 2> /dev/null && break; sleep 0.05; done
-ours=$(sed -n 's|.*on \(http://127.0.0.1:[0-9]*\)/$|\1|p' server.log)
-[ -n "$ours" ] || fail "ultron-server did not start: $(cat server.err)"
+start_server "$server" root
+ours=$url
 
 # nginx as the current user, everything inside the work directory, on a free port.
 mkdir -p ng/logs ng/tmp
@@ -75,7 +66,7 @@ CONF
   [ -n "$started" ] && break
   kill "$ngpid" 2> /dev/null || true
 done
-[ -n "$started" ] || fail "nginx did not start: $(cat ng/stderr)"
+[ -n "$started" ] || failed_nginx "nginx did not start: $(cat ng/stderr)"
 static=http://127.0.0.1:$port
 
 # The same seek against both servers.
