@@ -4,6 +4,7 @@
 // reports throughput, time to first segment (p50/p99/max), for live runs the
 // delay from a segment's append (the writer's log) to its delivery, and the
 // server's peak RSS (sampled from /proc). Exit 1 if any client failed.
+#include <sys/resource.h>
 #include <uv.h>
 
 #include <algorithm>
@@ -153,7 +154,7 @@ struct Client {
   std::unique_ptr<Verifier> verifier;
   ultron::cli::HttpResponseParser parser;
   std::vector<uint8_t> body;
-  uint64_t start_ns = 0, first_segment_ns = 0, end_ns = 0, bytes = 0;
+  uint64_t start_ns = 0, connected_ns = 0, first_byte_ns = 0, first_segment_ns = 0, end_ns = 0, bytes = 0;
   bool done = false, ok = false;
   std::string error;
 };
@@ -209,6 +210,7 @@ void on_read(uv_stream_t* s, ssize_t n, const uv_buf_t* buf) {
   ultron::Status st = c->parser.feed(reinterpret_cast<const uint8_t*>(buf->base), static_cast<size_t>(n), c->body);
   if (!st.ok()) return finish(c, st.message());
   const uint64_t now = uv_hrtime();
+  if (!c->first_byte_ns) c->first_byte_ns = now;
   c->bytes += c->body.size();
   if (!c->verifier->feed(c->body.data(), c->body.size(), now)) return finish(c, c->verifier->error);
   if (!c->first_segment_ns && !c->verifier->segment_times.empty()) c->first_segment_ns = now;
@@ -217,6 +219,7 @@ void on_read(uv_stream_t* s, ssize_t n, const uv_buf_t* buf) {
 void on_connect(uv_connect_t* req, int status) {
   auto* c = static_cast<Client*>(req->data);
   if (status < 0) return finish(c, std::string("connect: ") + uv_strerror(status));
+  c->connected_ns = uv_hrtime();
   uv_buf_t b = uv_buf_init(const_cast<char*>(c->run->request.data()), static_cast<unsigned>(c->run->request.size()));
   uv_write(&c->write, reinterpret_cast<uv_stream_t*>(&c->tcp), &b, 1, [](uv_write_t* w, int st) {
     if (st < 0) finish(static_cast<Client*>(w->data), std::string("write: ") + uv_strerror(st));
@@ -299,7 +302,7 @@ int main(int argc, char** argv) {
     uint64_t num, ns;
     while (f >> num >> ns) appended[num] = ns;
   }
-  std::vector<double> ttfs, delivery;
+  std::vector<double> ttfs, delivery, connect, first_byte;
   uint64_t bytes = 0;
   size_t ok = 0;
   std::map<std::string, size_t> errors;
@@ -311,6 +314,8 @@ int main(int argc, char** argv) {
     }
     ++ok;
     ttfs.push_back(static_cast<double>(c->first_segment_ns - c->start_ns) / 1e6);
+    connect.push_back(static_cast<double>(c->connected_ns - c->start_ns) / 1e6);
+    first_byte.push_back(static_cast<double>(c->first_byte_ns - c->start_ns) / 1e6);
     for (const auto& [num, ns] : c->verifier->segment_times) {
       auto a = appended.find(num);
       // Segments appended after the client connected: how long until it had them.
@@ -320,12 +325,18 @@ int main(int argc, char** argv) {
   }
   std::printf("%s: %zu clients, %zu received every byte; %.1f MB in %.2f s = %.1f MB/s, %.0f responses/s\n",
               label.c_str(), n, ok, bytes / 1e6, wall, bytes / 1e6 / wall, ok / wall);
-  std::printf("%s: time to first segment ms: p50 %.1f, p99 %.1f, max %.1f\n", label.c_str(), pct(ttfs, 0.5),
-              pct(ttfs, 0.99), pct(ttfs, 1.0));
+  std::printf("%s: time to first segment ms: p50 %.1f, p99 %.1f, max %.1f (connected: p50 %.1f, p99 %.1f; first "
+              "body byte: p50 %.1f, p99 %.1f)\n",
+              label.c_str(), pct(ttfs, 0.5), pct(ttfs, 0.99), pct(ttfs, 1.0), pct(connect, 0.5), pct(connect, 0.99),
+              pct(first_byte, 0.5), pct(first_byte, 0.99));
   if (!delivery.empty())
     std::printf("%s: segment delivery after its append ms (%zu deliveries): p50 %.1f, p99 %.1f, max %.1f\n",
                 label.c_str(), delivery.size(), pct(delivery, 0.5), pct(delivery, 0.99), pct(delivery, 1.0));
+  rusage self;
+  getrusage(RUSAGE_SELF, &self);
+  const double cpu = self.ru_utime.tv_sec + self.ru_stime.tv_sec + (self.ru_utime.tv_usec + self.ru_stime.tv_usec) / 1e6;
   if (run.server_pid) std::printf("%s: server RSS peak %.1f MB\n", label.c_str(), run.peak_rss_kb / 1024.0);
+  std::printf("%s: load client CPU %.2f s\n", label.c_str(), cpu);
   for (const auto& [e, count] : errors) std::printf("%s: FAILED %zu clients: %s\n", label.c_str(), count, e.c_str());
   uv_loop_close(run.loop);
   return ok == n ? 0 : 1;

@@ -46,10 +46,14 @@ for _ in $(seq 200); do grep -q "on http://" server.err 2> /dev/null && break; s
 port=$(sed -n 's|.*on http://127.0.0.1:\([0-9]*\)/$|\1|p' server.err)
 [ -n "$port" ] || { cat server.err >&2; exit 1; }
 rss() { awk '/VmRSS/ {printf "%.1f MB", $2 / 1024}' "/proc/$server/status"; }
+cpu() { awk -v hz="$(getconf CLK_TCK)" '{printf "%.2f s", ($14 + $15) / hz}' "/proc/$server/stat"; }
 echo "server RSS idle: $(rss)"
 
 status=0
-load() { "$bin/ultron-server-load" --port "$port" --clients "$clients" --server-pid "$server" --timeout 60 "$@" || status=1; }
+load() {
+  "$bin/ultron-server-load" --port "$port" --clients "$clients" --server-pid "$server" --timeout 60 "$@" || status=1
+  echo "server CPU so far: $(cpu)"
+}
 
 load --label file --path /x.ult --expect src.ult
 
