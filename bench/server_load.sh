@@ -4,6 +4,7 @@
 # (every byte from the start), then a live splice (?from_segment=latest),
 # each client checking every byte against the source. Reports throughput,
 # time to first segment, segment delivery delay after append, server RSS.
+# The live file gets one segment every 0.2 s (10 frames: 50 fps, 1000 x 5 MB/s).
 # usage: bench/server_load.sh [BUILD_DIR] [CLIENTS]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -39,7 +40,7 @@ cp src.ult root/x.ult
 echo "file: $(stat -c %s src.ult) bytes, $("$bin/ultron" info src.ult --json | python3 -c 'import json,sys; print(len(json.load(sys.stdin)["segments"]))') segments"
 
 "$bin/ultron-server" --root root --listen 127.0.0.1:0 --log none --max-connections $((clients + 64)) \
-  --refresh-interval 0.1 --poll-interval 0.02 --live-timeout 5 2> server.err &
+  --refresh-interval 0.1 --poll-interval 0.02 --live-timeout 5 ${ULTRON_SERVER_OPTS:-} 2> server.err &
 server=$!
 pids+=("$server")
 for _ in $(seq 200); do grep -q "on http://" server.err 2> /dev/null && break; sleep 0.05; done
@@ -57,10 +58,10 @@ load() {
 
 load --label file --path /x.ult --expect src.ult
 
-live() {  # name, load options...: replays src.ult into root/NAME, one segment every 0.1 s
+live() {  # name, load options...: replays src.ult into root/NAME, one segment every 0.2 s
   local name=$1
   shift
-  python3 "$root/bench/ult_replay.py" src.ult "root/$name" "$name.times" 0.1 &
+  python3 "$root/bench/ult_replay.py" src.ult "root/$name" "$name.times" 0.2 &
   pids+=($!)
   for _ in $(seq 400); do
     curl -sS --max-time 5 "http://127.0.0.1:$port/$name/index.json" 2> /dev/null | grep -q '"number":' && break

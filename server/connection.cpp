@@ -142,30 +142,36 @@ void Connection::respond(LogLine log, ResponsePlan plan, bool head_only, int htt
   head_ = render_head(a.plan.head, http_minor, static_cast<int64_t>(std::time(nullptr)));
   if (!a.plan.head.keep_alive) stop_after_response_ = true;
   a.chunked = a.plan.head.status != 304 && framing_of(a.plan.head, http_minor) == Framing::kChunked;
-  write({buf_of(head_.data(), head_.size())}, AfterWrite::kPump);
+  // The head goes out with the first write of the body (one write, one loop turn less per response).
+  head_pending_ = true;
+  pump();
 }
 
 void Connection::pump() {
   if (closing_ || write_busy_ || fs_busy_ || !active_) return;
   Active& a = *active_;
   while (true) {
-    if (!a.send_body) {
-      end_response();
+    if (!a.send_body || (a.queue.empty() && a.body_done)) {
+      if (a.send_body && a.chunked) {
+        write({buf_of(kLastChunk, 5)}, AfterWrite::kEnd);
+      } else if (head_pending_) {
+        write({}, AfterWrite::kEnd);
+      } else {
+        end_response();
+      }
       return;
     }
     if (a.queue.empty()) {
-      if (a.body_done) {
-        if (a.chunked) {
-          write({buf_of(kLastChunk, 5)}, AfterWrite::kEnd);
-        } else {
-          end_response();
-        }
-        return;
-      }
       std::string why;
       switch (a.plan.body->pull(a.queue, &why)) {
         case BodySource::Pull::kPieces: continue;
-        case BodySource::Pull::kWait: ctx_.live.wait(a.plan.file, this); return;
+        case BodySource::Pull::kWait:
+          if (head_pending_) {
+            write({}, AfterWrite::kPump);  // a live body with nothing yet: the head now
+          } else {
+            ctx_.live.wait(a.plan.file, this);
+          }
+          return;
         case BodySource::Pull::kEnd: a.body_done = true; continue;
         case BodySource::Pull::kFail: close("aborted: " + why); return;
       }
@@ -235,6 +241,10 @@ void Connection::send_piece_bytes(const uint8_t* data, size_t n) {
 }
 
 void Connection::write(std::vector<uv_buf_t> bufs, AfterWrite after) {
+  if (head_pending_) {
+    bufs.insert(bufs.begin(), buf_of(head_.data(), head_.size()));
+    head_pending_ = false;
+  }
   write_busy_ = true;
   after_write_ = after;
   arm(TimerUse::kWrite, ctx_.options.idle_timeout_s);

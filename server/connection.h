@@ -91,13 +91,14 @@ class Connection final : public LiveWaiter {
   bool fs_busy_ = false;
   bool lingering_ = false;
   bool stop_after_response_ = false;
+  bool head_pending_ = false;  // the response head waits to go out with the first body bytes
   TimerUse timer_use_ = TimerUse::kNone;
   AfterWrite after_write_ = AfterWrite::kPump;
   std::string peer_;
   std::string input_;  // received and not yet parsed: a partial or pipelined request
   RequestParser parser_;
   std::optional<Active> active_;
-  std::string head_;        // the response head being written
+  std::string head_;        // the response head, until its write completed
   std::string size_line_;   // chunked framing of the data being written
   std::unique_ptr<uint8_t[]> read_buf_;  // chunk_size bytes between uv_fs_read and uv_write (untouched pages stay free)
 };
