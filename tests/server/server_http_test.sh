@@ -25,7 +25,7 @@ echo notes > root/notes.txt
 size=$(stat -c %s root/x.ult)
 "$ultron" decode -i root/x.ult -o ref 2> /dev/null
 
-start_server "$server" root --refresh-interval 0.2 --poll-interval 0.05 --header-timeout 2 --idle-timeout 3 --live-timeout 3 --max-connections 16
+start_server "$server" root --refresh-interval 0.2 --poll-interval 0.05 --header-timeout 2 --idle-timeout 2 --live-timeout 3 --max-connections 16
 status() { "${curl[@]}" -o /dev/null -w '%{http_code}' "$@"; }
 header() { grep -i "^$1:" | head -1 | cut -d' ' -f2- | tr -d '\r'; }
 
@@ -149,8 +149,8 @@ for f in d_from2/*; do cmp -s "$f" "ref/$(basename "$f")" || fail "frame $f diff
 if "$ultron" decode -i "$url/missing.ult" -o d_missing 2> d.err; then fail "decode of a missing URL succeeded"; fi
 
 # ---- live: a file that grows during the requests. The clients start as soon
-# as the first segment is there (80 frames at 20 fps: 4 s, 16 segments).
-"$ultron" synth --kind constant --frames 80 --detail 0.2 -o - --realtime --fps 20 |
+# as the first segment is there (60 frames at 20 fps: 3 s, 12 segments).
+"$ultron" synth --kind constant --frames 60 --detail 0.2 -o - --realtime --fps 20 |
   "$ultron" encode -i - -o root/live.ult --max-segment 5 -q &
 writer=$!
 pids+=("$writer")
@@ -171,25 +171,26 @@ c4=$!
 c5=$!
 for c in $c1 $c2 $c3 $c4 $c5; do wait "$c" || fail "a live request failed"; done
 wait "$writer" || fail "the live writer failed"
-python3 -c "
-import json; d = json.load(open('live_index.json'))
-assert d['live'] and not d['closed'] and 1 <= len(d['segments']) < 16, d" || fail "live.ult was not caught live: $(cat live_index.json)"
-joined=$(python3 -c "import json; print(json.load(open('live_index.json'))['segments'][-1]['number'])")
+"$ultron" info live_latest.ult --json > live_latest.json
+python3 - <<'PY' || fail "live.ult was not caught live, or ?from_segment=latest did not join at the newest segment and follow the file to its end"
+import json
+d = json.load(open("live_index.json"))
+assert d["live"] and not d["closed"] and 1 <= len(d["segments"]) < 12, d
+joined = d["segments"][-1]["number"]
+l = json.load(open("live_latest.json"))
+n = [s["number"] for s in l["segments"]]
+assert l["has_footer"] and n[0] >= joined and n == list(range(n[0], 12)), (joined, n)
+PY
 for h in live.h latest.h; do grep -qi "^transfer-encoding: chunked" $h || fail "not sent as live (chunked): $(cat $h)"; done
 grep -q "^HTTP/1.0 200 " live10.h && ! grep -qi "^transfer-encoding\|^content-length" live10.h ||
   fail "HTTP/1.0 live response: $(cat live10.h)"
 cmp -s live_raw.ult root/live.ult || fail "the live response is not the final file"
 cmp -s live_http10.ult root/live.ult || fail "the HTTP/1.0 live response (to the close) is not the final file"
 "$ultron" verify live_latest.ult > /dev/null || fail "the live splice does not verify"
-"$ultron" info live_latest.ult --json | python3 -c "
-import json, sys
-d = json.load(sys.stdin); n = [s['number'] for s in d['segments']]
-assert d['has_footer'] and n[0] >= $joined and n == list(range(n[0], 16)), n" ||
-  fail "?from_segment=latest did not join at the newest segment and follow the live file to its end"
 "$ultron" decode -i root/live.ult -o live_ref 2> /dev/null
 diff -rq live_ref live_all > /dev/null || fail "the decoder over http of the live file"
 grep -q "the server's splice of a live file" live_from1.err || fail "--from-segment on a live file: $(cat live_from1.err)"
-[ "$(ls live_from1 | wc -l)" = 75 ] || fail "--from-segment 1 on the live file gave $(ls live_from1 | wc -l) frames"
+[ "$(ls live_from1 | wc -l)" = 55 ] || fail "--from-segment 1 on the live file gave $(ls live_from1 | wc -l) frames"
 
 # ---- graceful stop: a live response in flight ends cleanly, the server exits 0.
 "$ultron" synth --kind constant --frames 200 --detail 0.2 -o - --realtime --fps 20 2> /dev/null |
