@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Side-by-side report: per-frame draco_encoder -qp Q -cl 7 against
 # ultron encode --qp Q on the same frames in the same run.
-#   bench/compare.sh [--qp Q] [--ultron-args "..."] DATA_DIR...
+#   bench/compare.sh [--qp Q] [--ultron-args "..."] DATA_DIR[=TRUTH_DIR]...
 # Each DATA_DIR is a directory of frames (e.g. ../shared/data/vlasic-samba).
+# With =TRUTH_DIR (frames of the true surface, same numbering, e.g.
+# vlasic-samba-remeshed=vlasic-samba) both codecs are also measured against it.
 # Prints one markdown table; errors are ultron eval's (point-to-surface both
 # ways against the input frames; max = Hausdorff).
 set -euo pipefail
@@ -26,7 +28,11 @@ work=$(mktemp -d "${TMPDIR:-/tmp}/ultron-compare.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 now() { date +%s.%N; }
 rows=()
-for dir in "${dirs[@]}"; do
+truth_rows=()
+for spec in "${dirs[@]}"; do
+  dir=${spec%%=*}
+  truth=""
+  [ "$spec" != "$dir" ] && truth=${spec#*=}
   name=$(basename "$dir")
   w="$work/$name"
   mkdir -p "$w/drc" "$w/draco_dec" "$w/ult_dec"
@@ -48,6 +54,19 @@ for dir in "${dirs[@]}"; do
   "$ultron" eval "$dir" "$w/draco_dec" --json > "$w/draco_eval.json"
   "$ultron" eval "$dir" "$w/ult_dec" --json > "$w/ult_eval.json"
   "$ultron" info "$w/seq.ult" --json > "$w/info.json"
+  if [ -n "$truth" ]; then
+    mkdir -p "$w/truth"
+    for f in "${frames[@]}"; do ln -s "$truth/$(basename "$f")" "$w/truth/"; done
+    "$ultron" eval "$w/truth" "$w/draco_dec" --json > "$w/draco_truth.json"
+    "$ultron" eval "$w/truth" "$w/ult_dec" --json > "$w/ult_truth.json"
+    "$ultron" eval "$w/truth" "$dir" --json > "$w/input_truth.json"
+    truth_rows+=("$(python3 - "$name" "$w/input_truth.json" "$w/draco_truth.json" "$w/ult_truth.json" <<'PY'
+import json, sys
+i, d, u = (json.load(open(p))["summary"] for p in sys.argv[2:5])
+print(f"| {sys.argv[1]} | {i['psnr_db_mean']:.2f} / {i['rms']:.3g} | {d['psnr_db_mean']:.2f} / {d['rms']:.3g} | {u['psnr_db_mean']:.2f} / {u['rms']:.3g} |")
+PY
+)")
+  fi
   vertices=0
   for f in "${frames[@]}"; do
     vertices=$((vertices + $(head -c 400 "$f" | grep -a -m1 "element vertex" | awk '{print $3}')))
@@ -72,3 +91,11 @@ echo
 echo "| sequence | frames | draco bytes | draco bpvf | ultron bytes | ultron bpvf | ratio | max error | RMS error | PSNR dB | key frames | mean segment | encode ms/frame | decode ms/frame |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 for r in "${rows[@]}"; do echo "$r"; done
+if [ ${#truth_rows[@]} -gt 0 ]; then
+  echo
+  echo "Against the true surface (PSNR dB / RMS):"
+  echo
+  echo "| sequence | input frames | draco | ultron |"
+  echo "|---|---|---|---|"
+  for r in "${truth_rows[@]}"; do echo "$r"; done
+fi

@@ -135,9 +135,7 @@ Result<std::unique_ptr<SegmentEncoder>> SegmentEncoder::start(const Mesh& key, c
 Status SegmentEncoder::accepts(const Mesh& m) const {
   const Impl& s = *impl_;
   if (!same_connectivity(s.key, m)) return invalid_argument("connectivity differs from the key frame's");
-  if (m.has_normals() != s.key.has_normals() || m.color_channels != s.key.color_channels)
-    return invalid_argument("attributes differ from the key frame's");
-  if (m.uvs != s.key.uvs) return invalid_argument("texture coordinates differ from the key frame's");
+  if (!same_attribute_layout(s.key, m)) return invalid_argument("attributes or texture coordinates differ from the key frame's");
   const double half = 0.5 * double(s.grid.delta());
   for (size_t i = 0; i < m.positions.size(); ++i) {
     const int axis = static_cast<int>(i % 3);

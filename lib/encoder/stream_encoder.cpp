@@ -10,11 +10,6 @@ double milliseconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-bool compatible_attributes(const Mesh& key, const Mesh& m) {
-  return key.has_normals() == m.has_normals() && key.color_channels == m.color_channels &&
-         key.has_uvs() == m.has_uvs() && (!key.has_uvs() || key.uvs == m.uvs);
-}
-
 uint64_t ply_size_estimate(const Mesh& m) {
   const uint64_t per_vertex = 12 + (m.has_normals() ? 12 : 0) + (m.has_uvs() ? 8 : 0) + m.color_channels;
   return 200 + m.vertex_count() * per_vertex + m.triangle_count() * 13;
@@ -119,7 +114,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   std::optional<FrameTracker::Tracked> tracked;
   if (s.segment) {
     facts.same_connectivity = same_connectivity(s.key, mesh);
-    facts.compatible = compatible_attributes(s.key, mesh);
+    facts.compatible = same_attribute_layout(s.key, mesh);
     if (facts.same_connectivity) facts.on_grid = s.segment->accepts(mesh).ok();
     if (!facts.same_connectivity && facts.compatible && s.tracker && s.options.machine.tolerance &&
         s.machine.has_room(time_seconds)) {

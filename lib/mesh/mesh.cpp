@@ -65,6 +65,10 @@ Bounds compute_bounds(const Mesh& mesh) {
   return b;
 }
 
+bool same_attribute_layout(const Mesh& a, const Mesh& b) {
+  return a.has_normals() == b.has_normals() && a.color_channels == b.color_channels && a.uvs == b.uvs;
+}
+
 bool same_connectivity(const Mesh& a, const Mesh& b) {
   return a.vertex_count() == b.vertex_count() && a.triangles == b.triangles;
 }

@@ -56,5 +56,8 @@ struct Bounds {
 Bounds compute_bounds(const Mesh& mesh);
 
 bool same_connectivity(const Mesh& a, const Mesh& b);
+// The same attributes present (normals, colour channels) and the same UVs:
+// what a frame needs to stand in a segment of the other's key frame.
+bool same_attribute_layout(const Mesh& a, const Mesh& b);
 
 }  // namespace ultron
