@@ -51,7 +51,7 @@ const std::vector<Mesh>& frames() {
 }
 
 void BM_AabbBuild(benchmark::State& state) {
-  for (auto _ : state) benchmark::DoNotOptimize(SurfaceQuery::build(frames()[1]));
+  for (auto _ : state) benchmark::DoNotOptimize(SurfaceQuery::build(frames()[1], state.range(0) != 0));
 }
 
 void BM_Correspondence(benchmark::State& state) {
@@ -121,7 +121,7 @@ void BM_CodeTrackedSegment(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_AabbBuild)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AabbBuild)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Correspondence)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RegistrationSolve)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Metric)->Unit(benchmark::kMillisecond);

@@ -28,7 +28,7 @@ struct SurfaceQuery::Impl {
 SurfaceQuery::SurfaceQuery() : impl_(std::make_unique<Impl>()) {}
 SurfaceQuery::~SurfaceQuery() = default;
 
-Result<std::unique_ptr<SurfaceQuery>> SurfaceQuery::build(const Mesh& mesh) {
+Result<std::unique_ptr<SurfaceQuery>> SurfaceQuery::build(const Mesh& mesh, bool accelerate) {
   std::unique_ptr<SurfaceQuery> q(new SurfaceQuery());
   const size_t n = mesh.vertex_count();
   q->impl_->triangles.reserve(mesh.triangle_count());
@@ -47,7 +47,7 @@ Result<std::unique_ptr<SurfaceQuery>> SurfaceQuery::build(const Mesh& mesh) {
   if (q->impl_->triangles.empty()) return invalid_argument("mesh has no non-degenerate triangle");
   q->impl_->tree.insert(q->impl_->triangles.cbegin(), q->impl_->triangles.cend());
   q->impl_->tree.build();
-  q->impl_->tree.accelerate_distance_queries();
+  if (accelerate) q->impl_->tree.accelerate_distance_queries();
   return q;
 }
 

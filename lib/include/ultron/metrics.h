@@ -19,7 +19,9 @@ namespace ultron {
 // Degenerate triangles are left out of the tree; a mesh with none left is an error.
 class SurfaceQuery {
  public:
-  static Result<std::unique_ptr<SurfaceQuery>> build(const Mesh& mesh);
+  // `accelerate`: also build CGAL's search tree for queries without a hint
+  // (worth it for many unhinted queries; skipped when queries bring hints).
+  static Result<std::unique_ptr<SurfaceQuery>> build(const Mesh& mesh, bool accelerate = true);
   ~SurfaceQuery();
 
   struct Hit {
