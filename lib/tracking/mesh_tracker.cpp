@@ -23,6 +23,7 @@ struct MeshTracker::Impl {
   std::vector<double> last, before_last;
   int frames_tracked = 0;
   std::vector<uint32_t> nearest_sample;  // per vertex, the registration sample fewest edges away
+  std::vector<uint32_t> vertex_triangle;  // per key vertex, one non-degenerate triangle using it
   TrackingReport report;
 };
 
@@ -44,6 +45,13 @@ void MeshTracker::start_segment(const Mesh& key) {
   ro.reject_start = s.options.reject_spacings;
   s.registrar = std::make_unique<tracking::Registrar>(s.key, s.graph, ro);
   s.nearest_sample = tracking::nearest_along_edges(s.key, s.registrar->samples());
+  s.vertex_triangle.assign(s.key.vertex_count(), UINT32_MAX);
+  for (uint32_t tri = 0; tri < s.key.triangle_count(); ++tri) {
+    const uint32_t* f = &s.key.triangles[3 * tri];
+    if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
+    for (int k = 0; k < 3; ++k)
+      if (s.vertex_triangle[f[k]] == UINT32_MAX) s.vertex_triangle[f[k]] = tri;
+  }
   s.transforms.assign(s.graph.size(), NodeTransform{});
   s.last.assign(s.key.positions.begin(), s.key.positions.end());
   s.before_last = s.last;
@@ -76,8 +84,9 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
     if (sample != UINT32_MAX) hints[v] = &reg.hits[sample];
   }
   std::vector<double> distance;
+  std::vector<uint32_t> landed;  // target triangle closest to each key vertex
   const double reach = s.options.project ? s.graph.spacing : 0.0;
-  s.report.projected = tracking::project_onto(t, s.key.triangles, reach, hints, &positions, &distance).projected;
+  s.report.projected = tracking::project_onto(t, s.key.triangles, reach, hints, &positions, &distance, &landed).projected;
   s.report.bad_triangles = tracking::count_bad_triangles(s.key, positions);
   for (size_t i = 0; i < positions.size(); ++i) deformed.positions[i] = static_cast<float>(positions[i]);
   tracking::transfer_attributes(t, &deformed);
@@ -95,7 +104,21 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
     forward += distance[v] * distance[v];
     ++forward_n;
   }
-  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> deformed_surface, SurfaceQuery::build(deformed));
+  // The frame's vertices are measured against the deformed key; each search
+  // starts from a key vertex that landed on a frame triangle next to it, so
+  // the deformed key's tree needs no search tree of its own.
+  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> deformed_surface, SurfaceQuery::build(deformed, false));
+  std::vector<uint32_t> key_on_triangle(target.triangle_count(), UINT32_MAX);
+  for (uint32_t v = 0; v < landed.size(); ++v)
+    if (landed[v] != UINT32_MAX && key_on_triangle[landed[v]] == UINT32_MAX) key_on_triangle[landed[v]] = v;
+  std::vector<uint32_t> key_near(target.vertex_count(), UINT32_MAX);
+  for (size_t tri = 0; tri < target.triangle_count(); ++tri) {
+    if (key_on_triangle[tri] == UINT32_MAX) continue;
+    for (int k = 0; k < 3; ++k) {
+      uint32_t& slot = key_near[target.triangles[3 * tri + k]];
+      if (slot == UINT32_MAX) slot = key_on_triangle[tri];
+    }
+  }
   std::vector<char> target_used(target.vertex_count(), 0);
   for (uint32_t v : target.triangles) target_used[v] = 1;
   const size_t stride = std::max<size_t>(1, target.vertex_count() / std::max<size_t>(1, s.options.max_metric_samples));
@@ -104,7 +127,15 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
   for (size_t v = 0; v < target.vertex_count(); v += stride) {
     if (!target_used[v]) continue;
     const double q[3] = {target.positions[3 * v], target.positions[3 * v + 1], target.positions[3 * v + 2]};
-    backward += deformed_surface->squared_distance(q);
+    const uint32_t near = key_near[v];
+    if (near != UINT32_MAX && s.vertex_triangle[near] != UINT32_MAX) {
+      SurfaceQuery::Hit hint;
+      hint.point = {positions[3 * near], positions[3 * near + 1], positions[3 * near + 2]};
+      hint.triangle = s.vertex_triangle[near];
+      backward += deformed_surface->closest(q, hint).squared_distance;
+    } else {
+      backward += deformed_surface->squared_distance(q);
+    }
     ++backward_n;
   }
   const double mse = std::max(forward_n ? forward / double(forward_n) : 0.0,

@@ -34,7 +34,7 @@ void barycentric(const double* p, const float* a, const float* b, const float* c
 
 ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>& tri, double spacing,
                               const std::vector<const SurfaceQuery::Hit*>& hints, std::vector<double>* positions,
-                              std::vector<double>* distances) {
+                              std::vector<double>* distances, std::vector<uint32_t>* hit_triangles) {
   ProjectionResult out;
   std::vector<double>& p = *positions;
   const std::vector<double> before = p;
@@ -42,12 +42,14 @@ ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>&
   const size_t n = p.size() / 3;
   std::vector<char> moved(n, 0);
   distances->assign(n, 0.0);
+  hit_triangles->assign(n, UINT32_MAX);
   const double limit2 = 0.25 * spacing * spacing;
   for (size_t v = 0; v < n; ++v) {
     if (normals[v][0] == 0 && normals[v][1] == 0 && normals[v][2] == 0) continue;  // not on a face
     const SurfaceQuery::Hit hit = v < hints.size() && hints[v] ? target.surface->closest(&p[3 * v], *hints[v])
                                                                : target.surface->closest(&p[3 * v]);
     (*distances)[v] = std::sqrt(hit.squared_distance);
+    (*hit_triangles)[v] = hit.triangle;
     if (!(spacing > 0) || hit.squared_distance > limit2) continue;
     if (dot(normals[v].data(), target.triangle_normals[hit.triangle].data()) < 0.5) continue;
     for (int k = 0; k < 3; ++k) p[3 * v + k] = hit.point[k];

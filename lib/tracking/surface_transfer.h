@@ -21,9 +21,10 @@ struct ProjectionResult {
 // flip or collapse a triangle. `hints[v]`, when given, is a closest point
 // near vertex v's (from registration), to start each search from.
 // distances (out): each vertex's distance to the target after the step.
+// hit_triangles (out): the target triangle closest to each vertex.
 ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>& triangles, double spacing,
                               const std::vector<const SurfaceQuery::Hit*>& hints, std::vector<double>* positions,
-                              std::vector<double>* distances);
+                              std::vector<double>* distances, std::vector<uint32_t>* hit_triangles);
 
 // For each vertex, the position in `sources` of the source vertex fewest
 // edges away (UINT32_MAX where none is connected).
