@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdio>
 #include <cstdlib>
 #include <memory>
 
@@ -148,7 +147,6 @@ Result<EncodedKeyFrame> encode_key_frame(const Mesh& key, const SegmentGrid& gri
       for (uint32_t p = 0; p < out.decoded.point_count(); ++p) out.source_vertex.push_back(p);
     }
     last = verify_mapping(key, grid, *d, out.decoded, out.source_vertex);
-    if (getenv("ULTRON_DEBUG_KEY")) fprintf(stderr, "method %d: %s\n", method, last.message().c_str());
     if (last.ok()) return out;
   }
   return last;
