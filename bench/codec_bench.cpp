@@ -6,48 +6,19 @@
 //   built-in sample.
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
-#include <sys/stat.h>
-
+#include "bench_frames.h"
 #include "draco/compression/decode.h"
 #include "draco/compression/encode.h"
 #include "draco/mesh/mesh.h"
 #include "ultron/codec.h"
-#include "ultron/frame_source.h"
-#include "ultron/sample.h"
 
 namespace {
 
 using namespace ultron;
 
 const std::vector<Mesh>& frames() {
-  static std::vector<Mesh> frames = [] {
-    std::vector<Mesh> out;
-    std::string dir;
-    if (const char* env = std::getenv("ULTRON_BENCH_DATA")) dir = env;
-    else {
-      struct stat st;
-      const std::string shared = std::string(ULTRON_SOURCE_DIR) + "/../shared/data/vlasic-samba";
-      if (::stat(shared.c_str(), &st) == 0) dir = shared;
-    }
-    if (!dir.empty()) {
-      auto src = open_frame_source({dir});
-      if (src.ok()) {
-        while (out.size() < 60) {
-          auto f = (*src)->next();
-          if (!f.ok() || !*f) break;
-          out.push_back(std::move((*f)->mesh));
-        }
-      }
-    }
-    if (out.empty()) {
-      SampleOptions o;
-      for (size_t i = 0; i < 60; ++i) out.push_back(make_sample_frame(o, i));
-    }
-    std::fprintf(stderr, "codec_bench: %zu frames of %zu vertices from %s\n", out.size(), out[0].vertex_count(),
-                 dir.empty() ? "the built-in sample" : dir.c_str());
-    return out;
-  }();
+  static const std::vector<Mesh> frames =
+      bench::load_frames("ULTRON_BENCH_DATA", "vlasic-samba", 60, SampleKind::kConstant);
   return frames;
 }
 

@@ -2,17 +2,13 @@
 // frame pair ($ULTRON_BENCH_VARYING: a directory of frames; default
 // ../shared/data/tvm-basketball, else the built-in varying sample).
 #include <benchmark/benchmark.h>
-#include <sys/stat.h>
 
-#include <cstdlib>
-
+#include "bench_frames.h"
 #include "deformation_graph.h"
 #include "registration.h"
 #include "surface_transfer.h"
 #include "ultron/codec.h"
-#include "ultron/frame_source.h"
 #include "ultron/metrics.h"
-#include "ultron/sample.h"
 #include "ultron/tracking.h"
 
 namespace {
@@ -20,34 +16,9 @@ namespace {
 using namespace ultron;
 
 const std::vector<Mesh>& frames() {
-  static std::vector<Mesh> out = [] {
-    std::vector<Mesh> f;
-    std::string dir;
-    if (const char* env = std::getenv("ULTRON_BENCH_VARYING")) dir = env;
-    else {
-      struct stat st;
-      const std::string shared = std::string(ULTRON_SOURCE_DIR) + "/../shared/data/tvm-basketball";
-      if (::stat(shared.c_str(), &st) == 0) dir = shared;
-    }
-    if (!dir.empty()) {
-      auto src = open_frame_source({dir});
-      while (src.ok() && f.size() < 10) {
-        auto fr = (*src)->next();
-        if (!fr.ok() || !*fr) break;
-        f.push_back(std::move((*fr)->mesh));
-      }
-    }
-    if (f.size() < 2) {
-      f.clear();
-      SampleOptions o;
-      o.kind = SampleKind::kVarying;
-      for (size_t i = 0; i < 10; ++i) f.push_back(make_sample_frame(o, i));
-    }
-    std::fprintf(stderr, "tracking_bench: %zu frames, key %zu vertices, from %s\n", f.size(), f[0].vertex_count(),
-                 dir.empty() ? "the built-in varying sample" : dir.c_str());
-    return f;
-  }();
-  return out;
+  static const std::vector<Mesh> frames =
+      bench::load_frames("ULTRON_BENCH_VARYING", "tvm-basketball", 10, SampleKind::kVarying);
+  return frames;
 }
 
 void BM_AabbBuild(benchmark::State& state) {

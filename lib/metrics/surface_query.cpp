@@ -51,31 +51,33 @@ Result<std::unique_ptr<SurfaceQuery>> SurfaceQuery::build(const Mesh& mesh, bool
   return q;
 }
 
-SurfaceQuery::Hit SurfaceQuery::closest(const double query[3]) const {
-  Point p(query[0], query[1], query[2]);
-  auto hit = impl_->tree.closest_point_and_primitive(p);
-  const size_t tree_index = static_cast<size_t>(hit.second - impl_->triangles.cbegin());
-  Hit h;
-  h.point = {hit.first.x(), hit.first.y(), hit.first.z()};
-  h.triangle = impl_->source_index[tree_index];
-  h.squared_distance = CGAL::squared_distance(p, hit.first);
+namespace {
+
+template <class Found, class Triangles>
+SurfaceQuery::Hit make_hit(const Point& query, const Found& found, const Triangles& triangles,
+                           const std::vector<uint32_t>& source_index) {
+  SurfaceQuery::Hit h;
+  h.point = {found.first.x(), found.first.y(), found.first.z()};
+  h.triangle = source_index[static_cast<size_t>(found.second - triangles.cbegin())];
+  h.squared_distance = CGAL::squared_distance(query, found.first);
   return h;
 }
 
+}  // namespace
+
+SurfaceQuery::Hit SurfaceQuery::closest(const double query[3]) const {
+  const Point p(query[0], query[1], query[2]);
+  return make_hit(p, impl_->tree.closest_point_and_primitive(p), impl_->triangles, impl_->source_index);
+}
+
 SurfaceQuery::Hit SurfaceQuery::closest(const double query[3], const Hit& hint) const {
-  Point p(query[0], query[1], query[2]);
+  const Point p(query[0], query[1], query[2]);
   // The hint's triangle as a tree primitive: the tree index of a mesh triangle.
   auto it = std::lower_bound(impl_->source_index.begin(), impl_->source_index.end(), hint.triangle);
   if (it == impl_->source_index.end() || *it != hint.triangle) return closest(query);
   const auto primitive = impl_->triangles.cbegin() + (it - impl_->source_index.begin());
   const Tree::Point_and_primitive_id start(Point(hint.point[0], hint.point[1], hint.point[2]), primitive);
-  auto found = impl_->tree.closest_point_and_primitive(p, start);
-  const size_t tree_index = static_cast<size_t>(found.second - impl_->triangles.cbegin());
-  Hit h;
-  h.point = {found.first.x(), found.first.y(), found.first.z()};
-  h.triangle = impl_->source_index[tree_index];
-  h.squared_distance = CGAL::squared_distance(p, found.first);
-  return h;
+  return make_hit(p, impl_->tree.closest_point_and_primitive(p, start), impl_->triangles, impl_->source_index);
 }
 
 double SurfaceQuery::squared_distance(const double query[3]) const {
