@@ -84,30 +84,13 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
     if (sample != UINT32_MAX) hints[v] = &reg.hits[sample];
   }
   std::vector<double> distance;
-  std::vector<uint32_t> landed;  // target triangle closest to each key vertex
+  std::vector<uint32_t> landed;  // frame triangle closest to each key vertex
   const double reach = s.options.project ? s.graph.spacing : 0.0;
   s.report.projected = tracking::project_onto(t, s.key.triangles, reach, hints, &positions, &distance, &landed).projected;
-  s.report.bad_triangles = tracking::count_bad_triangles(s.key, positions);
-  for (size_t i = 0; i < positions.size(); ++i) deformed.positions[i] = static_cast<float>(positions[i]);
-  tracking::transfer_attributes(t, &deformed);
 
-  // Distortion: ultron eval's symmetric metric on vertex samples. The
-  // deformed-to-frame distances come from the projection; the frame-to-
-  // deformed ones from a strided subset of the frame's vertices.
-  const bool ill_behaved = s.report.bad_triangles > s.options.max_bad_triangles * double(s.key.triangle_count());
-  std::vector<char> used(s.key.vertex_count(), 0);
-  for (uint32_t v : s.key.triangles) used[v] = 1;
-  double forward = 0;
-  size_t forward_n = 0;
-  for (size_t v = 0; v < distance.size(); ++v) {
-    if (!used[v]) continue;
-    forward += distance[v] * distance[v];
-    ++forward_n;
-  }
-  // The frame's vertices are measured against the deformed key; each search
-  // starts from a key vertex that landed on a frame triangle next to it, so
-  // the deformed key's tree needs no search tree of its own.
-  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> deformed_surface, SurfaceQuery::build(deformed, false));
+  // Searches from the frame side start at a key vertex that landed on a
+  // frame triangle around the frame vertex: the deformed key's trees need no
+  // search tree of their own.
   std::vector<uint32_t> key_on_triangle(target.triangle_count(), UINT32_MAX);
   for (uint32_t v = 0; v < landed.size(); ++v)
     if (landed[v] != UINT32_MAX && key_on_triangle[landed[v]] == UINT32_MAX) key_on_triangle[landed[v]] = v;
@@ -119,30 +102,61 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
       if (slot == UINT32_MAX) slot = key_on_triangle[tri];
     }
   }
-  std::vector<char> target_used(target.vertex_count(), 0);
-  for (uint32_t v : target.triangles) target_used[v] = 1;
-  const size_t stride = std::max<size_t>(1, target.vertex_count() / std::max<size_t>(1, s.options.max_metric_samples));
-  double backward = 0;
-  size_t backward_n = 0;
-  for (size_t v = 0; v < target.vertex_count(); v += stride) {
-    if (!target_used[v]) continue;
-    const double q[3] = {target.positions[3 * v], target.positions[3 * v + 1], target.positions[3 * v + 2]};
-    const uint32_t near = key_near[v];
-    if (near != UINT32_MAX && s.vertex_triangle[near] != UINT32_MAX) {
-      SurfaceQuery::Hit hint;
-      hint.point = {positions[3 * near], positions[3 * near + 1], positions[3 * near + 2]};
-      hint.triangle = s.vertex_triangle[near];
-      backward += deformed_surface->closest(q, hint).squared_distance;
-    } else {
-      backward += deformed_surface->squared_distance(q);
+  auto key_surface = [&]() {
+    for (size_t i = 0; i < positions.size(); ++i) deformed.positions[i] = static_cast<float>(positions[i]);
+    return SurfaceQuery::build(deformed, false);
+  };
+
+  // The frame's own surface noise is not the key's: vertices on the frame's
+  // surface still leave the frame's vertices off the key's triangles. The
+  // metric takes the worse of the two directions, so each key vertex moves
+  // part of the way towards the frame vertices its triangles were closest
+  // to, trading a little of one direction for much of the other.
+  if (s.options.pull_rate > 0) {
+    ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> surface_now, key_surface());
+    std::vector<double> pull(positions.size(), 0.0), weight(positions.size() / 3, 0.0);
+    tracking::frame_to_key(target, *surface_now, positions, s.key.triangles, key_near, s.vertex_triangle, 1, &pull,
+                           &weight);
+    const std::vector<double> before = positions;
+    std::vector<char> moved(weight.size(), 0);
+    for (size_t v = 0; v < weight.size(); ++v) {
+      if (!(weight[v] > 0)) continue;
+      const double scale = s.options.pull_rate / std::max(weight[v], 1.0);
+      for (int c = 0; c < 3; ++c) positions[3 * v + c] += scale * pull[3 * v + c];
+      moved[v] = 1;
     }
-    ++backward_n;
+    tracking::undo_flips(before, s.key.triangles, &moved, &positions);
+    // A vertex moved by d from where it was is at most d farther from the
+    // frame: the distances the metric uses stay bounds without new searches.
+    for (size_t v = 0; v < moved.size(); ++v) {
+      if (!moved[v]) continue;
+      double d2 = 0;
+      for (int c = 0; c < 3; ++c) d2 += (positions[3 * v + c] - before[3 * v + c]) * (positions[3 * v + c] - before[3 * v + c]);
+      distance[v] += std::sqrt(d2);
+    }
   }
-  const double mse = std::max(forward_n ? forward / double(forward_n) : 0.0,
-                              backward_n ? backward / double(backward_n) : 0.0);
+  s.report.bad_triangles = tracking::count_bad_triangles(s.key, positions);
+  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> deformed_surface, key_surface());
+  tracking::transfer_attributes(t, &deformed);
+
+  // Distortion: ultron eval's symmetric metric on vertex samples: every key
+  // vertex to the frame, a strided subset of the frame's vertices to the key.
+  const bool ill_behaved = s.report.bad_triangles > s.options.max_bad_triangles * double(s.key.triangle_count());
+  double forward = 0;
+  size_t forward_n = 0;
+  for (size_t v = 0; v < distance.size(); ++v) {
+    if (s.vertex_triangle[v] == UINT32_MAX) continue;  // on no face
+    forward += distance[v] * distance[v];
+    ++forward_n;
+  }
+  const size_t stride = std::max<size_t>(1, target.vertex_count() / std::max<size_t>(1, s.options.max_metric_samples));
+  const double backward_mse = tracking::frame_to_key(target, *deformed_surface, positions, s.key.triangles, key_near,
+                                                     s.vertex_triangle, stride, nullptr, nullptr);
+  const double forward_mse = forward_n ? forward / double(forward_n) : 0.0;
+  const double mse = std::max(forward_mse, backward_mse);
   s.report.rms = std::sqrt(mse);
-  s.report.to_frame_rms = forward_n ? std::sqrt(forward / double(forward_n)) : 0.0;
-  s.report.from_frame_rms = backward_n ? std::sqrt(backward / double(backward_n)) : 0.0;
+  s.report.to_frame_rms = std::sqrt(forward_mse);
+  s.report.from_frame_rms = std::sqrt(backward_mse);
   s.report.psnr_db =
       mse > 0 ? 10 * std::log10(t.diagonal * t.diagonal / mse) : std::numeric_limits<double>::infinity();
   out.distortion = ill_behaved ? std::numeric_limits<double>::infinity() : s.report.rms / std::max(t.diagonal, 1e-30);

@@ -1,5 +1,6 @@
 #include "surface_transfer.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace ultron::tracking {
@@ -41,6 +42,7 @@ ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>&
   const auto normals = vertex_normals(p, tri);
   const size_t n = p.size() / 3;
   std::vector<char> moved(n, 0);
+  std::vector<double> unmoved_distance(n, 0.0);
   distances->assign(n, 0.0);
   hit_triangles->assign(n, UINT32_MAX);
   const double limit2 = 0.25 * spacing * spacing;
@@ -48,7 +50,7 @@ ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>&
     if (normals[v][0] == 0 && normals[v][1] == 0 && normals[v][2] == 0) continue;  // not on a face
     const SurfaceQuery::Hit hit = v < hints.size() && hints[v] ? target.surface->closest(&p[3 * v], *hints[v])
                                                                : target.surface->closest(&p[3 * v]);
-    (*distances)[v] = std::sqrt(hit.squared_distance);
+    unmoved_distance[v] = (*distances)[v] = std::sqrt(hit.squared_distance);
     (*hit_triangles)[v] = hit.triangle;
     if (!(spacing > 0) || hit.squared_distance > limit2) continue;
     if (dot(normals[v].data(), target.triangle_normals[hit.triangle].data()) < 0.5) continue;
@@ -57,8 +59,19 @@ ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>&
     (*distances)[v] = 0;
     ++out.projected;
   }
-  // A projection that flips or collapses a triangle is undone (twice: undoing
-  // one vertex can reveal another).
+  std::vector<char> kept = moved;
+  out.reverted = undo_flips(before, tri, &kept, positions);
+  out.projected -= out.reverted;
+  for (size_t v = 0; v < n; ++v)
+    if (moved[v] && !kept[v]) (*distances)[v] = unmoved_distance[v];
+  return out;
+}
+
+size_t undo_flips(const std::vector<double>& before, const std::vector<uint32_t>& tri, std::vector<char>* moved,
+                  std::vector<double>* positions) {
+  std::vector<double>& p = *positions;
+  size_t reverted = 0;
+  // Twice over: undoing one vertex can reveal another.
   for (int pass = 0; pass < 2; ++pass) {
     for (size_t t = 0; t + 2 < tri.size(); t += 3) {
       double nb[3], na[3];
@@ -68,21 +81,59 @@ ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>&
       if (dot(na, nb) > 0 && aa >= 0.05 * ab) continue;
       for (int k = 0; k < 3; ++k) {
         const uint32_t v = tri[t + k];
-        if (!moved[v]) continue;
-        // Undone: back where registration put it, at its pre-projection distance.
-        double d2 = 0;
-        for (int c = 0; c < 3; ++c) {
-          d2 += (p[3 * v + c] - before[3 * v + c]) * (p[3 * v + c] - before[3 * v + c]);
-          p[3 * v + c] = before[3 * v + c];
-        }
-        (*distances)[v] = std::sqrt(d2);
-        moved[v] = 0;
-        ++out.reverted;
-        --out.projected;
+        if (!(*moved)[v]) continue;
+        for (int c = 0; c < 3; ++c) p[3 * v + c] = before[3 * v + c];
+        (*moved)[v] = 0;
+        ++reverted;
       }
     }
   }
-  return out;
+  return reverted;
+}
+
+double frame_to_key(const Mesh& frame, const SurfaceQuery& key_surface, const std::vector<double>& key,
+                    const std::vector<uint32_t>& key_triangles, const std::vector<uint32_t>& hint_vertex,
+                    const std::vector<uint32_t>& vertex_triangle, size_t stride, std::vector<double>* pull,
+                    std::vector<double>* pull_weight) {
+  std::vector<char> used(frame.vertex_count(), 0);
+  for (uint32_t v : frame.triangles) used[v] = 1;
+  double sum = 0;
+  size_t count = 0;
+  SurfaceQuery::Hit last;
+  for (size_t v = 0; v < frame.vertex_count(); v += stride) {
+    if (!used[v]) continue;
+    const double q[3] = {frame.positions[3 * v], frame.positions[3 * v + 1], frame.positions[3 * v + 2]};
+    const uint32_t near = hint_vertex[v];
+    SurfaceQuery::Hit hit;
+    if (near != UINT32_MAX && vertex_triangle[near] != UINT32_MAX) {
+      SurfaceQuery::Hit hint;
+      hint.point = {key[3 * near], key[3 * near + 1], key[3 * near + 2]};
+      hint.triangle = vertex_triangle[near];
+      hit = key_surface.closest(q, hint);
+    } else if (count > 0) {
+      // No key vertex landed around it: the previous frame vertex's answer
+      // (meshes number nearby vertices close together) is a fair start.
+      hit = key_surface.closest(q, last);
+    } else {
+      hit = key_surface.closest(q);
+    }
+    last = hit;
+    sum += hit.squared_distance;
+    ++count;
+    if (!pull) continue;
+    const uint32_t* f = &key_triangles[3 * hit.triangle];
+    float corner[3][3];
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c) corner[k][c] = static_cast<float>(key[3 * f[k] + c]);
+    double w[3];
+    barycentric(hit.point.data(), corner[0], corner[1], corner[2], w);
+    for (int k = 0; k < 3; ++k) {
+      const double wk = std::max(0.0, w[k]);
+      (*pull_weight)[f[k]] += wk;
+      for (int c = 0; c < 3; ++c) (*pull)[3 * f[k] + c] += wk * (q[c] - hit.point[c]);
+    }
+  }
+  return count ? sum / double(count) : 0.0;
 }
 
 std::vector<uint32_t> nearest_along_edges(const Mesh& mesh, const std::vector<uint32_t>& sources) {

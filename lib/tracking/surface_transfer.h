@@ -26,9 +26,28 @@ ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>&
                               const std::vector<const SurfaceQuery::Hit*>& hints, std::vector<double>* positions,
                               std::vector<double>* distances, std::vector<uint32_t>* hit_triangles);
 
+// The frame's vertices measured against the deformed key frame. For each
+// frame vertex in steps of `stride`, the closest point on `key_surface`
+// (the deformed key); `hint_vertex[v]` names a key vertex near frame vertex
+// v (or UINT32_MAX) and `vertex_triangle` a key triangle around each key
+// vertex, to start the searches. Returns the mean squared distance. With
+// `pull` (3 per key vertex, zeroed by the caller) and `pull_weight` (1 per
+// key vertex), adds to each corner of the triangle hit its barycentric share
+// of the offset to the frame vertex.
+double frame_to_key(const Mesh& frame, const SurfaceQuery& key_surface, const std::vector<double>& key_positions,
+                    const std::vector<uint32_t>& key_triangles, const std::vector<uint32_t>& hint_vertex,
+                    const std::vector<uint32_t>& vertex_triangle, size_t stride, std::vector<double>* pull,
+                    std::vector<double>* pull_weight);
+
 // For each vertex, the position in `sources` of the source vertex fewest
 // edges away (UINT32_MAX where none is connected).
 std::vector<uint32_t> nearest_along_edges(const Mesh& mesh, const std::vector<uint32_t>& sources);
+
+// Puts back (to `before`) the vertices marked in `moved` whose move flipped
+// a triangle or collapsed it to under 5% of its area; clears their marks and
+// returns how many.
+size_t undo_flips(const std::vector<double>& before, const std::vector<uint32_t>& triangles, std::vector<char>* moved,
+                  std::vector<double>* positions);
 
 // Triangles of `positions` that are flipped against the key frame's, or
 // collapsed to under 1% of their area there.

@@ -24,6 +24,10 @@ struct TrackerOptions {
   double stiffness_start = 20, stiffness_end = 0.3;
   double reject_spacings = 3;   // pairs farther than this many node spacings are dropped (first iteration)
   bool project = true;          // final per-vertex projection onto the frame
+  // After projection, how far each vertex moves towards the frame vertices
+  // its triangles are closest to (0: not at all, 1: all the way); measured on
+  // vlasic-samba-remeshed frame 1: eval PSNR 67.6 -> 71.8 dB at 0.5.
+  double pull_rate = 0.5;
   // More flipped or collapsed triangles than this (share of the key's
   // triangles) and the deformation is refused: the frame becomes a key.
   double max_bad_triangles = 0.002;
@@ -33,7 +37,7 @@ struct TrackerOptions {
 struct TrackingReport {
   double rms = 0;            // symmetric RMS point-to-surface distance (eval's metric on vertex samples)
   double psnr_db = 0;        // with the frame's bounding-box diagonal as peak
-  double to_frame_rms = 0;    // deformed key vertices to the frame's surface
+  double to_frame_rms = 0;    // deformed key vertices to the frame's surface (an upper bound after the pull)
   double from_frame_rms = 0;  // the frame's vertices to the deformed key's surface
   double registration_rms = 0;
   size_t bad_triangles = 0;
