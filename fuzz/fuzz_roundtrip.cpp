@@ -146,11 +146,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::vector<uint32_t>& source = e->source_vertex;
   FUZZ_CHECK(e->stats.key_vertices == source.size() && e->stats.frames == frame_count);
 
-  bool normals_vary = false;
-  for (const Mesh& m : input) normals_vary |= m.normals != input[0].normals;
-  // Key-frame UVs and constant normals go through Draco's quantization: within
-  // half a step (UVs; Draco's step is the largest UV extent over 2^qt - 1) or
-  // three octahedral steps per component of the unit normal.
+  // Key-frame UVs go through Draco's quantization: within half a step (Draco's
+  // step is the largest UV extent over 2^qt - 1). Normals are Ultron's own,
+  // exact on their grid in every frame.
   double uv_tolerance = 0;
   if (input[0].has_uvs()) {
     float lo[2] = {1e30f, 1e30f}, hi[2] = {-1e30f, -1e30f};
@@ -159,7 +157,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const double range = std::max(hi[0] - lo[0], hi[1] - lo[1]);
     uv_tolerance = 0.51 * range / double((1u << s.options.uv_bits) - 1) + 1e-5;
   }
-  const double normal_tolerance = 3 * 2.0 / double((1u << s.options.normal_bits) - 1) + 1e-4;
 
   // Faces: the input's non-degenerate faces, as a multiset, orientation kept.
   std::vector<std::array<uint32_t, 3>> want, got;
@@ -202,13 +199,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       FUZZ_CHECK(m.has_normals() == src.has_normals() && m.has_uvs() == src.has_uvs());
       for (int c = 0; c < 2 && src.has_uvs(); ++c)
         FUZZ_CHECK(std::fabs(double(m.uvs[2 * p + c]) - src.uvs[2 * v + c]) <= uv_tolerance, "uv");
-      if (src.has_normals() && !normals_vary) {
-        const float* n = &src.normals[3 * v];
-        const double length = std::sqrt(double(n[0]) * n[0] + double(n[1]) * n[1] + double(n[2]) * n[2]);
-        for (int c = 0; c < 3 && length > 1e-6; ++c)
-          FUZZ_CHECK(std::fabs(m.normals[3 * p + c] - n[c] / length) <= normal_tolerance, "key frame normal");
-      }
-      if (normals_vary) {
+      if (src.has_normals()) {
         for (int c = 0; c < 3; ++c)
           FUZZ_CHECK(m.normals[3 * p + c] ==
                          dequantize_normal(quantize_normal(src.normals[3 * v + c], s.options.normal_bits),

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <memory>
 
@@ -21,7 +20,7 @@ namespace {
 
 struct DracoMesh {
   draco::Mesh mesh;
-  int position_id = -1, normal_id = -1, uv_id = -1, color_id = -1;
+  int position_id = -1, uv_id = -1;
   std::vector<uint32_t> kept_triangles;  // source triangles Draco is given, 3 per face
   std::vector<uint32_t> point_source;    // Draco point -> source vertex
 };
@@ -29,8 +28,7 @@ struct DracoMesh {
 int add_attribute(draco::Mesh& m, draco::GeometryAttribute::Type type, int components, draco::DataType dt,
                   size_t bytes_per_component, const void* values, size_t count) {
   draco::GeometryAttribute ga;
-  ga.Init(type, nullptr, static_cast<uint8_t>(components), dt, dt == draco::DT_UINT8 && type == draco::GeometryAttribute::COLOR,
-          static_cast<int64_t>(components * bytes_per_component), 0);
+  ga.Init(type, nullptr, static_cast<uint8_t>(components), dt, false, static_cast<int64_t>(components * bytes_per_component), 0);
   const int id = m.AddAttribute(ga, true, static_cast<uint32_t>(count));
   const auto* p = static_cast<const uint8_t*>(values);
   for (size_t i = 0; i < count; ++i)
@@ -77,15 +75,9 @@ std::unique_ptr<DracoMesh> build_draco_mesh(const Mesh& key, const KeyFrameConte
   d->mesh.set_num_points(static_cast<uint32_t>(n));
   d->position_id = add_attribute(d->mesh, draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32, 4,
                                  gather(key.positions, 3, src).data(), n);
-  if (content.normals)
-    d->normal_id = add_attribute(d->mesh, draco::GeometryAttribute::NORMAL, 3, draco::DT_FLOAT32, 4,
-                                 gather(key.normals, 3, src).data(), n);
   if (content.uvs)
     d->uv_id = add_attribute(d->mesh, draco::GeometryAttribute::TEX_COORD, 2, draco::DT_FLOAT32, 4,
                              gather(key.uvs, 2, src).data(), n);
-  if (content.colors)
-    d->color_id = add_attribute(d->mesh, draco::GeometryAttribute::COLOR, content.color_channels, draco::DT_UINT8, 1,
-                                gather(key.colors, content.color_channels, src).data(), n);
   for (size_t t = 0; t < d->kept_triangles.size(); t += 3) {
     draco::Mesh::Face face;
     for (int k = 0; k < 3; ++k) face[k] = draco::PointIndex(point_of[d->kept_triangles[t + k]]);
@@ -103,7 +95,6 @@ draco::EncoderOptions encoder_options(const DracoMesh& d, const SegmentGrid& gri
   o.SetAttributeInt(d.position_id, "quantization_bits", grid.bits);
   o.SetAttributeVector(d.position_id, "quantization_origin", 3, grid.origin);
   o.SetAttributeFloat(d.position_id, "quantization_range", grid.range);
-  if (d.normal_id >= 0) o.SetAttributeInt(d.normal_id, "quantization_bits", content.normal_bits);
   if (d.uv_id >= 0) o.SetAttributeInt(d.uv_id, "quantization_bits", content.uv_bits);
   return o;
 }
@@ -115,51 +106,30 @@ std::array<uint32_t, 3> canonical(uint32_t a, uint32_t b, uint32_t c) {
   return {a, b, c};
 }
 
-// The attributes Draco carries are its own values for each point: through
-// `source` they must be the source vertex's, colours exactly, UVs and normals
-// within Draco's quantization error (measured for normals: at most 1.95
-// octahedral steps per component of the unit vector; 3 are allowed). Without
-// this a wrong guess between coincident vertices that the faces cannot tell
-// apart would pass and put one vertex's UV or colour on the other.
-Status verify_attributes(const Mesh& key, const KeyFrameContent& content, const DecodedKeyFrame& decoded,
-                         const std::vector<uint32_t>& source) {
-  if (content.colors) {
-    const size_t ch = content.color_channels;
-    for (size_t p = 0; p < source.size(); ++p)
-      for (size_t c = 0; c < ch; ++c)
-        if (decoded.colors[ch * p + c] != key.colors[ch * source[p] + c])
-          return corrupt("key frame: a decoded point has another vertex's colour");
-  }
-  if (content.uvs) {
-    float lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
-    for (size_t i = 0; i < key.uvs.size(); ++i) lo[i % 2] = std::min(lo[i % 2], key.uvs[i]), hi[i % 2] = std::max(hi[i % 2], key.uvs[i]);
-    const double range = std::max<double>(hi[0] - lo[0], hi[1] - lo[1]);
-    const double scale = std::max({range, std::fabs(double(lo[0])), std::fabs(double(hi[0])), std::fabs(double(lo[1])),
-                                   std::fabs(double(hi[1])), 1e-30});
-    const double tolerance = 0.51 * range / double((1u << content.uv_bits) - 1) + 1e-5 * scale;
-    for (size_t p = 0; p < source.size(); ++p)
-      for (int c = 0; c < 2; ++c)
-        if (std::fabs(double(decoded.uvs[2 * p + c]) - key.uvs[2 * source[p] + c]) > tolerance)
-          return corrupt("key frame: a decoded point has another vertex's texture coordinates");
-  }
-  if (content.normals) {
-    const double tolerance = 3 * 2.0 / double((1u << content.normal_bits) - 1) + 1e-4;
-    for (size_t p = 0; p < source.size(); ++p) {
-      const float* n = &key.normals[3 * source[p]];
-      const double length = std::sqrt(double(n[0]) * n[0] + double(n[1]) * n[1] + double(n[2]) * n[2]);
-      if (!(length > 1e-6)) continue;  // no direction to compare
-      for (int c = 0; c < 3; ++c)
-        if (std::fabs(decoded.normals[3 * p + c] - n[c] / length) > tolerance)
-          return corrupt("key frame: a decoded point has another vertex's normal");
-    }
-  }
+// The UVs Draco carries are its own values for each point: through `source`
+// they must be the source vertex's, within Draco's quantization error.
+// Without this a wrong guess between coincident vertices that the faces cannot
+// tell apart would pass and put one vertex's UV on the other.
+Status verify_uvs(const Mesh& key, const KeyFrameContent& content, const DecodedKeyFrame& decoded,
+                  const std::vector<uint32_t>& source) {
+  if (!content.uvs) return ok_status();
+  float lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+  for (size_t i = 0; i < key.uvs.size(); ++i) lo[i % 2] = std::min(lo[i % 2], key.uvs[i]), hi[i % 2] = std::max(hi[i % 2], key.uvs[i]);
+  const double range = std::max<double>(hi[0] - lo[0], hi[1] - lo[1]);
+  const double scale = std::max({range, std::fabs(double(lo[0])), std::fabs(double(hi[0])), std::fabs(double(lo[1])),
+                                 std::fabs(double(hi[1])), 1e-30});
+  const double tolerance = 0.51 * range / double((1u << content.uv_bits) - 1) + 1e-5 * scale;
+  for (size_t p = 0; p < source.size(); ++p)
+    for (int c = 0; c < 2; ++c)
+      if (std::fabs(double(decoded.uvs[2 * p + c]) - key.uvs[2 * source[p] + c]) > tolerance)
+        return corrupt("key frame: a decoded point has another vertex's texture coordinates");
   return ok_status();
 }
 
 // Checks that the decoded key frame, read through `source`, is the key frame:
 // the same faces (as a multiset, orientation kept), each point on the grid
 // cell of its source vertex (Draco's float quantization may round the other way
-// at a cell boundary) and carrying its attributes.
+// at a cell boundary) and carrying its UVs.
 Status verify_mapping(const Mesh& key, const SegmentGrid& grid, const KeyFrameContent& content, const DracoMesh& d,
                       const DecodedKeyFrame& decoded, const std::vector<uint32_t>& source) {
   if (source.size() != decoded.point_count()) return corrupt("key frame: point map has the wrong size");
@@ -179,7 +149,7 @@ Status verify_mapping(const Mesh& key, const SegmentGrid& grid, const KeyFrameCo
   std::sort(want.begin(), want.end());
   std::sort(got.begin(), got.end());
   if (want != got) return corrupt("key frame: decoded faces differ from the source faces");
-  return verify_attributes(key, content, decoded, source);
+  return verify_uvs(key, content, decoded, source);
 }
 
 }  // namespace
@@ -226,7 +196,6 @@ Result<EncodedKeyFrame> encode_key_frame(const Mesh& key, const SegmentGrid& gri
       out.source_vertex = d->point_source;
     }
     last = verify_mapping(key, grid, content, *d, out.decoded, out.source_vertex);
-    if (getenv("ULTRON_DEBUG_KEY")) fprintf(stderr, "method %d: %s\n", method, last.message().c_str());
     if (last.ok()) return out;
   }
   return last;
@@ -244,7 +213,7 @@ Result<DecodedKeyFrame> decode_key_frame(const uint8_t* data, size_t size, const
   if (m->num_points() > limits.max_points) return limit_exceeded("key frame: too many points");
   if (m->num_faces() > limits.max_triangles) return limit_exceeded("key frame: too many faces");
   if (m->num_points() == 0 || m->num_faces() == 0) return corrupt("key frame: empty mesh");
-  if (m->num_attributes() != 1 + int(content.normals) + int(content.uvs) + int(content.colors))
+  if (m->num_attributes() != 1 + int(content.uvs))
     return corrupt("key frame: Draco attributes do not match the segment header");
   const draco::PointAttribute* pos = m->GetNamedAttribute(draco::GeometryAttribute::POSITION);
   if (!pos || pos->num_components() != 3 || pos->data_type() != draco::DT_INT32)
@@ -281,19 +250,7 @@ Result<DecodedKeyFrame> decode_key_frame(const uint8_t* data, size_t size, const
     }
     return ok_status();
   };
-  if (content.normals) ULTRON_RETURN_IF_ERROR(read_floats(draco::GeometryAttribute::NORMAL, 3, &out.normals));
   if (content.uvs) ULTRON_RETURN_IF_ERROR(read_floats(draco::GeometryAttribute::TEX_COORD, 2, &out.uvs));
-  if (content.colors) {
-    const draco::PointAttribute* a = m->GetNamedAttribute(draco::GeometryAttribute::COLOR);
-    if (!a || a->num_components() != content.color_channels) return corrupt("key frame: colour attribute malformed");
-    out.colors.resize(size_t(content.color_channels) * n);
-    for (uint32_t p = 0; p < n; ++p) {
-      uint8_t v[4] = {0, 0, 0, 255};
-      if (!a->ConvertValue<uint8_t>(a->mapped_index(draco::PointIndex(p)), static_cast<int8_t>(content.color_channels), v))
-        return corrupt("key frame: unreadable colour");
-      for (int k = 0; k < content.color_channels; ++k) out.colors[size_t(content.color_channels) * p + k] = v[k];
-    }
-  }
   return out;
 }
 

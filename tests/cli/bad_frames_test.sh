@@ -81,10 +81,10 @@ rm -rf in_binary_lies && cp -r good in_binary_lies && cp binary_lies.ply in_bina
 expect_failure binary_lies "ultron: in_binary_lies/frame_00004.ply: byte 221: stream ended inside face data" 4 \
   "$ultron" encode -i in_binary_lies -o binary_lies.ult --max-segment 2 -q
 
-# The same bad frame in a stream on stdin: the message names the byte in the stream.
+# The same bad frame in a stream on stdin: the message names the frame and its byte in the stream.
 size4=$(cat good/frame_0000[0-3].ply | wc -c)
 (cat good/frame_0000[0-3].ply; printf "${header}0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n") > bad_stream.ply
-expect_failure stdin_nan "ultron: stdin: byte $((size4 + 167)): vertex 1 has a non-finite coordinate" 4 \
+expect_failure stdin_nan "ultron: stdin frame 4: byte $((size4 + 167)): vertex 1 has a non-finite coordinate" 4 \
   bash -c "'$ultron' encode -i - -o stdin_nan.ult --max-segment 2 -q < bad_stream.ply"
 
 # Streams on a pipe.
@@ -98,7 +98,7 @@ size2=$(cat frames/frame_0000[0-1].ply | wc -c)
 body3=$(python3 -c "print(open('frames/frame_00003.ply', 'rb').read().index(b'end_header\\n') + 11)")
 at=$((size3 + body3 + 1200))
 cut=$((at + 2))
-expect_failure died_mid_frame "ultron: stdin: byte $at: stream ended inside vertex data" 3 \
+expect_failure died_mid_frame "ultron: stdin frame 3: byte $at: stream ended inside vertex data" 3 \
   bash -c "python3 -c \"
 import os, signal
 data = open('stream.ply', 'rb').read()
@@ -108,7 +108,7 @@ os.kill(os.getpid(), signal.SIGKILL)
 # Garbage between frames 1 and 2: frames 0-1 are kept; the message names the
 # end of the line that should have been the magic.
 (cat frames/frame_0000[0-1].ply; printf 'garbage!'; cat frames/frame_0000[2-4].ply) > garbage.ply
-expect_failure garbage "ultron: stdin: byte $((size2 + 12)): expected the PLY magic 'ply', found 'garbage!ply'" 2 \
+expect_failure garbage "ultron: stdin frame 2: byte $((size2 + 12)): expected the PLY magic 'ply', found 'garbage!ply'" 2 \
   bash -c "'$ultron' encode -i - -o garbage.ult --max-segment 2 -q < garbage.ply"
 # An empty stream: no frames, still a closed (empty) file.
 expect_failure empty_stream "ultron: no frames in the input" 0 bash -c "'$ultron' encode -i - -o empty_stream.ult -q < /dev/null"

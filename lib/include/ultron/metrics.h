@@ -19,7 +19,9 @@ namespace ultron {
 // Degenerate triangles are left out of the tree; a mesh with none left is an error.
 class SurfaceQuery {
  public:
-  static Result<std::unique_ptr<SurfaceQuery>> build(const Mesh& mesh);
+  // `accelerate`: also build CGAL's search tree for queries without a hint
+  // (worth it for many unhinted queries; skipped when queries bring hints).
+  static Result<std::unique_ptr<SurfaceQuery>> build(const Mesh& mesh, bool accelerate = true);
   ~SurfaceQuery();
 
   struct Hit {
@@ -28,6 +30,9 @@ class SurfaceQuery {
     double squared_distance;
   };
   Hit closest(const double query[3]) const;
+  // The same, starting the search from a hit known to be near (a previous
+  // iteration's answer): much faster when the query moved little.
+  Hit closest(const double query[3], const Hit& hint) const;
   double squared_distance(const double query[3]) const;
 
  private:
@@ -78,6 +83,10 @@ constexpr double kPsnrCapDb = 999.0;
 inline double capped_psnr(double psnr_db) { return psnr_db > kPsnrCapDb ? kPsnrCapDb : psnr_db; }
 
 Result<FrameError> measure_frame_error(const Mesh& reference, const Mesh& test, const SamplingOptions& options = {});
+// The same with the reference's surface query already built (a tracker
+// measures many candidates against one frame).
+Result<FrameError> measure_frame_error(const Mesh& reference, const SurfaceQuery& reference_surface, const Mesh& test,
+                                       const SamplingOptions& options = {});
 
 // Karni-Gotsman error over a constant-connectivity sequence:
 // 100 * ||A - A~||_F / ||A - E(A)||_F with E(A) the per-frame centroid.

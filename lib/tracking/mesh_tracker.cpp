@@ -1,0 +1,171 @@
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "deformation_graph.h"
+#include "registration.h"
+#include "surface_transfer.h"
+#include "ultron/tracking.h"
+
+namespace ultron {
+
+using tracking::DeformationGraph;
+using tracking::NodeTransform;
+
+struct MeshTracker::Impl {
+  TrackerOptions options;
+  Mesh key;
+  DeformationGraph graph;
+  std::unique_ptr<tracking::Registrar> registrar;
+  std::vector<NodeTransform> transforms;
+  // The key's vertices in the last two accepted frames (for velocity);
+  // frames_tracked counts how many of them are real.
+  std::vector<double> last, before_last;
+  int frames_tracked = 0;
+  std::vector<uint32_t> nearest_sample;  // per vertex, the registration sample fewest edges away
+  std::vector<uint32_t> vertex_triangle;  // per key vertex, one non-degenerate triangle using it
+  TrackingReport report;
+};
+
+MeshTracker::MeshTracker(TrackerOptions options) : impl_(std::make_unique<Impl>()) { impl_->options = options; }
+MeshTracker::~MeshTracker() = default;
+const TrackingReport& MeshTracker::last_report() const { return impl_->report; }
+
+void MeshTracker::start_segment(const Mesh& key) {
+  Impl& s = *impl_;
+  s.key = key;
+  const size_t nodes = std::clamp(key.vertex_count() / std::max<size_t>(1, s.options.vertices_per_node),
+                                  s.options.min_nodes, s.options.max_nodes);
+  s.graph = tracking::build_deformation_graph(s.key, nodes);
+  tracking::RegistrationOptions ro;
+  ro.iterations = s.options.iterations;
+  ro.max_samples = s.options.max_samples;
+  ro.smooth_start = s.options.stiffness_start;
+  ro.smooth_end = s.options.stiffness_end;
+  ro.reject_start = s.options.reject_spacings;
+  s.registrar = std::make_unique<tracking::Registrar>(s.key, s.graph, ro);
+  s.nearest_sample = tracking::nearest_along_edges(s.key, s.registrar->samples());
+  s.vertex_triangle.assign(s.key.vertex_count(), UINT32_MAX);
+  for (uint32_t tri = 0; tri < s.key.triangle_count(); ++tri) {
+    const uint32_t* f = &s.key.triangles[3 * tri];
+    if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
+    for (int k = 0; k < 3; ++k)
+      if (s.vertex_triangle[f[k]] == UINT32_MAX) s.vertex_triangle[f[k]] = tri;
+  }
+  s.transforms.assign(s.graph.size(), NodeTransform{});
+  s.last.assign(s.key.positions.begin(), s.key.positions.end());
+  s.before_last = s.last;
+  s.frames_tracked = 0;
+}
+
+Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
+  Impl& s = *impl_;
+  if (!s.registrar) return invalid_argument("tracker has no key frame");
+  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> surface, SurfaceQuery::build(target));
+  const tracking::Target t = tracking::make_target(target, *surface);
+
+  // Motion prediction: the key's vertices moved on with their last velocity.
+  std::vector<double> prior(s.last.size());
+  for (size_t i = 0; i < prior.size(); ++i) prior[i] = 2 * s.last[i] - s.before_last[i];
+  tracking::RegistrationResult reg = s.registrar->solve(t, s.transforms, s.frames_tracked >= 1 ? &prior : nullptr);
+
+  Tracked out;
+  out.iterations = reg.iterations;
+  Mesh deformed = s.key;
+  std::vector<double> positions = reg.positions;
+  s.report = TrackingReport{};
+  s.report.registration_rms = reg.data_rms;
+  // Every vertex starts its projection search from the closest point of the
+  // nearest registration sample on the mesh: a few edges away, so the search
+  // starts with a small radius.
+  std::vector<const SurfaceQuery::Hit*> hints(positions.size() / 3, nullptr);
+  for (size_t v = 0; v < hints.size(); ++v) {
+    const uint32_t sample = s.nearest_sample[v];
+    if (sample != UINT32_MAX) hints[v] = &reg.hits[sample];
+  }
+  std::vector<double> distance;
+  std::vector<uint32_t> landed;  // frame triangle closest to each key vertex
+  const double reach = s.options.project ? s.graph.spacing : 0.0;
+  s.report.projected = tracking::project_onto(t, s.key.triangles, reach, hints, &positions, &distance, &landed).projected;
+
+  // Searches from the frame side start at a key vertex that landed on a
+  // frame triangle around the frame vertex: the deformed key's trees need no
+  // search tree of their own.
+  std::vector<uint32_t> key_on_triangle(target.triangle_count(), UINT32_MAX);
+  for (uint32_t v = 0; v < landed.size(); ++v)
+    if (landed[v] != UINT32_MAX && key_on_triangle[landed[v]] == UINT32_MAX) key_on_triangle[landed[v]] = v;
+  std::vector<uint32_t> key_near(target.vertex_count(), UINT32_MAX);
+  for (size_t tri = 0; tri < target.triangle_count(); ++tri) {
+    if (key_on_triangle[tri] == UINT32_MAX) continue;
+    for (int k = 0; k < 3; ++k) {
+      uint32_t& slot = key_near[target.triangles[3 * tri + k]];
+      if (slot == UINT32_MAX) slot = key_on_triangle[tri];
+    }
+  }
+  auto key_surface = [&]() {
+    for (size_t i = 0; i < positions.size(); ++i) deformed.positions[i] = static_cast<float>(positions[i]);
+    return SurfaceQuery::build(deformed, false);
+  };
+
+  // The frame's own surface noise is not the key's: vertices on the frame's
+  // surface still leave the frame's vertices off the key's triangles. The
+  // metric takes the worse of the two directions, so each key vertex moves
+  // part of the way towards the frame vertices its triangles were closest
+  // to, trading a little of one direction for much of the other.
+  if (s.options.pull_rate > 0) {
+    ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> surface_now, key_surface());
+    std::vector<double> pull(positions.size(), 0.0), weight(positions.size() / 3, 0.0);
+    tracking::frame_to_key(target, *surface_now, positions, s.key.triangles, key_near, s.vertex_triangle, 1, &pull,
+                           &weight);
+    const std::vector<double> before = positions;
+    std::vector<char> moved(weight.size(), 0);
+    for (size_t v = 0; v < weight.size(); ++v) {
+      if (!(weight[v] > 0)) continue;
+      const double scale = s.options.pull_rate / std::max(weight[v], 1.0);
+      for (int c = 0; c < 3; ++c) positions[3 * v + c] += scale * pull[3 * v + c];
+      moved[v] = 1;
+    }
+    tracking::undo_flips(before, s.key.triangles, &moved, &positions);
+    // A vertex moved by d from where it was is at most d farther from the
+    // frame: the distances the metric uses stay bounds without new searches.
+    for (size_t v = 0; v < moved.size(); ++v) {
+      if (!moved[v]) continue;
+      double d2 = 0;
+      for (int c = 0; c < 3; ++c) d2 += (positions[3 * v + c] - before[3 * v + c]) * (positions[3 * v + c] - before[3 * v + c]);
+      distance[v] += std::sqrt(d2);
+    }
+  }
+  s.report.bad_triangles = tracking::count_bad_triangles(s.key, positions);
+  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> deformed_surface, key_surface());
+  tracking::transfer_attributes(t, &deformed);
+
+  // Distortion: ultron eval's symmetric metric on vertex samples: every key
+  // vertex to the frame, a strided subset of the frame's vertices to the key.
+  const bool ill_behaved = s.report.bad_triangles > s.options.max_bad_triangles * double(s.key.triangle_count());
+  double forward = 0;
+  size_t forward_n = 0;
+  for (size_t v = 0; v < distance.size(); ++v) {
+    if (s.vertex_triangle[v] == UINT32_MAX) continue;  // on no face
+    forward += distance[v] * distance[v];
+    ++forward_n;
+  }
+  const size_t stride = std::max<size_t>(1, target.vertex_count() / std::max<size_t>(1, s.options.max_metric_samples));
+  const double backward_mse = tracking::frame_to_key(target, *deformed_surface, positions, s.key.triangles, key_near,
+                                                     s.vertex_triangle, stride, nullptr, nullptr);
+  const double forward_mse = forward_n ? forward / double(forward_n) : 0.0;
+  const double mse = std::max(forward_mse, backward_mse);
+  s.report.rms = std::sqrt(mse);
+  s.report.to_frame_rms = std::sqrt(forward_mse);
+  s.report.from_frame_rms = std::sqrt(backward_mse);
+  s.report.psnr_db =
+      mse > 0 ? 10 * std::log10(t.diagonal * t.diagonal / mse) : std::numeric_limits<double>::infinity();
+  out.distortion = ill_behaved ? std::numeric_limits<double>::infinity() : s.report.rms / std::max(t.diagonal, 1e-30);
+
+  s.before_last = s.last;
+  s.last = positions;
+  ++s.frames_tracked;
+  out.deformed = std::move(deformed);
+  return out;
+}
+
+}  // namespace ultron
