@@ -33,13 +33,16 @@ if(ULTRON_ENCODER)
   ultron_cli_test(cli_synth_eval synth_eval_test.sh)
   ultron_cli_test(cli_encode_decode encode_decode_test.sh)
   # The bad-input matrix at the command line (fuzz/README.md lists what is
-  # where). Sanitizer builds run several times slower: smaller sizes there.
+  # where). Sanitizer builds run several times slower and use more memory:
+  # smaller sizes and a looser memory bound there.
   if(ULTRON_SANITIZE)
     set(hard_components 100000)
     set(kill_runs 12)
+    set(live_rss_kb 393216)
   else()
     set(hard_components 1000000)
     set(kill_runs 30)
+    set(live_rss_kb 65536)
   endif()
   # A frame of a million tiny components must encode in bounded time and memory.
   ultron_cli_test(cli_hard_meshes hard_meshes_test.sh ${hard_components})
@@ -54,7 +57,7 @@ if(ULTRON_ENCODER)
   # The live test's TCP and stdin producer is a native helper: Python starts too slowly on a loaded machine.
   add_executable(live_peer cli/live_peer.cpp)
   add_test(NAME cli_live COMMAND bash ${ULTRON_TESTS_ROOT}/cli/live_test.sh $<TARGET_FILE:ultron>
-                                 ${CMAKE_CURRENT_BINARY_DIR}/cli_work/cli_live $<TARGET_FILE:live_peer>)
+                                 ${CMAKE_CURRENT_BINARY_DIR}/cli_work/cli_live $<TARGET_FILE:live_peer> ${live_rss_kb})
   set_tests_properties(cli_live PROPERTIES TIMEOUT 900)
 endif()
 

@@ -7,6 +7,9 @@
 # machine; it only parses the PLY stream of the last step).
 set -euo pipefail
 ultron=$1 work=$2 peer=$3
+# The encoder's memory bound during a stall, in kB (sanitizer builds pass more:
+# shadow memory and ASan's quarantine of freed blocks).
+rss_bound_kb=${4:-65536}
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 producer="$peer send"
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
@@ -108,7 +111,7 @@ for _ in $(seq 15); do
   [ "${rss:-0}" -gt "$max_rss" ] && max_rss=$rss
 done
 alive "$synth" || fail "the producer finished during the stall: no back-pressure"
-[ "$max_rss" -lt 65536 ] || fail "encoder RSS ${max_rss} kB during the stall (bound 64 MiB)"
+[ "$max_rss" -lt "$rss_bound_kb" ] || fail "encoder RSS ${max_rss} kB during the stall (bound ${rss_bound_kb} kB)"
 wait "$enc" || fail "encode failed after the stall"
 wait "$reader"
 closed_with stalled.ult 80
