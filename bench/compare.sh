@@ -32,7 +32,7 @@ truth_rows=()
 for spec in "${dirs[@]}"; do
   dir=${spec%%=*}
   truth=""
-  [ "$spec" != "$dir" ] && truth=${spec#*=}
+  [ "$spec" != "$dir" ] && truth=$(cd "${spec#*=}" && pwd)  # absolute: the links below live in $work
   name=$(basename "$dir")
   w="$work/$name"
   mkdir -p "$w/drc" "$w/draco_dec" "$w/ult_dec"
