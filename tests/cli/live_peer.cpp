@@ -7,7 +7,9 @@
 //     --max-pause-us US (a random pause after a quarter of the writes),
 //     --count N (the first N frames), --untimed (hides `comment time` so the
 //     encoder stamps arrival times; same length), --die-in-frame K (sends half
-//     of frame K, then exits 3 without closing anything), --quiet-after S (then
+//     of frame K, then exits 3 without closing anything), --reset-in-frame K
+//     (sends half of frame K, then resets the connection: RST, not FIN),
+//     --quiet-after S (then
 //     stays connected and silent for S seconds). --listen writes the port it
 //     chose to PORT_FILE (whole, by rename) and serves one connection.
 //   live_peer receive PORT_FILE OUT
@@ -109,7 +111,7 @@ int send_frames(int argc, char** argv) {
   bool to_stdout = false, untimed = false;
   unsigned seed = 1;
   size_t max_write = 20000;
-  long max_pause_us = 0, count = -1, die_in = -1;
+  long max_pause_us = 0, count = -1, die_in = -1, reset_in = -1;
   double quiet_after = 0;
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
@@ -126,6 +128,7 @@ int send_frames(int argc, char** argv) {
     else if (a == "--count") count = std::stol(value());
     else if (a == "--untimed") untimed = true;
     else if (a == "--die-in-frame") die_in = std::stol(value());
+    else if (a == "--reset-in-frame") reset_in = std::stol(value());
     else if (a == "--quiet-after") quiet_after = std::stod(value());
     else die("unknown option " + a);
   }
@@ -146,7 +149,7 @@ int send_frames(int argc, char** argv) {
   std::mt19937 rng(seed);
   for (size_t k = 0; k < starts.size(); ++k) {
     size_t at = starts[k], end = ends[k];
-    if (static_cast<long>(k) == die_in) end = at + (end - at) / 2;
+    if (static_cast<long>(k) == die_in || static_cast<long>(k) == reset_in) end = at + (end - at) / 2;
     while (at < end) {
       const size_t n = std::min<size_t>(end - at, 1 + rng() % max_write);
       write_all(fd, data.data() + at, n);
@@ -154,6 +157,13 @@ int send_frames(int argc, char** argv) {
       if (max_pause_us > 0 && rng() % 4 == 0) std::this_thread::sleep_for(std::chrono::microseconds(rng() % max_pause_us));
     }
     if (static_cast<long>(k) == die_in) _exit(3);  // dies: the kernel closes the socket
+    if (static_cast<long>(k) == reset_in) {
+      // A zero linger time makes close() send RST and drop what is unsent.
+      const linger abort_close{1, 0};
+      ::setsockopt(fd, SOL_SOCKET, SO_LINGER, &abort_close, sizeof abort_close);
+      ::close(fd);
+      return 3;
+    }
   }
   if (quiet_after > 0) std::this_thread::sleep_for(std::chrono::duration<double>(quiet_after));
   if (!to_stdout) ::close(fd);

@@ -87,6 +87,28 @@ mkdir input7 && cp input/frame_0000[0-6].ply input7/
 "$ultron" decode -i died.ult -o died 2> /dev/null
 same_frames ref7 died
 
+step "a producer that resets the connection inside frame 4: the frames that arrived kept and indexed, one line, exit 1"
+# A reset makes the kernel drop what it had received and the encoder had not
+# read yet, so the stream ends in frame 4 or earlier: the frames before the
+# one the message names are kept, exactly.
+"$ultron" encode -i tcp://127.0.0.1:0 -o reset.ult --max-segment 5 -q 2> reset.err & enc=$!; pids+=($enc)
+wait_for 10 has_port reset.err || fail "no listening line: $(cat reset.err)"
+$producer stream.ply --connect "127.0.0.1:$(port_in reset.err)" --reset-in-frame 4 --max-write 4000 || true
+if wait "$enc"; then fail "encode exited 0 after a reset inside a frame"; fi
+grep -v '^ultron encode: listening' reset.err > reset.msg || true
+[ "$(wc -l < reset.msg)" = 1 ] || fail "not one line: $(cat reset.msg)"
+grep -q "^ultron: tcp://127.0.0.1:[0-9]* frame [0-4]: byte [0-9]*: stream ended inside" reset.msg || fail "message: $(cat reset.msg)"
+kept=$(sed 's/^.* frame \([0-4]\): .*$/\1/' reset.msg)
+echo "  $kept frames kept: $(cat reset.msg)"
+if [ "$kept" -gt 0 ]; then
+  closed_with reset.ult "$kept"
+  mkdir input_reset && for ((k = 0; k < kept; ++k)); do cp "input/frame_0000$k.ply" input_reset/; done
+  "$ultron" encode -i input_reset -o ref_reset.ult --max-segment 5 -q
+  "$ultron" decode -i ref_reset.ult -o ref_reset 2> /dev/null
+  "$ultron" decode -i reset.ult -o reset 2> /dev/null
+  same_frames ref_reset reset
+fi
+
 step "--from-segment on a stream starts at segment 2 (frame 10)"
 "$ultron" decode -i - -o from2 --from-segment 2 < ref.ult 2> /dev/null
 [ "$(ls from2 | head -1)" = frame_00010.ply ] && [ "$(ls from2 | wc -l)" = 14 ] || fail "from-segment 2: $(ls from2)"
