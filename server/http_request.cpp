@@ -21,7 +21,7 @@ struct RequestParser::Impl {
   bool finished = false;  // a request that closes the connection was returned: nothing more is parsed
   bool in_value = false;
   size_t header_bytes = 0;
-  int limit_status = 0;  // set by a callback that refused: 414 or 431
+  int limit_status = 0;  // set by a callback that refused: 400 (version), 414 or 431
   std::string limit_error;
 
   static Impl* of(llhttp_t* p) { return static_cast<Impl*>(p->data); }
@@ -70,11 +70,15 @@ struct RequestParser::Impl {
   static int on_headers_complete(llhttp_t* p) {
     Impl* m = of(p);
     HttpRequest& r = m->req;
+    // llhttp also takes HTTP/0.9 (a request line without a version) and
+    // HTTP/2.0; we speak 1.0 and 1.1 only, and answering those with a 1.x
+    // head would be a reply their client cannot read.
+    if (llhttp_get_http_major(p) != 1) return m->refuse(400, "bad request: HTTP/1.0 or HTTP/1.1 only");
     const auto method = static_cast<llhttp_method_t>(llhttp_get_method(p));
     r.method = llhttp_method_name(method);
     r.get_or_head = method == HTTP_GET || method == HTTP_HEAD;
     r.head = method == HTTP_HEAD;
-    r.http_minor = llhttp_get_http_major(p) == 1 ? llhttp_get_http_minor(p) : 0;
+    r.http_minor = llhttp_get_http_minor(p);
     r.keep_alive = llhttp_should_keep_alive(p) != 0;
     r.has_body = (p->flags & F_CHUNKED) != 0 || ((p->flags & F_CONTENT_LENGTH) != 0 && p->content_length > 0);
     // Nothing to read after these: stop here, the caller answers and closes.
@@ -128,7 +132,8 @@ RequestParser::Outcome RequestParser::feed(const char* data, size_t size) {
   }
   out.state = State::kError;
   out.consumed = size;
-  if (err == HPE_USER && m.limit_status != 0) {
+  // A callback that refused: HPE_USER, or from on_headers_complete HPE_CB_HEADERS_COMPLETE.
+  if (m.limit_status != 0) {
     out.error_status = m.limit_status;
     out.error = m.limit_error;
   } else {

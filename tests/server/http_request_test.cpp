@@ -111,6 +111,18 @@ TEST(HttpRequest, Limits) {
   EXPECT_EQ(parse(many + "\r\n", 64, lim).error_status, 431);
 }
 
+// llhttp takes a request line without a version as HTTP/0.9, and HTTP/2.0
+// too; answered with a 1.x head, neither client could read the reply.
+TEST(HttpRequest, OtherVersionsAre400) {
+  for (const char* bad : {"GET /x.ult\r\n\r\n", "GET /x.ult HTTP/0.9\r\n\r\n", "GET /x.ult HTTP/2.0\r\n\r\n"}) {
+    for (size_t step : {size_t{1}, size_t{64}}) {
+      const Parsed p = parse(bad, step);
+      EXPECT_TRUE(p.requests.empty()) << bad;
+      EXPECT_EQ(p.error_status, 400) << bad;
+    }
+  }
+}
+
 TEST(HttpRequest, GarbageIs400) {
   for (const char* bad : {"\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03", "GET / HTTP/9.9\r\n\r\n", "GET\r\n\r\n",
                           "GET / HTTP/1.1\r\nBad Header\r\n\r\n", "GET / HTTP/1.1\r\nContent-Length: x\r\n\r\n"}) {
