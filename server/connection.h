@@ -46,6 +46,10 @@ class Connection final : public LiveWaiter {
   enum class AfterWrite { kPump, kEnd, kLinger };
 
   struct Active {
+    // User-provided: clang does not see a nested struct with member
+    // initializers as default-constructible before the enclosing class is
+    // complete, so std::optional<Active>::emplace() would not compile.
+    Active() {}
     LogLine log;
     uint64_t start_ns = 0;
     ResponsePlan plan;
