@@ -2,6 +2,7 @@
 
 #include <llhttp.h>
 
+#include <algorithm>
 #include <cctype>
 
 namespace ultron::server {
@@ -53,13 +54,18 @@ struct RequestParser::Impl {
   static int on_header_field(llhttp_t* p, const char* at, size_t n) {
     Impl* m = of(p);
     if (m->in_value || m->req.headers.empty()) {
-      if (m->req.headers.size() >= m->limits.max_headers) return m->refuse(431, "too many request headers");
       m->req.headers.emplace_back();
       m->in_value = false;
     }
     for (size_t i = 0; i < n; ++i)
       m->req.headers.back().first += static_cast<char>(std::tolower(static_cast<unsigned char>(at[i])));
     return m->count_header_bytes(n);
+  }
+  // At the end of a name, not at its first bytes: llhttp has checked the
+  // whole name then, so a bad byte in it is a 400 however the name arrived.
+  static int on_header_field_complete(llhttp_t* p) {
+    Impl* m = of(p);
+    return m->req.headers.size() > m->limits.max_headers ? m->refuse(431, "too many request headers") : HPE_OK;
   }
   static int on_header_value(llhttp_t* p, const char* at, size_t n) {
     Impl* m = of(p);
@@ -98,6 +104,7 @@ RequestParser::RequestParser(RequestLimits limits) : impl_(std::make_unique<Impl
   m.settings.on_message_begin = Impl::on_message_begin;
   m.settings.on_url = Impl::on_url;
   m.settings.on_header_field = Impl::on_header_field;
+  m.settings.on_header_field_complete = Impl::on_header_field_complete;
   m.settings.on_header_value = Impl::on_header_value;
   m.settings.on_headers_complete = Impl::on_headers_complete;
   m.settings.on_message_complete = Impl::on_message_complete;
@@ -115,7 +122,20 @@ RequestParser::Outcome RequestParser::feed(const char* data, size_t size) {
     return out;
   }
   if (size == 0) return out;
-  const llhttp_errno_t err = llhttp_execute(&m.parser, data, size);
+  // llhttp hands us a span (the target, a header) when it ends or when the
+  // bytes it was given do, and checks each byte before. Given at most one
+  // byte more than the byte limits have room for, a span crosses a limit
+  // only at the last byte of a call, so the refusal comes at the byte that
+  // crosses it and a bad byte after it is never looked at: the same answer
+  // (414/431 or 400) however the client's bytes were split.
+  llhttp_errno_t err = HPE_OK;
+  for (size_t done = 0; done < size && err == HPE_OK;) {
+    const size_t room = std::min(m.limits.max_target - std::min(m.req.target.size(), m.limits.max_target),
+                                 m.limits.max_header_bytes - std::min(m.header_bytes, m.limits.max_header_bytes));
+    const size_t n = std::min(size - done, room + 1);
+    err = llhttp_execute(&m.parser, data + done, n);
+    done += n;
+  }
   if (err == HPE_OK) {
     out.consumed = size;
     return out;

@@ -111,6 +111,30 @@ TEST(HttpRequest, Limits) {
   EXPECT_EQ(parse(many + "\r\n", 64, lim).error_status, 431);
 }
 
+// A request both over a limit and malformed gets one answer whatever the
+// split: 414/431 when the limit is crossed before the bad byte, 400 when the
+// bad byte comes first (llhttp checks a span before it hands it over, so a
+// one-shot feed used to see the bad byte first and a bytewise one the limit).
+TEST(HttpRequest, LimitOrBadByteWhateverTheSplit) {
+  RequestLimits lim;
+  lim.max_target = 64;
+  lim.max_header_bytes = 128;
+  lim.max_headers = 4;
+  std::string many = "GET / HTTP/1.1\r\n";
+  for (int i = 0; i < 4; ++i) many += "H" + std::to_string(i) + ": v\r\n";
+  const std::pair<std::string, int> cases[] = {
+      {"GET /" + std::string(70, 'a') + "\x01 HTTP/1.1\r\n\r\n", 414},
+      {"GET /" + std::string(20, 'a') + "\x01" + std::string(70, 'a') + " HTTP/1.1\r\n\r\n", 400},
+      {"GET / HTTP/1.1\r\nX: " + std::string(200, 'v') + "\x01\r\n\r\n", 431},
+      {"GET / HTTP/1.1\r\nX: " + std::string(20, 'v') + "\x01" + std::string(200, 'v') + "\r\n\r\n", 400},
+      {many + "H4: v\r\n\r\n", 431},
+      {many + "H\x01: v\r\n\r\n", 400},
+  };
+  for (const auto& [text, status] : cases)
+    for (size_t step : {size_t{1}, size_t{2}, size_t{9}, size_t{50}, text.size()})
+      EXPECT_EQ(parse(text, step, lim).error_status, status) << step << ": " << text;
+}
+
 // llhttp takes a request line without a version as HTTP/0.9, and HTTP/2.0
 // too; answered with a 1.x head, neither client could read the reply.
 TEST(HttpRequest, OtherVersionsAre400) {
