@@ -22,10 +22,16 @@ struct RequestParser::Impl {
   bool finished = false;  // a request that closes the connection was returned: nothing more is parsed
   bool in_value = false;
   size_t header_bytes = 0;
-  int limit_status = 0;  // set by a callback that refused: 400 (version), 414 or 431
+  int limit_status = 0;  // set by a callback that refused: 400 (version, header name), 414 or 431
   std::string limit_error;
 
   static Impl* of(llhttp_t* p) { return static_cast<Impl*>(p->data); }
+
+  // tchar (RFC 9110 §5.6.2).
+  static bool is_token_char(char c) {
+    return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+           std::string_view("!#$%&'*+-.^_`|~").find(c) != std::string_view::npos;
+  }
 
   int refuse(int status, const char* why) {
     limit_status = status;
@@ -63,8 +69,14 @@ struct RequestParser::Impl {
   }
   // At the end of a name, not at its first bytes: llhttp has checked the
   // whole name then, so a bad byte in it is a 400 however the name arrived.
+  // A name is a token (RFC 9110 §5.1): llhttp lets in spaces ("Bad Name: v",
+  // "Range : bytes=0-9", which RFC 9112 §5.1 says to refuse with 400, as a
+  // proxy may read it as Range) and an empty name (": v").
   static int on_header_field_complete(llhttp_t* p) {
     Impl* m = of(p);
+    if (m->req.headers.empty() || m->req.headers.back().first.empty() ||
+        !std::all_of(m->req.headers.back().first.begin(), m->req.headers.back().first.end(), is_token_char))
+      return m->refuse(400, "bad request: a header name that is not a token");
     return m->req.headers.size() > m->limits.max_headers ? m->refuse(431, "too many request headers") : HPE_OK;
   }
   static int on_header_value(llhttp_t* p, const char* at, size_t n) {

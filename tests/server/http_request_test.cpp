@@ -147,6 +147,21 @@ TEST(HttpRequest, OtherVersionsAre400) {
   }
 }
 
+// llhttp lets spaces and empty names through; a name must be a token.
+TEST(HttpRequest, HeaderNamesAreTokens) {
+  for (const char* bad : {"GET / HTTP/1.1\r\nBad Name: v\r\n\r\n", "GET / HTTP/1.1\r\nRange : bytes=0-9\r\n\r\n",
+                          "GET / HTTP/1.1\r\n: v\r\n\r\n", "GET / HTTP/1.1\r\nHost: h\r\n: v\r\n\r\n"}) {
+    for (size_t step : {size_t{1}, size_t{64}}) {
+      const Parsed p = parse(bad, step);
+      EXPECT_TRUE(p.requests.empty()) << bad;
+      EXPECT_EQ(p.error_status, 400) << bad;
+    }
+  }
+  const Parsed p = parse("GET / HTTP/1.1\r\nX-Ok_1.2~!#$%&'*+^`|: v\r\n\r\n", 3);
+  ASSERT_EQ(p.requests.size(), 1u);
+  EXPECT_EQ(p.requests[0].headers[0].first, "x-ok_1.2~!#$%&'*+^`|");
+}
+
 TEST(HttpRequest, GarbageIs400) {
   for (const char* bad : {"\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03", "GET / HTTP/9.9\r\n\r\n", "GET\r\n\r\n",
                           "GET / HTTP/1.1\r\nBad Header\r\n\r\n", "GET / HTTP/1.1\r\nContent-Length: x\r\n\r\n"}) {
