@@ -53,4 +53,12 @@ ultron_fuzz_target(demuxer DICT ult LIBS ultron_container)
 ultron_fuzz_target(segment_decoder DICT segment LIBS ultron_codec)
 ultron_fuzz_target(ult_decode DICT ult LIBS ultron_decoder)
 ultron_fuzz_target(roundtrip LIBS ultron_codec)
-# TODO(server branch): ultron_fuzz_target(http_request DICT http LIBS ultron_server)
+# The server's request handling. Fuzzing builds configure without the server
+# (-DULTRON_SERVER=OFF): its library is added here, out of `all`, so only what
+# fuzz_http_request links is built (not the ultron-server executable).
+if(ULTRON_FUZZ AND NOT TARGET ultron_server_core AND EXISTS ${CMAKE_SOURCE_DIR}/server/CMakeLists.txt)
+  add_subdirectory(${CMAKE_SOURCE_DIR}/server ${CMAKE_BINARY_DIR}/server EXCLUDE_FROM_ALL)
+endif()
+if(TARGET ultron_server_core)
+  ultron_fuzz_target(http_request DICT http LIBS ultron_server_core)
+endif()

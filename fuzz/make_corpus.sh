@@ -12,7 +12,7 @@ ultron=${1:-$here/../build/bin/ultron}
 [ -x "$ultron" ] || { echo "make_corpus: no ultron binary at $ultron (build first)" >&2; exit 1; }
 ultron=$(cd "$(dirname "$ultron")" && pwd)/$(basename "$ultron")
 corpus=$here/corpus
-targets="ply ply_stream obj container_reader demuxer segment_decoder ult_decode roundtrip"
+targets="ply ply_stream obj container_reader demuxer segment_decoder ult_decode roundtrip http_request"
 for t in $targets; do
   mkdir -p "$corpus/$t"
   rm -f "$corpus/$t"/seed-*
@@ -190,6 +190,63 @@ import os, random, sys
 for k, n in enumerate([16, 64, 200, 600, 1500, 4000]):
     r = random.Random(k)
     open(os.path.join(sys.argv[1], "seed-random-%d" % k), "wb").write(bytes(r.randrange(256) for _ in range(n)))
+PY
+# HTTP requests to ultron-server: as curl 7.88 and `ultron decode -i http://...`
+# sent them (recorded), pipelined and kept alive, and the bad ones the server
+# must refuse. Three bytes first (the largest piece, a 16-bit seed of the piece
+# sizes); the names are those of fuzz_http_request's catalogue.
+python3 - "$corpus/http_request" << 'PY'
+import os, sys
+out = sys.argv[1]
+def seed(name, prefix, *requests):
+    data = bytes(prefix) + b"".join(r if isinstance(r, bytes) else r.encode() for r in requests)
+    assert len(data) <= 65536, name
+    open(os.path.join(out, "seed-" + name), "wb").write(data)
+curl = "Host: 127.0.0.1:8080\r\nUser-Agent: curl/7.88.1\r\nAccept: */*\r\n"
+ultron = "Host: 127.0.0.1:8080\r\nUser-Agent: ultron\r\nConnection: close\r\n"
+seed("curl-get", [9, 0, 0], "GET /a.ult HTTP/1.1\r\n" + curl + "\r\n")
+seed("curl-head", [0, 7, 0], "HEAD /sub/b.ult HTTP/1.1\r\n" + curl + "\r\n")
+seed("curl-range", [2, 3, 0], "GET /a.ult HTTP/1.1\r\n" + curl + "Range: bytes=0-99\r\n\r\n")
+seed("curl-http10-from-segment", [4, 1, 1], "GET /a.ult?from_segment=1 HTTP/1.0\r\n" + curl + "\r\n")
+seed("decoder-index", [8, 0, 0], "GET /a.ult/index.json HTTP/1.1\r\n" + ultron + "\r\n")
+seed("decoder-footer", [1, 9, 0], "GET /sub/deep/c.ult HTTP/1.1\r\n" + ultron + "Range: bytes=-32\r\n\r\n")
+seed("ranges-kept-alive", [5, 2, 0],
+     "GET /a.ult HTTP/1.1\r\nHost: h\r\nRange: bytes=100-\r\n\r\n",
+     "GET /a.ult HTTP/1.1\r\nHost: h\r\nRange: bytes=99999-\r\n\r\n",
+     "GET /a.ult HTTP/1.1\r\nHost: h\r\nRange: bytes=0-1,5-6\r\n\r\n",
+     "GET /empty.ult HTTP/1.1\r\nHost: h\r\nRange: bytes=0-0\r\n\r\n",
+     "GET /a.ult HTTP/1.1\r\nHost: h\r\nRange: bytes=0-9\r\nIf-Range: \"other\"\r\n\r\n",
+     "HEAD /raw.ult HTTP/1.1\r\nHost: h\r\nRange: bytes=10-20\r\nConnection: close\r\n\r\n")
+seed("pipelined", [3, 5, 0],
+     "GET /a.ult/index.json HTTP/1.1\r\nHost: h\r\n\r\n"
+     "HEAD /a.ult HTTP/1.1\r\nHost: h\r\n\r\n"
+     "GET /missing.ult HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n")
+seed("keep-alive-http10", [6, 0, 1],
+     "GET /alias.ult HTTP/1.0\r\nConnection: keep-alive\r\n\r\n", "GET /open.ult/index.json HTTP/1.0\r\n\r\n")
+seed("splices", [7, 4, 0],
+     "GET /a.ult?from_segment=latest HTTP/1.1\r\nHost: h\r\n\r\n",
+     "GET /sub/deep/c.ult?segments=1:2&x=1 HTTP/1.1\r\nHost: h\r\n\r\n",
+     "GET /open.ult?segments=1: HTTP/1.1\r\nHost: h\r\n\r\n",
+     "GET /a.ult?from_segment=9 HTTP/1.1\r\nHost: h\r\n\r\n",
+     "GET /a.ult?from_segment=x HTTP/1.1\r\nHost: h\r\n\r\n",
+     "GET /raw.ult/index.json HTTP/1.1\r\nHost: h\r\nIf-None-Match: *\r\n\r\n")
+seed("traversal", [2, 8, 0], *["GET %s HTTP/1.1\r\nHost: h\r\n\r\n" % t for t in [
+     "/../outside/secret.ult", "/%2e%2e/outside/secret.ult", "/%2E%2E/outside/secret.ult", "/sub/../a.ult",
+     "/sub/%2e%2e/a.ult", "//a.ult", "/..%2foutside/secret.ult", "/..%5coutside/secret.ult", "/sub\\..\\a.ult",
+     "/a.ult%00", "/a.ult%00.txt", "/escape.ult", "/linked/secret.ult", "/notes.txt", "/.hidden.ult",
+     "/%252e%252e/outside/secret.ult", "/sub", "/", "/a.ul", "/A.ULT", "http://h/a.ult", "*"]])
+seed("oversized-header", [9, 1, 0], "GET /a.ult HTTP/1.1\r\nHost: h\r\nX-Big: " + "a" * 20000 + "\r\n\r\n")
+seed("oversized-target", [8, 2, 0], "GET /" + "a" * 9000 + ".ult HTTP/1.1\r\nHost: h\r\n\r\n")
+seed("header-flood", [6, 6, 0],
+     "GET /a.ult HTTP/1.1\r\n" + "".join("X-H%d: v\r\n" % i for i in range(120)) + "\r\n")
+seed("bodies", [1, 1, 0], "GET /a.ult HTTP/1.1\r\nHost: h\r\nTransfer-Encoding: chunked\r\n\r\n5\r\nhello\r\n0\r\n\r\n")
+seed("post", [2, 2, 0], "POST /a.ult HTTP/1.1\r\nHost: h\r\nContent-Length: 5\r\n\r\nhello")
+seed("bad-request-lines", [0, 3, 0], "GET /a.ult\r\n\r\n")
+seed("bad-version", [3, 0, 0], "GET /a.ult HTTP/9.9\r\nHost: h\r\n\r\n")
+seed("bare-lf", [4, 4, 0], "GET /a.ult HTTP/1.1\nHost: h\n\n")
+seed("nul-in-target", [5, 5, 0], b"GET /a\x00.ult HTTP/1.1\r\nHost: h\r\n\r\n")
+seed("tls-hello", [9, 9, 0], b"\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03" + bytes(range(32)))
+seed("partial", [0, 0, 0], "GET /a.ult HTTP/1.1\r\nHost: h\r\nRan")
 PY
 for t in $targets; do
   echo "make_corpus: $t: $(ls "$corpus/$t" | wc -l) files, $(du -sk "$corpus/$t" | cut -f1) KiB"
