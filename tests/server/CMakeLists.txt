@@ -21,3 +21,20 @@ if(ULTRON_ENCODER)
     set_tests_properties(server_${t} PROPERTIES TIMEOUT 120)
   endforeach()
 endif()
+
+# Abusive clients (no encoder needed: the files are plain bytes). 3000
+# connect/close cycles; VmRSS may grow by 1 MiB over them (measured: 0 kB;
+# one leaked connection per cycle, over 2 kB each, would be 6 MB). Sanitizer
+# builds hold up to 8 MB of freed memory in ASan's quarantine (the script
+# sets its size) and their leak check runs when the server exits: 12 MiB there
+# (measured: 600 kB).
+set(abuse_cycles 3000)
+if(ULTRON_SANITIZE)
+  set(abuse_rss_kb 12288)
+else()
+  set(abuse_rss_kb 1024)
+endif()
+add_test(NAME server_abuse
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server_abuse_test.sh $<TARGET_FILE:ultron-server>
+                 ${CMAKE_CURRENT_BINARY_DIR}/work/abuse ${abuse_cycles} ${abuse_rss_kb})
+set_tests_properties(server_abuse PROPERTIES TIMEOUT 120)
