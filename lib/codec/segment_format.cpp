@@ -1,6 +1,7 @@
 #include "segment_format.h"
 
 #include <cmath>
+#include <cstdint>
 
 #include "position_coder.h"
 
@@ -98,7 +99,11 @@ Status parse_segment(const uint8_t* data, size_t size, SegmentHeader* h, Segment
       p.state_margin = margin;
       for (int c = 0; c < 3; ++c) {
         for (int j = 0; j < kFeatures; ++j) {
-          const int64_t w = previous.weights[c][j] + r.svarint();
+          // Both weights lie in [-kMaxWeight, kMaxWeight]: a larger step is
+          // corrupt, and is refused before the sum could overflow.
+          const int64_t step = r.svarint();
+          const int64_t w = (step < -2 * int64_t(kMaxWeight) || step > 2 * int64_t(kMaxWeight)) ? INT64_MAX
+                                                                                                 : previous.weights[c][j] + step;
           if (r.ok() && (w < -kMaxWeight || w > kMaxWeight)) return corrupt("segment payload: predictor weight out of range");
           p.weights[c][j] = static_cast<int32_t>(w);
         }
