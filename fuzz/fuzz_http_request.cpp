@@ -44,10 +44,12 @@ using namespace ultron::server;
 
 namespace {
 
-// ---- the catalogue: built once, removed at exit.
+// ---- the catalogue: built once; its directory is removed as soon as every
+// file is open (libFuzzer leaves with _Exit, so an exit handler would not
+// run), and the server serves through the open descriptors.
 
 struct Fixture {
-  std::string dir;                                  // temporary; root/ and outside/ in it
+  std::string dir;                                  // temporary (removed once built); root/ and outside/ in it
   Catalogue catalogue;
   std::set<std::string> names;                      // what the scan listed
   std::set<std::pair<uint64_t, uint64_t>> inside;   // dev, inode of the regular files under root/
@@ -85,11 +87,6 @@ void write_text(const std::string& path, const std::string& text) {
 }
 
 Fixture* the_fixture = nullptr;  // never freed: it lives as long as the process
-
-void remove_fixture() {
-  std::error_code ec;
-  std::filesystem::remove_all(the_fixture->dir, ec);
-}
 
 Fixture& fixture() {
   if (the_fixture) return *the_fixture;
@@ -129,8 +126,10 @@ Fixture& fixture() {
     const std::set<std::string> want = {"a.ult", "alias.ult", "empty.ult", "open.ult", "raw.ult", "sub/b.ult",
                                         "sub/deep/c.ult"};
     FUZZ_CHECK(x->names == want, "the catalogue is not the one the fixture made");
+    for (const std::string& n : x->names) FUZZ_CHECK(x->catalogue.find(n)->stat().ok(), n);  // opens it
+    std::error_code ec;
+    std::filesystem::remove_all(x->dir, ec);
     the_fixture = x;
-    std::atexit(remove_fixture);
   }
   return *the_fixture;
 }
