@@ -102,7 +102,7 @@ for cut in sorted(cuts):
             if k in labels:
                 label += f" at byte {o}"
             what = f"{label}: incomplete chunk ({cut - o} of {s} bytes)"
-        want = (1, [f"ultron: {name}: byte {o}: {what}; the file ends at byte {cut}",
+        want = (1, [f"ultron: {name}: {what}; the file ends at byte {cut}",
                     f"ultron decode: wrote {len(written)} frames to out"])
     expect(name, rc, err, *want, "decode")
     if cut in boundaries or cut - 1 in boundaries:
@@ -123,7 +123,7 @@ cases = {
     "flip_shdr": (flipped(shdr, 10), (1, ["ultron: stream header at byte 8: checksum mismatch"]), [],
                   (1, [], ["ultron: flip_shdr.ult: stream header at byte 8: checksum mismatch"])),
     "flip_meta": (flipped(meta, 2),
-                  (1, [f"ultron: flip_meta.ult: byte {meta[0]}: metadata at byte {meta[0]}: checksum mismatch; "
+                  (1, [f"ultron: flip_meta.ult: metadata at byte {meta[0]}: checksum mismatch; "
                        f"bytes {meta[0]}-{meta[0] + meta[1] - 1} skipped", "ultron decode: wrote 8 frames to out"]),
                   frames(0, 1, 2),
                   (1, [f"flip_meta.ult: metadata at byte {meta[0]}: checksum mismatch; bytes {meta[0]}-{meta[0] + meta[1] - 1} skipped"], [])),
@@ -132,15 +132,15 @@ cases = {
                   frames(0, 2),
                   (1, [f"flip_segm.ult: segment 1 at byte {s1}: checksum mismatch; bytes {s1}-{s1 + segs[1][1] - 1} skipped"], [])),
     "flip_sidx": (flipped(sidx, 20),
-                  (1, [f"ultron: flip_sidx.ult: byte {sidx[0]}: index at byte {sidx[0]}: checksum mismatch; bytes {sidx[0]}-{foot[0] - 1} skipped",
-                       f"ultron: flip_sidx.ult: byte {foot[0]}: footer at byte {foot[0]}: points to byte {sidx[0]}, which is not an index chunk just before it",
+                  (1, [f"ultron: flip_sidx.ult: index at byte {sidx[0]}: checksum mismatch; bytes {sidx[0]}-{foot[0] - 1} skipped",
+                       f"ultron: flip_sidx.ult: footer at byte {foot[0]}: points to byte {sidx[0]}, which is not an index chunk just before it",
                        "ultron decode: wrote 8 frames to out"]),
                   frames(0, 1, 2),
                   (1, [f"flip_sidx.ult: index at byte {sidx[0]}: checksum mismatch; bytes {sidx[0]}-{foot[0] - 1} skipped",
                        f"flip_sidx.ult: footer at byte {foot[0]}: points to byte {sidx[0]}, which is not an index chunk just before it",
                        "flip_sidx.ult: no valid index and footer (the writer did not close it); --repair adds them"], [])),
     "flip_foot": (flipped(foot, 3),
-                  (1, [f"ultron: flip_foot.ult: byte {foot[0]}: footer at byte {foot[0]}: checksum mismatch; the file ends at byte {len(a)}",
+                  (1, [f"ultron: flip_foot.ult: footer at byte {foot[0]}: checksum mismatch; the file ends at byte {len(a)}",
                        "ultron decode: wrote 8 frames to out"]),
                   frames(0, 1, 2),
                   (1, [f"flip_foot.ult: footer at byte {foot[0]}: checksum mismatch; the file ends at byte {len(a)}",
@@ -171,14 +171,14 @@ huge = {
         (1, ["ultron: stream header at byte 8: codec config size 4294967295 exceeds the limit 16777216"]), [],
         (1, [], ["ultron: huge_config_size.ult: stream header at byte 8: codec config size 4294967295 exceeds the limit 16777216"])),
     "huge_index_count": (forged([(sidx[0] + 8, b"\xff\xff\xff\xff\x0f")], [sidx[0]]),
-        (1, [f"ultron: huge_index_count.ult: byte {sidx[0]}: index at byte {sidx[0]}: entry count 68719476735 exceeds the limit 4294967296",
-             f"ultron: huge_index_count.ult: byte {foot[0]}: footer at byte {foot[0]}: points to byte {sidx[0]}, which is not an index chunk just before it",
+        (1, [f"ultron: huge_index_count.ult: index at byte {sidx[0]}: entry count 68719476735 exceeds the limit 4294967296",
+             f"ultron: huge_index_count.ult: footer at byte {foot[0]}: points to byte {sidx[0]}, which is not an index chunk just before it",
              "ultron decode: wrote 8 frames to out"]), frames(0, 1, 2),
         (1, [f"huge_index_count.ult: index at byte {sidx[0]}: entry count 68719476735 exceeds the limit 4294967296",
              f"huge_index_count.ult: footer at byte {foot[0]}: points to byte {sidx[0]}, which is not an index chunk just before it",
              "huge_index_count.ult: no valid index and footer (the writer did not close it); --repair adds them"], [])),
     "footer_outside": (forged([(foot[0] + 8, u64(10**12))], [foot[0]]),
-        (1, [f"ultron: footer_outside.ult: byte {foot[0]}: footer at byte {foot[0]}: points to byte 1000000000000, which is not an index chunk just before it",
+        (1, [f"ultron: footer_outside.ult: footer at byte {foot[0]}: points to byte 1000000000000, which is not an index chunk just before it",
              "ultron decode: wrote 8 frames to out"]), frames(0, 1, 2),
         (1, [f"footer_outside.ult: footer at byte {foot[0]}: points to byte 1000000000000, which is not an index chunk just before it",
              "footer_outside.ult: no valid index and footer (the writer did not close it); --repair adds them"], [])),
@@ -202,8 +202,8 @@ cases["unknown_critical"] = (a[:s1] + critical + a[s1:],
     (1, [], [f"ultron: unknown_critical.ult: chunk 'XBAD' at byte {s1}: unknown critical chunk (a later version of the format; it cannot be skipped)"]),
     [s1])
 cases["concatenated"] = (a + a,
-    (1, [f"ultron: concatenated.ult: byte {2 * len(a) - 32}: footer at byte {2 * len(a) - 32}: points to byte {sidx[0]}, where no index chunk ends at the footer; the segments were found by scanning",
-         f"ultron: concatenated.ult: byte {len(a)}: another stream begins at byte {len(a)} (concatenated files): only the first is read",
+    (1, [f"ultron: concatenated.ult: footer at byte {2 * len(a) - 32}: points to byte {sidx[0]}, where no index chunk ends at the footer; the segments were found by scanning",
+         f"ultron: concatenated.ult: another stream begins at byte {len(a)} (concatenated files): only the first is read",
          "ultron decode: wrote 8 frames to out"]), frames(0, 1, 2),
     (1, [f"concatenated.ult: another stream begins at byte {len(a)} (concatenated files): only the first is read",
          "concatenated.ult: no valid index and footer (the writer did not close it); --repair adds them"], []))
@@ -237,6 +237,20 @@ rc, err, written = decode("huge_frame_count.ult", via_stdin=True)
 expect("huge_frame_count.ult (stdin)", rc, err, 1,
        [f"ultron: stdin: segment 1 at byte {s1}: frame count 4294967295 exceeds the limit 1048576 (segment skipped)",
         "ultron decode: wrote 5 frames to out"], "decode")
+# Two streams on a pipe (format-spec/ult.md §14, chained streams): every frame
+# of both, the second stream's numbered after the first's, not over them.
+shutil.rmtree("out", ignore_errors=True)
+with open("concatenated.ult", "rb") as f:
+    rc, _, err = run("decode", "-i", "-", "-o", "out", stdin=f)
+n = len(os.listdir("intact"))
+expect("concatenated.ult (stdin)", rc, err, 0,
+       [f"ultron decode: another stream begins (chained streams): its frame 0 is frame {n} here",
+        f"ultron decode: wrote {2 * n} frames to out"], "decode")
+written = sorted(os.listdir("out"))
+check(written == ["frame_%05d.ply" % i for i in range(2 * n)], f"concatenated.ult (stdin): wrote {written}")
+for i in range(min(len(written), 2 * n)):
+    check(open("out/" + written[i], "rb").read() == open("intact/frame_%05d.ply" % (i % n), "rb").read(),
+          f"concatenated.ult (stdin): {written[i]} is not intact frame {i % n}")
 
 print("%d truncations and %d damaged files checked" % (len(cuts), len(cases)))
 sys.exit(1 if failures else 0)

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <optional>
 #include <thread>
 
 #include "cli_util.h"
@@ -47,9 +48,21 @@ struct Writer {
   const Selection& selection;
   uint64_t written = 0;
   Status first_problem;
+  // Chained streams (`cat a.ult b.ult |`) each number their frames from 0: a
+  // frame number that goes back starts a new stream, whose frames follow the
+  // last one written rather than overwrite the first stream's.
+  std::optional<uint64_t> last_index;
+  uint64_t offset = 0;
   Status write(const DecodedFrame& f) {
-    if (!selection.frames.contains(f.index)) return ok_status();
-    ULTRON_RETURN_IF_ERROR(sink.write(f.index, f.mesh, f.time_seconds));
+    if (last_index && f.index + offset <= *last_index) {
+      offset = *last_index + 1 - f.index;
+      std::fprintf(stderr, "ultron decode: another stream begins (chained streams): its frame %llu is frame %llu here\n",
+                   static_cast<unsigned long long>(f.index), static_cast<unsigned long long>(f.index + offset));
+    }
+    const uint64_t index = f.index + offset;
+    last_index = index;
+    if (!selection.frames.contains(index)) return ok_status();
+    ULTRON_RETURN_IF_ERROR(sink.write(index, f.mesh, f.time_seconds));
     ++written;
     return ok_status();
   }
@@ -63,8 +76,11 @@ int decode_file(const DecodeOptions& o, Writer& w) {
   DecoderOptions options;
   auto reader = SegmentReader::open(o.input, options);
   if (!reader.ok()) return report(reader.status());
-  for (const ChunkProblem& p : (*reader)->container().problems())
-    w.problem(corrupt(o.input + ": byte " + std::to_string(p.offset) + ": " + p.message));
+  for (const ChunkProblem& p : (*reader)->container().problems()) {
+    // Most problems name their byte already; the others get it in front.
+    const std::string at = "byte " + std::to_string(p.offset);
+    w.problem(corrupt(o.input + ": " + (p.message.find(at) == std::string::npos ? at + ": " : "") + p.message));
+  }
   const auto& segs = (*reader)->container().segments();
   for (size_t i = 0; i < segs.size(); ++i) {
     if (!w.selection.wants_segment(segs[i].number, segs[i].first_frame, segs[i].frame_count)) continue;
@@ -204,7 +220,7 @@ int run_decode(const DecodeOptions& o) {
   sink_options.ascii = o.ascii;
   auto sink = open_frame_sink(o.output, sink_options);
   if (!sink.ok()) return report(sink.status());
-  Writer w{**sink, sel, 0, ok_status()};
+  Writer w{**sink, sel, 0, ok_status(), std::nullopt, 0};
   const bool streaming = o.input == "-" || o.follow;
   const int code = is_http_url(o.input) ? decode_http(o, w) : streaming ? decode_stream(o, w) : decode_file(o, w);
   if (code != 0) return code;

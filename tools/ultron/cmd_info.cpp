@@ -153,7 +153,7 @@ void print_text(const InfoOptions& o, const UltReader& r, const std::vector<Segm
   if (bad == 0)
     std::printf("; checksums ok\n");
   else
-    std::printf("; %zu segment(s) fail their checksum\n", bad);
+    std::printf("; %zu segment(s) fail their checks (see above)\n", bad);
   for (const ChunkProblem& p : r.problems()) std::printf("problem: %s\n", p.message.c_str());
 }
 
