@@ -40,7 +40,7 @@ struct Demuxer::Impl {
 
   // Resynchronisation after the bad chunk at bad_at.
   uint64_t bad_at = 0, candidate = 0;
-  uint64_t resync_hashed = 0;  // bytes hashed since bad_at (ult::resync_hash_allowance)
+  uint64_t resync_hashed = 0;  // bytes every resynchronisation so far has hashed (ult::resync_hash_allowance)
   std::string bad_what;
   bool bad_incomplete = false;
 
@@ -85,7 +85,6 @@ struct Demuxer::Impl {
     bad_what = std::move(what);
     bad_incomplete = incomplete;
     candidate = chunk_at + 1;
-    resync_hashed = 0;
   }
 
   Status process(bool eof);
@@ -212,7 +211,7 @@ void Demuxer::Impl::resync(bool eof, bool* progress) {
       outcome = Outcome::kWait;
       break;
     }
-    if (resync_hashed + h.total() > ult::resync_hash_allowance(bad_at, candidate)) continue;
+    if (resync_hashed + h.total() > ult::resync_hash_allowance(candidate)) continue;
     resync_hashed += h.total();
     if (ult::checksum_matches(p, h.total())) {
       outcome = Outcome::kFound;

@@ -54,14 +54,15 @@ inline uint64_t load_u64(const uint8_t* p) {
 
 // Resynchronisation hashes every candidate chunk it meets. Bytes crafted so
 // that candidates follow each other every few bytes, each claiming a long
-// chunk, make that quadratic (1 MB of them: 12 s, 10 MB a hundred times that). A
-// resync that started at `from` hashes at most this many bytes by the time it
-// reaches `at`: the largest chunk, plus 16 bytes per byte scanned. A candidate
-// past the allowance is skipped unhashed; damage alone never comes near it
-// (a candidate needs one of five type codes and a plausible length).
-inline uint64_t resync_hash_allowance(uint64_t from, uint64_t at) {
-  return uint64_t(kMaxChunkPayload) + kChunkOverhead + 16 * (at - from);
-}
+// chunk, make that quadratic (1 MB of them: 12 s, 10 MB a hundred times that).
+// The resynchronisations of one stream together hash at most this many bytes
+// by the time one reaches `at` (bytes from the start of the stream): the
+// largest chunk, plus 16 bytes per byte. Counted per stream, not per resync:
+// else every small valid chunk between two crafted runs would buy another
+// gigabyte. A candidate past the allowance is skipped unhashed; damage alone
+// never comes near it (a candidate needs one of five type codes and a
+// plausible length).
+inline uint64_t resync_hash_allowance(uint64_t at) { return uint64_t(kMaxChunkPayload) + kChunkOverhead + 16 * at; }
 
 // ---- chunk.cpp ----
 struct ChunkHeader {

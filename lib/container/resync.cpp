@@ -8,12 +8,12 @@
 
 namespace ultron::ult {
 
-Result<std::optional<uint64_t>> resync(const RandomAccess& src, const uint64_t from, const ContainerLimits& limits) {
+Result<std::optional<uint64_t>> resync(const RandomAccess& src, const uint64_t from, const ContainerLimits& limits,
+                                       uint64_t* hashed) {
   constexpr size_t kBlock = 1 << 16;
   const uint64_t size = src.size();
   std::vector<uint8_t> block;
   std::vector<uint8_t> chunk;  // one buffer for every candidate checked
-  uint64_t hashed = 0;
   for (uint64_t base = from; base < size && size - base >= kChunkHeaderSize; base += kBlock) {
     // Blocks overlap by a header, so no candidate straddles two of them unseen.
     const size_t n = static_cast<size_t>(std::min<uint64_t>(kBlock + kChunkHeaderSize - 1, size - base));
@@ -26,8 +26,8 @@ Result<std::optional<uint64_t>> resync(const RandomAccess& src, const uint64_t f
       if (is_signature(p)) return std::optional<uint64_t>(at);
       const ChunkHeader h = parse_chunk_header(p);
       if (h.total() > size - at) continue;
-      if (hashed + h.total() > resync_hash_allowance(from, at)) continue;
-      hashed += h.total();
+      if (*hashed + h.total() > resync_hash_allowance(at)) continue;
+      *hashed += h.total();
       if (chunk.size() < h.total()) chunk.resize(static_cast<size_t>(h.total()));
       ULTRON_RETURN_IF_ERROR(src.read(at, static_cast<size_t>(h.total()), chunk.data()));
       if (checksum_matches(chunk.data(), static_cast<size_t>(h.total()))) return std::optional<uint64_t>(at);

@@ -92,7 +92,7 @@ class Scanner {
   // The chunk at `at` is unusable: carry on at the next valid chunk, or stop
   // with an unusable tail (which a growing file may still complete).
   Result<bool> skip_bad(uint64_t at, const std::string& what, const std::string& reason) {
-    ULTRON_ASSIGN_OR_RETURN(const std::optional<uint64_t> next, resync(src_, at + 1, opt_.limits));
+    ULTRON_ASSIGN_OR_RETURN(const std::optional<uint64_t> next, resync(src_, at + 1, opt_.limits, &st_.resync_hashed));
     if (next) {
       problem(at,
               what + ": " + reason + "; bytes " + std::to_string(at) + "-" + std::to_string(*next - 1) + " skipped");

@@ -31,6 +31,7 @@ struct ScanState {
   std::vector<IndexEntry> index;
   bool footer_valid = false;  // a footer ends the file and points to an index that lists the chunks
   bool done = false;          // the footer or another stream was met: nothing after belongs to this one
+  uint64_t resync_hashed = 0;  // bytes every resynchronisation so far has hashed
 };
 
 struct ScanOptions {
@@ -46,7 +47,10 @@ Status scan_chunks(const RandomAccess& src, ScanState& st, const ScanOptions& op
 
 // The first offset >= from where a known chunk with a valid checksum, or a
 // signature, lies entirely within the file.
-Result<std::optional<uint64_t>> resync(const RandomAccess& src, uint64_t from, const ContainerLimits& limits);
+// `hashed`: the bytes earlier resynchronisations of the same file hashed
+// (resync_hash_allowance), updated.
+Result<std::optional<uint64_t>> resync(const RandomAccess& src, uint64_t from, const ContainerLimits& limits,
+                                       uint64_t* hashed);
 
 // What the footer at the end of a file says ("Footer" and "Using the index"
 // in format-spec/ult.md). kAbsent: the last bytes are not a footer (a live or
