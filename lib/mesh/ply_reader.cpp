@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include "ultron/ply.h"
@@ -30,6 +31,22 @@ size_t scalar_size(Scalar s) {
 }
 
 bool is_float(Scalar s) { return s == Scalar::kFloat32 || s == Scalar::kFloat64; }
+
+// The values an integer type holds: an ascii token outside them is not one
+// (and a face index of 2^63 would not even convert back from the double).
+bool fits(Scalar s, int64_t v) {
+  switch (s) {
+    case Scalar::kInt8: return v >= INT8_MIN && v <= INT8_MAX;
+    case Scalar::kUint8: return v >= 0 && v <= UINT8_MAX;
+    case Scalar::kInt16: return v >= INT16_MIN && v <= INT16_MAX;
+    case Scalar::kUint16: return v >= 0 && v <= UINT16_MAX;
+    case Scalar::kInt32: return v >= INT32_MIN && v <= INT32_MAX;
+    case Scalar::kUint32: return v >= 0 && v <= UINT32_MAX;
+    case Scalar::kFloat32:
+    case Scalar::kFloat64: return true;
+  }
+  return false;
+}
 
 bool parse_scalar_name(const std::string& name, Scalar* out) {
   static const struct {
@@ -311,6 +328,8 @@ Result<double> PlyStreamReader::Impl::read_value(Format format, Scalar type, con
     } else {
       int64_t iv = 0;
       r = std::from_chars(s, s + len, iv);
+      if (r.ec == std::errc() && r.ptr == s + len && !fits(type, iv))
+        return where(corrupt(std::string("number ") + std::string(s, len) + " in " + what + " does not fit its type"));
       v = static_cast<double>(iv);
     }
     if (r.ec != std::errc() || r.ptr != s + len)

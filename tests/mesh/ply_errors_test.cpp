@@ -54,6 +54,15 @@ TEST(PlyErrors, NegativeIndex) {
   expect_error(std::string(kHeader) + "0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n", ErrorCode::kCorrupt, "index -1 out of range");
 }
 
+// An ascii integer must fit its declared type: 2^63 - 1 as an int index read
+// as the double 2^63, whose conversion back to int64 is undefined.
+TEST(PlyErrors, AsciiIntegerOutsideItsType) {
+  expect_error(std::string(kHeader) + "0 0 0\n1 0 0\n0 1 0\n3 0 1 9223372036854775807\n", ErrorCode::kCorrupt,
+               "number 9223372036854775807 in face data does not fit its type");
+  expect_error(std::string(kHeader) + "0 0 0\n1 0 0\n0 1 0\n256 0 1 2\n", ErrorCode::kCorrupt, "number 256 in face data");
+  expect_error(std::string(kHeader) + "0 0 0\n1 0 0\n0 1 0\n3 0 1 4294967296\n", ErrorCode::kCorrupt, "does not fit");
+}
+
 TEST(PlyErrors, NanCoordinate) {
   expect_error(std::string(kHeader) + "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n", ErrorCode::kCorrupt, "vertex 1 has a non-finite");
 }
