@@ -251,6 +251,14 @@ check(written == ["frame_%05d.ply" % i for i in range(2 * n)], f"concatenated.ul
 for i in range(min(len(written), 2 * n)):
     check(open("out/" + written[i], "rb").read() == open("intact/frame_%05d.ply" % (i % n), "rb").read(),
           f"concatenated.ult (stdin): {written[i]} is not intact frame {i % n}")
+# A frame selection counts the numbers written: across the boundary.
+shutil.rmtree("out", ignore_errors=True)
+with open("concatenated.ult", "rb") as f:
+    rc, _, err = run("decode", "-i", "-", "-o", "out", "--frames", f"{n - 1}:{n}", stdin=f)
+check(rc == 0 and sorted(os.listdir("out")) == ["frame_%05d.ply" % (n - 1), "frame_%05d.ply" % n],
+      f"concatenated.ult (stdin, --frames {n - 1}:{n}): exit {rc}, wrote {sorted(os.listdir('out'))}")
+check(open("out/frame_%05d.ply" % n, "rb").read() == open("intact/frame_00000.ply", "rb").read(),
+      "concatenated.ult (stdin, --frames): the second stream's first frame is not written as frame n")
 
 print("%d truncations and %d damaged files checked" % (len(cuts), len(cases)))
 sys.exit(1 if failures else 0)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <optional>
@@ -59,9 +60,10 @@ struct Writer {
       std::fprintf(stderr, "ultron decode: another stream begins (chained streams): its frame %llu is frame %llu here\n",
                    static_cast<unsigned long long>(f.index), static_cast<unsigned long long>(f.index + offset));
     }
+    // Selected by the number it is written under (segments: each stream's own).
     const uint64_t index = f.index + offset;
     last_index = index;
-    if (!selection.frames.contains(index)) return ok_status();
+    if (!selection.wants_segment(f.segment, index, 1)) return ok_status();
     ULTRON_RETURN_IF_ERROR(sink.write(index, f.mesh, f.time_seconds));
     ++written;
     return ok_status();
@@ -72,14 +74,24 @@ struct Writer {
   }
 };
 
+// Most container problems name their byte already ("... at byte 62: ..."):
+// not "byte 62" inside "byte 620".
+bool names_byte(const std::string& message, uint64_t offset) {
+  const std::string at = "byte " + std::to_string(offset);
+  for (size_t i = message.find(at); i != std::string::npos; i = message.find(at, i + 1)) {
+    const size_t end = i + at.size();
+    if (end == message.size() || !std::isdigit(static_cast<unsigned char>(message[end]))) return true;
+  }
+  return false;
+}
+
 int decode_file(const DecodeOptions& o, Writer& w) {
   DecoderOptions options;
   auto reader = SegmentReader::open(o.input, options);
   if (!reader.ok()) return report(reader.status());
   for (const ChunkProblem& p : (*reader)->container().problems()) {
-    // Most problems name their byte already; the others get it in front.
-    const std::string at = "byte " + std::to_string(p.offset);
-    w.problem(corrupt(o.input + ": " + (p.message.find(at) == std::string::npos ? at + ": " : "") + p.message));
+    w.problem(corrupt(o.input + ": " + (names_byte(p.message, p.offset) ? "" : "byte " + std::to_string(p.offset) + ": ") +
+                      p.message));
   }
   const auto& segs = (*reader)->container().segments();
   for (size_t i = 0; i < segs.size(); ++i) {
@@ -136,7 +148,6 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
     Status s = decoder.feed(buf.data(), n);
     for (const Status& p : decoder.take_problems()) w.problem(p.with_context(o.input == "-" ? "stdin" : o.input));
     while (auto f = decoder.next_frame()) {
-      if (!w.selection.wants_segment(f->segment, f->index, 1)) continue;
       Status ws = w.write(*f);
       if (!ws.ok()) return report(ws);
     }
@@ -151,7 +162,6 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   Status end = decoder.finish();
   for (const Status& p : decoder.take_problems()) w.problem(p);
   while (auto f = decoder.next_frame()) {
-    if (!w.selection.wants_segment(f->segment, f->index, 1)) continue;
     Status ws = w.write(*f);
     if (!ws.ok()) return report(ws);
   }
@@ -179,7 +189,7 @@ int decode_http(const DecodeOptions& o, Writer& w) {
   auto drain = [&]() -> Status {
     for (const Status& p : decoder.take_problems()) w.problem(p.with_context(o.input));
     while (auto f = decoder.next_frame())
-      if (w.selection.wants_segment(f->segment, f->index, 1)) ULTRON_RETURN_IF_ERROR(w.write(*f));
+      ULTRON_RETURN_IF_ERROR(w.write(*f));
     return ok_status();
   };
   bool fatal = false;
