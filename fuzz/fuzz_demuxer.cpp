@@ -57,7 +57,8 @@ Run demux(const uint8_t* data, size_t size, size_t max_piece, uint64_t seed) {
   fuzz::Rng rng(seed);
   size_t pos = 0;
   while (pos < size && run.fed.ok()) {
-    const size_t n = std::min(size - pos, 1 + rng.below(max_piece));
+    // max_piece 0: the whole input in one call (the reference run).
+    const size_t n = max_piece == 0 ? size - pos : std::min(size - pos, 1 + rng.below(max_piece));
     run.fed = d.feed(data + pos, n);
     pos += n;
     // Events are taken between feeds, as a player does.
@@ -81,7 +82,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const uint8_t* stream = in.data();
   const size_t n = in.left();
 
-  const Run whole = demux(stream, n, n + 1, 0);
+  const Run whole = demux(stream, n, 0, 0);
   const Run pieces = demux(stream, n, max_piece, seed);
   if (!whole.fed.ok()) fuzz::check_error(whole.fed);
   if (!whole.finished.ok()) fuzz::check_error(whole.finished);

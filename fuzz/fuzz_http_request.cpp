@@ -369,7 +369,8 @@ Run serve(const uint8_t* data, size_t size, const RequestLimits& limits, size_t 
   Run run;
   std::string input;
   for (size_t pos = 0; pos < size && !run.closed && run.error_status == 0;) {
-    const size_t n = std::min(size - pos, 1 + rng.below(max_piece));
+    // max_piece 0: the whole input in one call (the reference run).
+    const size_t n = max_piece == 0 ? size - pos : std::min(size - pos, 1 + rng.below(max_piece));
     input.append(reinterpret_cast<const char*>(data) + pos, n);
     pos += n;
     while (!input.empty()) {
@@ -434,7 +435,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   small.max_headers = 8;
   const RequestLimits normal;
 
-  const Run whole = serve(bytes, n, normal, n + 1, 0);
+  const Run whole = serve(bytes, n, normal, 0, 0);
   static const bool verbose = std::getenv("FUZZ_VERBOSE") != nullptr;
   if (verbose) {
     for (const std::string& r : whole.requests) std::fprintf(stderr, "  %s\n", r.c_str());
@@ -446,7 +447,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // one has begun too, unless the connection stopped there.
   if (whole.error_status == 0 && !whole.closed) FUZZ_CHECK(whole.started == pieces.started);
 
-  const Run tight = serve(bytes, n, small, n + 1, 0);
+  const Run tight = serve(bytes, n, small, 0, 0);
   const Run tight_pieces = serve(bytes, n, small, max_piece, seed);
   check_same(tight, tight_pieces, "small limits, pieces");
   // Smaller limits only refuse sooner: the same run, or a prefix of it that

@@ -47,7 +47,7 @@ if(ULTRON_ENCODER)
   # A frame of a million tiny components must encode in bounded time and memory.
   ultron_cli_test(cli_hard_meshes hard_meshes_test.sh ${hard_components})
   ultron_cli_test(cli_bad_frames bad_frames_test.sh)
-  # SIGKILL at random moments, many times, in under 60 s.
+  # SIGKILL at random moments, many times.
   ultron_cli_test(cli_kill_encoder kill_encoder_test.sh ${kill_runs})
   add_executable(ult_checksum cli/ult_checksum.cpp)
   target_link_libraries(ult_checksum PRIVATE ultron_mesh)

@@ -102,8 +102,9 @@ Status parse_segment(const uint8_t* data, size_t size, SegmentHeader* h, Segment
           // Both weights lie in [-kMaxWeight, kMaxWeight]: a larger step is
           // corrupt, and is refused before the sum could overflow.
           const int64_t step = r.svarint();
-          const int64_t w = (step < -2 * int64_t(kMaxWeight) || step > 2 * int64_t(kMaxWeight)) ? INT64_MAX
-                                                                                                 : previous.weights[c][j] + step;
+          if (r.ok() && (step < -2 * int64_t(kMaxWeight) || step > 2 * int64_t(kMaxWeight)))
+            return corrupt("segment payload: predictor weight step out of range");
+          const int64_t w = previous.weights[c][j] + step;
           if (r.ok() && (w < -kMaxWeight || w > kMaxWeight)) return corrupt("segment payload: predictor weight out of range");
           p.weights[c][j] = static_cast<int32_t>(w);
         }

@@ -50,8 +50,9 @@ TEST(CodecRobustness, PredictionBelowTheGridDecodesExactly) {
   expect_exact_round_trip(frames);
 }
 
-// fuzz_roundtrip: --qt 30 made Draco allocate a 2^30-entry histogram (4 GB,
-// 20 s) for a 40-vertex mesh. UV bits are bounded by kMaxUvBits.
+// fuzz_roundtrip: --qt 30 made Draco allocate a 2^30-entry histogram, about
+// 4 GB and tens of seconds whatever the mesh (fuzz/README.md, finding 7). UV
+// bits are bounded by kMaxUvBits.
 TEST(CodecRobustness, UvBitsAreBounded) {
   Mesh m = test::grid(4, 4);
   for (size_t i = 0; i < m.vertex_count(); ++i) m.uvs.insert(m.uvs.end(), {m.positions[3 * i], m.positions[3 * i + 1]});

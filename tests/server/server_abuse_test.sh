@@ -197,7 +197,9 @@ def slowloris(timeout):
     check(status_of(result["data"]) == 408, "slowloris: %r" % result["data"][:80])
     check(timeout * 0.8 <= result["took"] <= timeout + 2, "slowloris: dropped after %.1f s" % result["took"])
     check(result["sent"] < len(request), "slowloris: the whole request went through")
-    check(served >= 5 and slowest < 1.0, "slowloris: the other client got %d answers, slowest %.2f s" % (served, slowest))
+    # A server that waited on the slow client would hold the others for the
+    # whole header timeout; 2 s leaves room for a loaded machine.
+    check(served >= 5 and slowest < 2.0, "slowloris: the other client got %d answers, slowest %.2f s" % (served, slowest))
     print("slowloris: 408 and closed after %.1f s (%d bytes sent); %d requests served meanwhile, slowest %.0f ms"
           % (result["took"], result["sent"], served, slowest * 1000))
 

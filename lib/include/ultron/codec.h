@@ -31,8 +31,9 @@ enum class GridMode {
 };
 
 // Draco's entropy coder sizes a histogram by the largest quantized value, so
-// UVs of q bits cost 2^q counters whatever the mesh: at 30 bits 4 GB and tens
-// of seconds for a 40-vertex mesh. 24 bits (72 MB) is the most we ask of it.
+// UVs of q bits cost 2^q counters whatever the mesh: at 30 bits about 4 GB and
+// tens of seconds (fuzz/README.md, finding 7). 24 bits (72 MB) is the most we
+// ask of it.
 constexpr int kMaxUvBits = 24;
 
 struct CodecOptions {
