@@ -61,7 +61,9 @@ bad_frame huge_face_count "ply\nformat ascii 1.0\nelement vertex 3\nelement face
 bad_frame face_count_lies "${header/face 1/face 5}0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 2 1\n" \
   "byte 188: stream ended inside face data"
 bad_frame corner_count_lies "${header}0 0 0\n1 0 0\n0 1 0\n200 0 1 2\n" "byte 182: stream ended inside face data"
-bad_frame huge_corner_count "${header}0 0 0\n1 0 0\n0 1 0\n5000 0 1 2\n" "byte 176: face 0 has 5000 corners (limit 4096)"
+bad_frame huge_corner_count "${header/uchar/ushort}0 0 0\n1 0 0\n0 1 0\n5000 0 1 2\n" "byte 177: face 0 has 5000 corners (limit 4096)"
+bad_frame corner_count_not_uchar "${header}0 0 0\n1 0 0\n0 1 0\n5000 0 1 2\n" \
+  "byte 172: number 5000 in face data does not fit its type"
 empty=${header/vertex 3/vertex 0}
 bad_frame empty_frame "${empty/face 1/face 0}" "byte 154: PLY has no vertices"
 bad_frame no_faces "${header/face 1/face 0}0 0 0\n1 0 0\n0 1 0\n" "byte 171: PLY has no triangles"
