@@ -72,42 +72,41 @@ wait "$prod"
 "$ultron" decode -i connect.ult -o connect 2> /dev/null
 same_frames ref connect
 
+# An encoder listening for a producer that stops inside a frame ($2: how, as
+# live_peer options): it exits non-zero with one line that matches $3, and
+# $1.ult is closed with the frames before the one the line names, exactly
+# those of the same files encoded from disk. Sets `kept` to how many.
+ends_inside_a_frame() {
+  local name=$1 how=$2 pattern=$3
+  "$ultron" encode -i tcp://127.0.0.1:0 -o "$name.ult" --max-segment 5 -q 2> "$name.err" & enc=$!; pids+=($enc)
+  wait_for 10 has_port "$name.err" || fail "$name: no listening line: $(cat "$name.err")"
+  # shellcheck disable=SC2086
+  $producer stream.ply --connect "127.0.0.1:$(port_in "$name.err")" $how --max-write 4000 || true
+  if wait "$enc"; then fail "$name: encode exited 0 after the producer stopped inside a frame"; fi
+  grep -v '^ultron encode: listening' "$name.err" > "$name.msg" || true
+  [ "$(wc -l < "$name.msg")" = 1 ] || fail "$name: not one line: $(cat "$name.msg")"
+  grep -q "$pattern" "$name.msg" || fail "$name: message: $(cat "$name.msg")"
+  local k
+  kept=$(sed 's/^.* frame \([0-9]*\): .*$/\1/' "$name.msg")
+  if [ "$kept" -gt 0 ]; then
+    closed_with "$name.ult" "$kept"
+    mkdir "${name}_input" && for ((k = 0; k < kept; ++k)); do cp "$(printf 'input/frame_%05d.ply' "$k")" "${name}_input/"; done
+    "$ultron" encode -i "${name}_input" -o "${name}_ref.ult" --max-segment 5 -q
+    "$ultron" decode -i "${name}_ref.ult" -o "${name}_ref" 2> /dev/null
+    "$ultron" decode -i "$name.ult" -o "${name}_out" 2> /dev/null
+    same_frames "${name}_ref" "${name}_out"
+  fi
+}
+
 step "a producer that dies inside frame 7: frames 0-6 kept and indexed, one line, exit 1"
-"$ultron" encode -i tcp://127.0.0.1:0 -o died.ult --max-segment 5 -q 2> died.err & enc=$!; pids+=($enc)
-wait_for 10 has_port died.err || fail "no listening line: $(cat died.err)"
-$producer stream.ply --connect "127.0.0.1:$(port_in died.err)" --die-in-frame 7 --max-write 4000 || true
-if wait "$enc"; then fail "encode exited 0 after a truncated frame"; fi
-grep -v '^ultron encode: listening' died.err > died.msg || true
-[ "$(wc -l < died.msg)" = 1 ] || fail "not one line: $(cat died.msg)"
-grep -q "^ultron: tcp://127.0.0.1:[0-9]* frame 7: byte [0-9]*: stream ended inside" died.msg || fail "message: $(cat died.msg)"
-closed_with died.ult 7
-mkdir input7 && cp input/frame_0000[0-6].ply input7/
-"$ultron" encode -i input7 -o ref7.ult --max-segment 5 -q
-"$ultron" decode -i ref7.ult -o ref7 2> /dev/null
-"$ultron" decode -i died.ult -o died 2> /dev/null
-same_frames ref7 died
+ends_inside_a_frame died "--die-in-frame 7" "^ultron: tcp://127.0.0.1:[0-9]* frame 7: byte [0-9]*: stream ended inside"
+[ "$kept" = 7 ] || fail "died: $kept frames kept, want 7"
 
 step "a producer that resets the connection inside frame 4: the frames that arrived kept and indexed, one line, exit 1"
 # A reset makes the kernel drop what it had received and the encoder had not
-# read yet, so the stream ends in frame 4 or earlier: the frames before the
-# one the message names are kept, exactly.
-"$ultron" encode -i tcp://127.0.0.1:0 -o reset.ult --max-segment 5 -q 2> reset.err & enc=$!; pids+=($enc)
-wait_for 10 has_port reset.err || fail "no listening line: $(cat reset.err)"
-$producer stream.ply --connect "127.0.0.1:$(port_in reset.err)" --reset-in-frame 4 --max-write 4000 || true
-if wait "$enc"; then fail "encode exited 0 after a reset inside a frame"; fi
-grep -v '^ultron encode: listening' reset.err > reset.msg || true
-[ "$(wc -l < reset.msg)" = 1 ] || fail "not one line: $(cat reset.msg)"
-grep -q "^ultron: tcp://127.0.0.1:[0-9]* frame [0-4]: byte [0-9]*: stream ended inside" reset.msg || fail "message: $(cat reset.msg)"
-kept=$(sed 's/^.* frame \([0-4]\): .*$/\1/' reset.msg)
+# read yet, so the stream ends in frame 4 or earlier.
+ends_inside_a_frame reset "--reset-in-frame 4" "^ultron: tcp://127.0.0.1:[0-9]* frame [0-4]: byte [0-9]*: stream ended inside"
 echo "  $kept frames kept: $(cat reset.msg)"
-if [ "$kept" -gt 0 ]; then
-  closed_with reset.ult "$kept"
-  mkdir input_reset && for ((k = 0; k < kept; ++k)); do cp "input/frame_0000$k.ply" input_reset/; done
-  "$ultron" encode -i input_reset -o ref_reset.ult --max-segment 5 -q
-  "$ultron" decode -i ref_reset.ult -o ref_reset 2> /dev/null
-  "$ultron" decode -i reset.ult -o reset 2> /dev/null
-  same_frames ref_reset reset
-fi
 
 step "--from-segment on a stream starts at segment 2 (frame 10)"
 "$ultron" decode -i - -o from2 --from-segment 2 < ref.ult 2> /dev/null
