@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "encoder/encode_logged.h"
 #include "ultron/decoder.h"
 #include "ultron/sample.h"
 #include "ultron/stream_encoder.h"
@@ -238,18 +239,14 @@ TEST(StreamEncoder, FrameLeavingTheKeysGridStartsASegment) {
   // Frame 2 jumps far away (same connectivity): outside the grid the key
   // frame fixed, so it must become a key frame of its own.
   for (size_t i = 0; i < frames[2].positions.size(); i += 3) frames[2].positions[i] += 10.0f;
-  MemoryByteSink sink;
-  auto enc = StreamEncoder::create(sink, StreamEncoderOptions{});
-  ASSERT_TRUE(enc.ok());
   std::vector<DecisionRecord> log;
-  (*enc)->on_decision([&](const DecisionRecord& r) { log.push_back(r); });
-  for (size_t i = 0; i < frames.size(); ++i) ASSERT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
-  ASSERT_TRUE((*enc)->finish().ok());
+  auto bytes = test::encode_logged(frames, StreamEncoderOptions{}, nullptr, &log);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().message();
   ASSERT_EQ(log.size(), 3u);
   EXPECT_EQ(log[1].role, FrameRole::kSameConnectivity);
   EXPECT_EQ(log[2].role, FrameRole::kKey);
   EXPECT_EQ(log[2].reason, "leaves the segment's quantization grid");
-  std::vector<DecodedFrame> d = stream_decode(sink.bytes, 1 << 20);
+  std::vector<DecodedFrame> d = stream_decode(*bytes, 1 << 20);
   ASSERT_EQ(d.size(), 3u);
   EXPECT_NEAR(compute_bounds(d[2].mesh).min[0], compute_bounds(frames[2]).min[0], 0.01);
 }

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "encoder/encode_logged.h"
 #include "ultron/decoder.h"
 #include "ultron/metrics.h"
 #include "ultron/sample.h"
@@ -97,36 +98,32 @@ TEST(Tracking, TopologyChangeForcesAKeyFrame) {
   // Frames 0-1: the creature re-meshed (tracked); frame 2: two separate
   // balls, which no deformation of the one-piece creature can become.
   std::vector<Mesh> frames = {sample(SampleKind::kVarying, 0, 0.3), sample(SampleKind::kVarying, 1, 0.3), two_balls()};
-  MemoryByteSink sink;
   StreamEncoderOptions o;
   o.machine.tolerance = 3e-3;
   MeshTracker tracker;
-  auto enc = StreamEncoder::create(sink, o, &tracker);
-  ASSERT_TRUE(enc.ok());
   std::vector<DecisionRecord> log;
-  (*enc)->on_decision([&](const DecisionRecord& r) { log.push_back(r); });
-  for (size_t i = 0; i < frames.size(); ++i) ASSERT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
-  ASSERT_TRUE((*enc)->finish().ok());
+  auto bytes = test::encode_logged(frames, o, &tracker, &log);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().message();
   ASSERT_EQ(log.size(), 3u);
   EXPECT_EQ(log[0].role, FrameRole::kKey);
   EXPECT_EQ(log[1].role, FrameRole::kTracked) << log[1].reason;
   EXPECT_EQ(log[2].role, FrameRole::kKey) << log[2].reason;
   ASSERT_TRUE(log[2].distortion.has_value());
   EXPECT_GT(*log[2].distortion, 3e-3);
-  EXPECT_EQ((*enc)->totals().segments, 2u);
+  auto file = UltReader::open_bytes(*bytes, {}, OpenMode::kFast);
+  ASSERT_TRUE(file.ok()) << file.status().message();
+  EXPECT_EQ((*file)->segments().size(), 2u);
 }
 
 std::vector<uint8_t> encode_varying(double tolerance, std::vector<DecisionRecord>* log) {
-  MemoryByteSink sink;
   StreamEncoderOptions o;
   o.machine.tolerance = tolerance;
   MeshTracker tracker;
-  auto enc = StreamEncoder::create(sink, o, &tracker);
-  EXPECT_TRUE(enc.ok());
-  (*enc)->on_decision([&](const DecisionRecord& r) { log->push_back(r); });
-  for (size_t i = 0; i < 4; ++i) EXPECT_TRUE((*enc)->add_frame(sample(SampleKind::kVarying, i, 0.25), i / 30.0).ok());
-  EXPECT_TRUE((*enc)->finish().ok());
-  return sink.bytes;
+  std::vector<Mesh> frames;
+  for (size_t i = 0; i < 4; ++i) frames.push_back(sample(SampleKind::kVarying, i, 0.25));
+  auto bytes = test::encode_logged(frames, o, &tracker, log);
+  EXPECT_TRUE(bytes.ok()) << bytes.status().message();
+  return bytes.ok() ? *bytes : std::vector<uint8_t>();
 }
 
 TEST(Tracking, EncoderTracksVaryingFramesAndIsDeterministic) {
