@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <optional>
@@ -74,25 +73,11 @@ struct Writer {
   }
 };
 
-// Most container problems name their byte already ("... at byte 62: ..."):
-// not "byte 62" inside "byte 620".
-bool names_byte(const std::string& message, uint64_t offset) {
-  const std::string at = "byte " + std::to_string(offset);
-  for (size_t i = message.find(at); i != std::string::npos; i = message.find(at, i + 1)) {
-    const size_t end = i + at.size();
-    if (end == message.size() || !std::isdigit(static_cast<unsigned char>(message[end]))) return true;
-  }
-  return false;
-}
-
 int decode_file(const DecodeOptions& o, Writer& w) {
   DecoderOptions options;
   auto reader = SegmentReader::open(o.input, options);
   if (!reader.ok()) return report(reader.status());
-  for (const ChunkProblem& p : (*reader)->container().problems()) {
-    w.problem(corrupt(o.input + ": " + (names_byte(p.message, p.offset) ? "" : "byte " + std::to_string(p.offset) + ": ") +
-                      p.message));
-  }
+  for (const ChunkProblem& p : (*reader)->container().problems()) w.problem(corrupt(o.input + ": " + p.message));
   const auto& segs = (*reader)->container().segments();
   for (size_t i = 0; i < segs.size(); ++i) {
     if (!w.selection.wants_segment(segs[i].number, segs[i].first_frame, segs[i].frame_count)) continue;

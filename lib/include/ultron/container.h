@@ -147,7 +147,7 @@ class UltWriter {
 // What a reader found wrong with one chunk, while it kept going.
 struct ChunkProblem {
   uint64_t offset = 0;
-  std::string message;
+  std::string message;  // names its chunk and byte ("index at byte 620: ..."): printed as it is
 };
 
 // kFast: use the index when the footer is valid (reads the header, the footer
