@@ -61,21 +61,27 @@ PositionPredictor::PositionPredictor(const Traversal& traversal, const std::vect
   for (auto& v : causal_sum_) v.assign(3 * n, 0);
   for (auto& v : ring_sum_) v.assign(3 * n, 0);
   for (size_t i = 0; i < frame0.size(); ++i) states(0)[i] = frame0[i] * (1 << kStateShift);
-  std::vector<int64_t>& c0 = causal_sums(0);
-  const std::vector<int32_t>& s0 = states(0);
-  for (size_t i = 0; i < n; ++i)
-    for (uint32_t e = tr_.causal_begin[i]; e < tr_.causal_begin[i + 1]; ++e)
-      for (int c = 0; c < 3; ++c) c0[3 * i + c] += s0[3 * size_t(tr_.causal[e]) + c];
-  sum_rings(0);
+  sum_neighbours(0);
 }
 
-void PositionPredictor::sum_rings(uint32_t t) {
+void PositionPredictor::sum_neighbours(uint32_t t) {
   std::vector<int64_t>& ring = ring_sums(t);
+  std::vector<int64_t>& causal = causal_sums(t);
   const std::vector<int32_t>& s = states(t);
   const size_t n = tr_.size();
   for (size_t i = 0; i < n; ++i) {
+    // The causal neighbours (smaller positions) lead the sorted list of all.
     int64_t sum[3] = {0, 0, 0};
-    for (uint32_t e = tr_.all_begin[i]; e < tr_.all_begin[i + 1]; ++e) {
+    uint32_t e = tr_.all_begin[i];
+    const uint32_t causal_end = e + (tr_.causal_begin[i + 1] - tr_.causal_begin[i]);
+    for (; e < causal_end; ++e) {
+      const size_t u = 3 * size_t(tr_.all[e]);
+      sum[0] += s[u];
+      sum[1] += s[u + 1];
+      sum[2] += s[u + 2];
+    }
+    for (int c = 0; c < 3; ++c) causal[3 * i + c] = sum[c];
+    for (; e < tr_.all_begin[i + 1]; ++e) {
       const size_t u = 3 * size_t(tr_.all[e]);
       sum[0] += s[u];
       sum[1] += s[u + 1];
@@ -83,6 +89,43 @@ void PositionPredictor::sum_rings(uint32_t t) {
     }
     for (int c = 0; c < 3; ++c) ring[3 * i + c] = sum[c];
   }
+}
+
+void PositionPredictor::refine_states(uint32_t t, const std::vector<int32_t>& values) {
+  std::vector<int32_t>& s0 = states(t);
+  const std::vector<int32_t>& s1 = states(t - 1);
+  const size_t n = tr_.size();
+  const int64_t half = 1 << (kStateShift - 1);
+  // The passes work on the motion S[t] - S[t-1]: one array to gather from
+  // instead of two.
+  std::vector<int32_t>& motion = motion_;
+  motion.resize(3 * n);
+  for (size_t v = 0; v < 3 * n; ++v) motion[v] = s0[v] - s1[v];
+  for (int pass = 0; pass < kRefinePasses; ++pass) {
+    // In place, in traversal order: a vertex sees the neighbours before it
+    // as this pass left them and those after it as the last pass did.
+    for (size_t i = 0; i < n; ++i) {
+      const uint32_t ab = tr_.all_begin[i], ae = tr_.all_begin[i + 1];
+      if (ab == ae) continue;
+      int64_t sum[3] = {0, 0, 0};
+      for (uint32_t e = ab; e < ae; ++e) {
+        const int32_t* m = &motion[3 * size_t(tr_.all[e])];
+        sum[0] += m[0];
+        sum[1] += m[1];
+        sum[2] += m[2];
+      }
+      const int64_t rka = reciprocal(ae - ab);
+      for (int c = 0; c < 3; ++c) {
+        const size_t v = 3 * i + c;
+        const int64_t refined = s1[v] + ((motion[v] + mean_of(sum[c], rka)) >> 1);
+        const int64_t centre = int64_t(values[v]) * (1 << kStateShift);
+        const int64_t lo = centre - half + kRefineMargin, hi = centre + half - kRefineMargin;
+        motion[v] = static_cast<int32_t>((refined < lo ? lo : refined > hi ? hi : refined) - s1[v]);
+      }
+    }
+  }
+  for (size_t v = 0; v < 3 * n; ++v) s0[v] = s1[v] + motion[v];
+  sum_neighbours(t);
 }
 
 }  // namespace ultron::codec

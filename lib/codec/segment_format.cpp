@@ -51,7 +51,8 @@ Status parse_segment(const uint8_t* data, size_t size, SegmentHeader* h, Segment
   ByteReader r(data, size, "segment payload");
   const uint8_t version = r.u8();
   if (r.ok() && version != kPayloadVersion)
-    return unsupported("segment payload version " + std::to_string(version) + " (this decoder reads version 1)");
+    return unsupported("segment payload version " + std::to_string(version) + " (this decoder reads version " +
+                       std::to_string(kPayloadVersion) + ")");
   h->flags = r.u8();
   h->color_channels = r.u8();
   h->normal_bits = r.u8();
@@ -90,7 +91,7 @@ Status parse_segment(const uint8_t* data, size_t size, SegmentHeader* h, Segment
     const uint8_t margin = r.u8();
     if (r.ok() && margin > 128) return corrupt("segment payload: state margin over half a step");
     h->state_margin = margin;
-    // Each frame's weights take at least 24 bytes: bounded by what is left.
+    // Each frame's weights take at least 3 * kFeatures bytes: bounded by what is left.
     r.count(h->frame_count - 1, max_frames, 3 * kFeatures, "frames with weights");
     if (!r.ok()) return r.status();
     h->predictor.resize(h->frame_count - 1);

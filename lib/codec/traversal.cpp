@@ -4,6 +4,57 @@
 
 namespace ultron::codec {
 
+namespace {
+
+// Only edges with exactly two triangles give a parallelogram: on a manifold
+// surface that is every inner edge, and a fan of many triangles on one edge
+// (bad input) costs nothing more than its triangles.
+void add_parallelograms(const std::vector<uint32_t>& triangles, const std::vector<uint32_t>& rank, Traversal* tr) {
+  struct EdgeSide {
+    uint64_t edge;  // (smaller position << 32) | larger
+    uint32_t third;
+  };
+  auto edge_of = [](uint32_t a, uint32_t b) { return a < b ? (uint64_t(a) << 32) | b : (uint64_t(b) << 32) | a; };
+  std::vector<EdgeSide> sides;
+  sides.reserve(triangles.size());
+  for (size_t t = 0; t + 2 < triangles.size(); t += 3) {
+    const uint32_t x = rank[triangles[t]], y = rank[triangles[t + 1]], z = rank[triangles[t + 2]];
+    if (x == y || y == z || x == z) continue;
+    sides.push_back({edge_of(x, y), z});
+    sides.push_back({edge_of(y, z), x});
+    sides.push_back({edge_of(z, x), y});
+  }
+  std::sort(sides.begin(), sides.end(),
+            [](const EdgeSide& l, const EdgeSide& r) { return l.edge != r.edge ? l.edge < r.edge : l.third < r.third; });
+  const size_t n = rank.size();
+  std::vector<uint32_t> count(n + 1, 0);
+  // The two triangles of a manifold edge {a, b} with thirds o < v: v closes
+  // the parallelogram (its triangle is the one coded last).
+  auto each = [&](auto&& emit) {
+    for (size_t s = 0; s < sides.size();) {
+      size_t e = s + 1;
+      while (e < sides.size() && sides[e].edge == sides[s].edge) ++e;
+      if (e - s == 2 && sides[s].third != sides[s + 1].third) {
+        const uint32_t a = static_cast<uint32_t>(sides[s].edge >> 32), b = static_cast<uint32_t>(sides[s].edge);
+        const uint32_t o = sides[s].third, v = sides[s + 1].third;
+        if (v > b) emit(v, a, b, o);
+      }
+      s = e;
+    }
+  };
+  each([&](uint32_t v, uint32_t, uint32_t, uint32_t) { ++count[v + 1]; });
+  tr->para_begin.assign(n + 1, 0);
+  for (size_t i = 0; i < n; ++i) tr->para_begin[i + 1] = tr->para_begin[i] + count[i + 1];
+  tr->para.assign(3 * size_t(tr->para_begin[n]), 0);
+  std::vector<uint32_t> fill(tr->para_begin.begin(), tr->para_begin.end() - 1);
+  each([&](uint32_t v, uint32_t a, uint32_t b, uint32_t o) {
+    uint32_t* q = &tr->para[3 * size_t(fill[v]++)];
+    q[0] = a, q[1] = b, q[2] = o;
+  });
+}
+
+}  // namespace
+
 Traversal make_traversal(size_t n, const std::vector<uint32_t>& triangles) {
   // Point adjacency (CSR, sorted, unique).
   std::vector<uint32_t> degree(n + 1, 0);
@@ -67,6 +118,7 @@ Traversal make_traversal(size_t n, const std::vector<uint32_t>& triangles) {
     tr.all_begin[i + 1] = static_cast<uint32_t>(tr.all.size());
     tr.causal_begin[i + 1] = static_cast<uint32_t>(tr.causal.size());
   }
+  add_parallelograms(triangles, rank, &tr);
   return tr;
 }
 

@@ -16,6 +16,10 @@ struct Traversal {
   // subset (smaller position), each sorted.
   std::vector<uint32_t> all_begin, all;
   std::vector<uint32_t> causal_begin, causal;
+  // Parallelograms of each vertex i (CSR over triples a, b, o of
+  // positions): i closes a triangle (a, b, i) across a manifold edge whose
+  // other triangle (a, b, o) is already known (a, b, o all before i).
+  std::vector<uint32_t> para_begin, para;
   size_t size() const { return order.size(); }
 };
 

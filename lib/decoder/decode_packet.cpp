@@ -7,7 +7,8 @@ Result<std::vector<DecodedFrame>> decode_packet(const StreamHeader& header, cons
   if (header.codec_id != kSegmentCodecId)
     return unsupported("segments use codec " + fourcc_name(header.codec_id) + ", this decoder reads USC1");
   if (header.codec_version != kSegmentCodecVersion)
-    return unsupported("codec version " + std::to_string(header.codec_version) + " (this decoder reads version 1)");
+    return unsupported("codec version " + std::to_string(header.codec_version) + " (this decoder reads version " +
+                       std::to_string(kSegmentCodecVersion) + ")");
   const std::string where = "segment " + std::to_string(packet.info.number);
   auto meshes = decode_segment(packet.payload.data(), packet.payload.size(), packet.info.frame_count(), limits);
   if (!meshes.ok()) return meshes.status().with_context(where);

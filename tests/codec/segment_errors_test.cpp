@@ -45,7 +45,7 @@ TEST(SegmentErrors, TrailingBytesAndWrongFrameCount) {
 TEST(SegmentErrors, BadHeaderFields) {
   EncodedSegment e = small_segment(2);
   std::vector<uint8_t> b = e.payload;
-  b[0] = 2;  // version
+  b[0] = 1;  // version 1 (older encoders): no longer read
   auto d = decode_segment(b.data(), b.size(), 2);
   ASSERT_FALSE(d.ok());
   EXPECT_EQ(d.status().code(), ErrorCode::kUnsupported);
