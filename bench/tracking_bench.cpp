@@ -64,8 +64,12 @@ void BM_Metric(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(measure_frame_error(frames()[1], **q, frames()[0], vertices_only));
 }
 
+// Arg: TrackerOptions::fit_rounds (0: the pull step instead of the fit), so
+// the difference of the two is the surface fit's cost.
 void BM_TrackFrame(benchmark::State& state) {
-  MeshTracker tracker;
+  TrackerOptions options;
+  options.fit_rounds = static_cast<int>(state.range(0));
+  MeshTracker tracker(options);
   for (auto _ : state) {
     state.PauseTiming();
     tracker.start_segment(frames()[0]);
@@ -96,6 +100,6 @@ BENCHMARK(BM_AabbBuild)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Correspondence)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RegistrationSolve)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Metric)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_TrackFrame)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrackFrame)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CodeTrackedSegment)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -4,6 +4,7 @@
 
 #include "deformation_graph.h"
 #include "registration.h"
+#include "surface_fit.h"
 #include "surface_transfer.h"
 #include "ultron/tracking.h"
 
@@ -112,7 +113,22 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
   // metric takes the worse of the two directions, so each key vertex moves
   // part of the way towards the frame vertices its triangles were closest
   // to, trading a little of one direction for much of the other.
-  if (s.options.pull_rate > 0) {
+  if (s.options.fit_rounds > 0) {
+    tracking::FitOptions fit;
+    fit.rounds = s.options.fit_rounds;
+    fit.smoothness = s.options.fit_smoothness;
+    ULTRON_ASSIGN_OR_RETURN(tracking::FitResult fitted, tracking::fit_to_frame(t, s.key, s.vertex_triangle,
+                                                                               key_near, landed, fit, &positions));
+    s.report.fit_reverted = fitted.reverted;
+    // The fit moves vertices off the frame's surface on purpose: measure
+    // again what the metric takes.
+    for (size_t v = 0; v < distance.size(); ++v) {
+      if (s.vertex_triangle[v] == UINT32_MAX) continue;
+      distance[v] = std::sqrt(landed[v] != UINT32_MAX ? surface->closest(&positions[3 * v], tracking::hint_on(target, landed[v])).squared_distance
+                                                      : surface->squared_distance(&positions[3 * v]));
+    }
+  }
+  if (s.options.fit_rounds <= 0 && s.options.pull_rate > 0) {
     ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> surface_now, key_surface());
     std::vector<double> pull(positions.size(), 0.0), weight(positions.size() / 3, 0.0);
     tracking::frame_to_key(target, *surface_now, positions, s.key.triangles, key_near, s.vertex_triangle, 1, &pull,

@@ -15,7 +15,8 @@ void triangle_normal(const double* a, const double* b, const double* c, double o
 
 double dot(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
-// Barycentric coordinates of p in triangle (a, b, c) (p is on the triangle).
+}  // namespace
+
 void barycentric(const double* p, const float* a, const float* b, const float* c, double w[3]) {
   const double v0[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
   const double v1[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
@@ -31,7 +32,6 @@ void barycentric(const double* p, const float* a, const float* b, const float* c
   w[0] = 1 - w[1] - w[2];
 }
 
-}  // namespace
 
 ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>& tri, double spacing,
                               const std::vector<const SurfaceQuery::Hit*>& hints, std::vector<double>* positions,
@@ -163,22 +163,52 @@ std::vector<uint32_t> nearest_along_edges(const Mesh& mesh, const std::vector<ui
   return nearest;
 }
 
+namespace {
+
+// Flipped against the key frame, or collapsed to under 1% of its area there
+// (a triangle degenerate in the key has nothing to keep).
+bool bad_against_key(const Mesh& key, const uint32_t* f, const std::vector<double>& p) {
+  if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) return false;
+  double a[3][3];
+  for (int k = 0; k < 3; ++k)
+    for (int c = 0; c < 3; ++c) a[k][c] = key.positions[3 * f[k] + c];
+  double nk[3], nd[3];
+  triangle_normal(a[0], a[1], a[2], nk);
+  triangle_normal(&p[3 * f[0]], &p[3 * f[1]], &p[3 * f[2]], nd);
+  const double ak = std::sqrt(dot(nk, nk)), ad = std::sqrt(dot(nd, nd));
+  if (ak == 0) return false;
+  return dot(nk, nd) <= 0 || ad < 0.01 * ak;
+}
+
+}  // namespace
+
 size_t count_bad_triangles(const Mesh& key, const std::vector<double>& p) {
   size_t bad = 0;
-  for (size_t t = 0; t < key.triangle_count(); ++t) {
-    const uint32_t* f = &key.triangles[3 * t];
-    if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
-    double a[3][3];
-    for (int k = 0; k < 3; ++k)
-      for (int c = 0; c < 3; ++c) a[k][c] = key.positions[3 * f[k] + c];
-    double nk[3], nd[3];
-    triangle_normal(a[0], a[1], a[2], nk);
-    triangle_normal(&p[3 * f[0]], &p[3 * f[1]], &p[3 * f[2]], nd);
-    const double ak = std::sqrt(dot(nk, nk)), ad = std::sqrt(dot(nd, nd));
-    if (ak == 0) continue;  // degenerate in the key: nothing to keep
-    if (dot(nk, nd) <= 0 || ad < 0.01 * ak) ++bad;
-  }
+  for (size_t t = 0; t < key.triangle_count(); ++t) bad += bad_against_key(key, &key.triangles[3 * t], p);
   return bad;
+}
+
+size_t undo_new_bad_triangles(const Mesh& key, const std::vector<double>& before, std::vector<char>* moved,
+                              std::vector<double>* positions) {
+  std::vector<double>& p = *positions;
+  size_t reverted = 0;
+  for (int pass = 0; pass < 16; ++pass) {
+    size_t undone = 0;
+    for (size_t t = 0; t < key.triangle_count(); ++t) {
+      const uint32_t* f = &key.triangles[3 * t];
+      if (!bad_against_key(key, f, p) || bad_against_key(key, f, before)) continue;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = f[k];
+        if (!(*moved)[v]) continue;
+        for (int c = 0; c < 3; ++c) p[3 * v + c] = before[3 * v + c];
+        (*moved)[v] = 0;
+        ++undone;
+      }
+    }
+    reverted += undone;
+    if (undone == 0) break;  // undoing one vertex can make its neighbour's triangle bad
+  }
+  return reverted;
 }
 
 void transfer_attributes(const Target& target, Mesh* m) {

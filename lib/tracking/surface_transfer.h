@@ -39,6 +39,10 @@ double frame_to_key(const Mesh& frame, const SurfaceQuery& key_surface, const st
                     const std::vector<uint32_t>& vertex_triangle, size_t stride, std::vector<double>* pull,
                     std::vector<double>* pull_weight);
 
+// Barycentric coordinates of p in triangle (a, b, c) (p is on the triangle;
+// a degenerate triangle gives (1, 0, 0)).
+void barycentric(const double* p, const float* a, const float* b, const float* c, double w[3]);
+
 // For each vertex, the position in `sources` of the source vertex fewest
 // edges away (UINT32_MAX where none is connected).
 std::vector<uint32_t> nearest_along_edges(const Mesh& mesh, const std::vector<uint32_t>& sources);
@@ -52,6 +56,12 @@ size_t undo_flips(const std::vector<double>& before, const std::vector<uint32_t>
 // Triangles of `positions` that are flipped against the key frame's, or
 // collapsed to under 1% of their area there.
 size_t count_bad_triangles(const Mesh& key, const std::vector<double>& positions);
+
+// Puts back (to `before`) the vertices marked in `moved` of every triangle
+// that their moves made bad in count_bad_triangles' sense (it was not in
+// `before`), until none is left; clears their marks and returns how many.
+size_t undo_new_bad_triangles(const Mesh& key, const std::vector<double>& before, std::vector<char>* moved,
+                              std::vector<double>* positions);
 
 // Colours and normals of the target at each vertex's closest point
 // (barycentric), when both meshes carry them.

@@ -66,6 +66,29 @@ TEST(Tracking, ReMeshedCopyOfAFrameIsTrackedClosely) {
   EXPECT_NEAR(t->distortion, tracker.last_report().rms / compute_bounds(copy).diagonal(), 1e-12);
 }
 
+TEST(Tracking, SurfaceFitBeatsThePullOnAReMeshedCopy) {
+  // Two triangulations of one pose: the fit balances both directions of
+  // eval's metric, the pull only moves vertices half-way.
+  const Mesh key = sample(SampleKind::kVarying, 2, 0.3, 0), copy = sample(SampleKind::kVarying, 2, 0.3, 1);
+  double rms[2];
+  size_t bad[2];
+  for (int fit = 0; fit < 2; ++fit) {
+    TrackerOptions options;
+    options.fit_rounds = fit ? 2 : 0;
+    MeshTracker tracker(options);
+    tracker.start_segment(key);
+    auto t = tracker.track(copy);
+    ASSERT_TRUE(t.ok()) << t.status().message();
+    bad[fit] = tracker.last_report().bad_triangles;
+    auto e = measure_frame_error(copy, t->deformed);
+    ASSERT_TRUE(e.ok());
+    rms[fit] = e->rms;
+  }
+  EXPECT_LT(rms[1], 0.9 * rms[0]) << "pull " << rms[0] << ", fit " << rms[1];
+  // The fit spoils no triangle the pull left intact.
+  EXPECT_LE(bad[1], bad[0]);
+}
+
 // Two separate balls: another topology than the one-piece creature.
 Mesh two_balls() {
   Mesh m;

@@ -32,6 +32,7 @@ struct EncodeOptions {
   std::string log_decisions;
   std::string metadata;
   std::string tolerance;
+  int fit_rounds = TrackerOptions{}.fit_rounds;
   size_t queue = 4;
   std::string on_overflow = "block";
   bool quiet = false;
@@ -155,7 +156,9 @@ int run_encode(const EncodeOptions& o) {
     auto tol = parse_tolerance(o.tolerance);
     if (!tol.ok()) return report(tol.status());
     options.machine.tolerance = *tol;
-    tracker = std::make_unique<MeshTracker>();
+    TrackerOptions tracking;
+    tracking.fit_rounds = o.fit_rounds;
+    tracker = std::make_unique<MeshTracker>(tracking);
   }
   FramePumpOptions pumping;
   pumping.queue_frames = o.queue;
@@ -239,6 +242,10 @@ void register_encode(CLI::App& root, int& exit_code) {
   c->add_option("--tolerance", o->tolerance,
                 "Track frames of other connectivity: accept the deformed key frame when its error is at most this "
                 "(relative to the bounding-box diagonal, e.g. 0.0005, or a PSNR floor, e.g. 70dB)");
+  c->add_option("--fit-rounds", o->fit_rounds,
+                 "With --tolerance: least-squares fits of each tracked frame to the real one (0: one cheaper pull step)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 8));
   c->add_option("--log-decisions", o->log_decisions, "Write one line per frame: why it is a key frame or not");
   c->add_option("--metadata", o->metadata, "JSON stored in a metadata chunk (source, rig, licence...)");
   c->add_option("--queue", o->queue, "Frames read ahead of the encoder, at most")->capture_default_str()->check(CLI::Range(1, 1024));

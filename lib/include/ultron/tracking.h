@@ -28,6 +28,13 @@ struct TrackerOptions {
   // its triangles are closest to (0: not at all, 1: all the way); measured on
   // vlasic-samba-remeshed frame 1: eval PSNR 67.6 -> 71.8 dB at 0.5.
   double pull_rate = 0.5;
+  // Instead of the pull: this many least-squares fits of the deformed key's
+  // surface to the frame's, both directions at once (tracking/surface_fit.h;
+  // 0: the pull). Measured on vlasic-samba-remeshed (bench/compare.sh): at
+  // --tolerance 0.0003, 2.06x at 72.42 dB against 1.59x at 72.91 dB with the
+  // pull, for about 0.45 s more per 20k-vertex frame.
+  int fit_rounds = 2;
+  double fit_smoothness = 1.0;  // membrane weight against the mean data term
   // More flipped or collapsed triangles than this (share of the key's
   // triangles) and the deformation is refused: the frame becomes a key.
   double max_bad_triangles = 0.002;
@@ -37,11 +44,12 @@ struct TrackerOptions {
 struct TrackingReport {
   double rms = 0;            // symmetric RMS point-to-surface distance (eval's metric on vertex samples)
   double psnr_db = 0;        // with the frame's bounding-box diagonal as peak
-  double to_frame_rms = 0;    // deformed key vertices to the frame's surface (an upper bound after the pull)
+  double to_frame_rms = 0;    // deformed key vertices to the frame's surface (an upper bound after a pull)
   double from_frame_rms = 0;  // the frame's vertices to the deformed key's surface
   double registration_rms = 0;
   size_t bad_triangles = 0;
   size_t projected = 0;      // vertices moved onto the frame's surface
+  size_t fit_reverted = 0;   // fitted moves undone because they flipped a triangle
 };
 
 // distortion (FrameTracker::Tracked) = rms / bounding-box diagonal of the

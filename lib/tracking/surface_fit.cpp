@@ -1,0 +1,224 @@
+#include "surface_fit.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "surface_transfer.h"
+
+namespace ultron::tracking {
+namespace {
+
+SurfaceQuery::Hit hint_on(const std::vector<double>& p, const std::vector<uint32_t>& tri, uint32_t t) {
+  SurfaceQuery::Hit h;
+  const size_t a = 3 * size_t(tri[3 * size_t(t)]);
+  h.point = {p[a], p[a + 1], p[a + 2]};
+  h.triangle = t;
+  h.squared_distance = 0;
+  return h;
+}
+
+}  // namespace
+
+SurfaceQuery::Hit hint_on(const Mesh& m, uint32_t t) {
+  SurfaceQuery::Hit h;
+  const size_t a = 3 * size_t(m.triangles[3 * size_t(t)]);
+  h.point = {m.positions[a], m.positions[a + 1], m.positions[a + 2]};
+  h.triangle = t;
+  h.squared_distance = 0;
+  return h;
+}
+
+Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key,
+                               const std::vector<uint32_t>& vertex_triangle, const std::vector<uint32_t>& key_near,
+                               const std::vector<uint32_t>& frame_hint_in, const FitOptions& o,
+                               std::vector<double>* positions) {
+  std::vector<double>& x = *positions;
+  const std::vector<uint32_t>& tri = key.triangles;
+  const size_t n = x.size() / 3;
+  const Mesh& fm = *frame.mesh;
+  FitResult out;
+  std::vector<char> frame_used(fm.vertex_count(), 0);
+  for (uint32_t v : fm.triangles) frame_used[v] = 1;
+  std::vector<char> key_used(n, 0);
+  for (uint32_t v : tri) key_used[v] = 1;
+  // Membrane edges, each once.
+  std::vector<std::pair<uint32_t, uint32_t>> edges;
+  for (size_t t = 0; t + 2 < tri.size(); t += 3)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = tri[t + k], b = tri[t + (k + 1) % 3];
+      if (a != b) edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+
+  std::vector<uint32_t> frame_hint = frame_hint_in;            // per key vertex: frame triangle
+  std::vector<uint32_t> key_hint(fm.vertex_count(), UINT32_MAX);  // per frame vertex: key triangle
+  Mesh deformed;
+  deformed.triangles = tri;
+  deformed.positions.resize(x.size());
+  for (int round = 0; round < o.rounds; ++round) {
+    for (size_t i = 0; i < x.size(); ++i) deformed.positions[i] = static_cast<float>(x[i]);
+    ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> key_surface, SurfaceQuery::build(deformed, false));
+
+    // Frame vertices to the key's surface: sum_k w_k (x_k + d_k) should be q.
+    struct PointRow {
+      uint32_t triangle;  // key triangle closest to the frame vertex
+      double w[3];        // its barycentric weights there
+      double q[3];        // the frame vertex
+    };
+    std::vector<PointRow> rows_b;
+    double sum_b = 0;
+    for (size_t v = 0; v < fm.vertex_count(); ++v) {
+      if (!frame_used[v]) continue;
+      const double q[3] = {fm.positions[3 * v], fm.positions[3 * v + 1], fm.positions[3 * v + 2]};
+      SurfaceQuery::Hit hit;
+      if (key_hint[v] != UINT32_MAX) {
+        hit = key_surface->closest(q, hint_on(x, tri, key_hint[v]));
+      } else if (key_near[v] != UINT32_MAX && vertex_triangle[key_near[v]] != UINT32_MAX) {
+        hit = key_surface->closest(q, hint_on(x, tri, vertex_triangle[key_near[v]]));
+      } else {
+        hit = key_surface->closest(q);
+      }
+      key_hint[v] = hit.triangle;
+      sum_b += hit.squared_distance;
+      const uint32_t* f = &tri[3 * size_t(hit.triangle)];
+      double w[3];
+      barycentric(hit.point.data(), &deformed.positions[3 * size_t(f[0])], &deformed.positions[3 * size_t(f[1])],
+                  &deformed.positions[3 * size_t(f[2])], w);
+      double total = 0;
+      for (double& wk : w) total += (wk = std::max(0.0, wk));
+      if (!(total > 0)) continue;
+      for (double& wk : w) wk /= total;
+      rows_b.push_back({hit.triangle, {w[0], w[1], w[2]}, {q[0], q[1], q[2]}});
+    }
+    // Key vertices and triangle centres to the frame, along its normal.
+    struct PlaneRow {
+      uint32_t v[3];
+      double c[3];
+      int count;
+      double normal[3];
+      double offset;  // normal . (frame point - current point)
+    };
+    std::vector<PlaneRow> rows_f;
+    double sum_f = 0;
+    auto add_plane = [&](const uint32_t* vs, const double* cs, int count, uint32_t hint) {
+      double p[3] = {0, 0, 0};
+      for (int k = 0; k < count; ++k)
+        for (int c = 0; c < 3; ++c) p[c] += cs[k] * x[3 * size_t(vs[k]) + c];
+      const SurfaceQuery::Hit hit =
+          hint != UINT32_MAX ? frame.surface->closest(p, hint_on(fm, hint)) : frame.surface->closest(p);
+      sum_f += hit.squared_distance;
+      PlaneRow r;
+      r.count = count;
+      for (int k = 0; k < count; ++k) r.v[k] = vs[k], r.c[k] = cs[k];
+      const auto& nrm = frame.triangle_normals[hit.triangle];
+      r.offset = 0;
+      for (int c = 0; c < 3; ++c) r.normal[c] = nrm[c], r.offset += nrm[c] * (hit.point[c] - p[c]);
+      rows_f.push_back(r);
+      return hit.triangle;
+    };
+    for (uint32_t v = 0; v < n; ++v) {
+      if (!key_used[v] || vertex_triangle[v] == UINT32_MAX) continue;
+      const double one = 1.0;
+      frame_hint[v] = add_plane(&v, &one, 1, frame_hint[v]);
+    }
+    for (size_t t = 0; t + 2 < tri.size(); t += 3) {
+      const uint32_t* f = &tri[t];
+      if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
+      const double third[3] = {1.0 / 3, 1.0 / 3, 1.0 / 3};
+      add_plane(f, third, 3, frame_hint[f[0]]);
+    }
+    out.frame_to_key_mse = rows_b.empty() ? 0 : sum_b / double(rows_b.size());
+    out.key_to_frame_mse = rows_f.empty() ? 0 : sum_f / double(rows_f.size());
+    if (rows_b.empty() || rows_f.empty()) break;
+
+    // Normal equations, each direction weighted as the mean the metric takes,
+    // solved by conjugate gradients without forming the matrix: applying it
+    // is one pass over the rows, assembling it cost 50 times the solve.
+    const double wb = 1.0 / double(rows_b.size()), wf = 1.0 / double(rows_f.size());
+    const double ws = o.smoothness / double(std::max<size_t>(1, edges.size()));
+    const double wa = o.anchor / double(n);
+    std::vector<double> g(3 * n, 0.0), diag(3 * n, wa);
+    for (const PointRow& r : rows_b) {
+      const uint32_t* f = &tri[3 * size_t(r.triangle)];
+      for (int c = 0; c < 3; ++c) {
+        double res = r.q[c];
+        for (int k = 0; k < 3; ++k) res -= r.w[k] * x[3 * size_t(f[k]) + c];
+        for (int k = 0; k < 3; ++k) {
+          g[3 * f[k] + c] += wb * r.w[k] * res;
+          diag[3 * f[k] + c] += wb * r.w[k] * r.w[k];
+        }
+      }
+    }
+    for (const PlaneRow& r : rows_f)
+      for (int k = 0; k < r.count; ++k)
+        for (int c = 0; c < 3; ++c) {
+          g[3 * r.v[k] + c] += wf * r.c[k] * r.normal[c] * r.offset;
+          diag[3 * r.v[k] + c] += wf * r.c[k] * r.c[k] * r.normal[c] * r.normal[c];
+        }
+    for (const auto& [a, b] : edges)
+      for (int c = 0; c < 3; ++c) diag[3 * a + c] += ws, diag[3 * b + c] += ws;
+    auto apply = [&](const std::vector<double>& in, std::vector<double>& res) {
+      for (size_t i = 0; i < 3 * n; ++i) res[i] = wa * in[i];
+      for (const PointRow& r : rows_b) {
+        const uint32_t* f = &tri[3 * size_t(r.triangle)];
+        for (int c = 0; c < 3; ++c) {
+          double sum = 0;
+          for (int k = 0; k < 3; ++k) sum += r.w[k] * in[3 * size_t(f[k]) + c];
+          for (int k = 0; k < 3; ++k) res[3 * f[k] + c] += wb * r.w[k] * sum;
+        }
+      }
+      for (const PlaneRow& r : rows_f) {
+        double sum = 0;
+        for (int k = 0; k < r.count; ++k)
+          for (int c = 0; c < 3; ++c) sum += r.c[k] * r.normal[c] * in[3 * size_t(r.v[k]) + c];
+        for (int k = 0; k < r.count; ++k)
+          for (int c = 0; c < 3; ++c) res[3 * r.v[k] + c] += wf * r.c[k] * r.normal[c] * sum;
+      }
+      for (const auto& [a, b] : edges)
+        for (int c = 0; c < 3; ++c) {
+          const double diff = ws * (in[3 * a + c] - in[3 * b + c]);
+          res[3 * a + c] += diff;
+          res[3 * b + c] -= diff;
+        }
+    };
+    // Preconditioned conjugate gradients from d = 0 (Jacobi preconditioner).
+    std::vector<double> d(3 * n, 0.0), r = g, z(3 * n), p(3 * n), q(3 * n);
+    for (size_t i = 0; i < 3 * n; ++i) z[i] = r[i] / diag[i];
+    p = z;
+    double rz = 0, r0 = 0;
+    for (size_t i = 0; i < 3 * n; ++i) rz += r[i] * z[i], r0 += r[i] * r[i];
+    int iterations = 0;
+    for (; iterations < o.max_cg_iterations && r0 > 0; ++iterations) {
+      apply(p, q);
+      double pq = 0;
+      for (size_t i = 0; i < 3 * n; ++i) pq += p[i] * q[i];
+      if (!(pq > 0)) break;
+      const double alpha = rz / pq;
+      double rr = 0;
+      for (size_t i = 0; i < 3 * n; ++i) d[i] += alpha * p[i], r[i] -= alpha * q[i], rr += r[i] * r[i];
+      if (rr <= 1e-8 * r0) break;
+      for (size_t i = 0; i < 3 * n; ++i) z[i] = r[i] / diag[i];
+      double rz_new = 0;
+      for (size_t i = 0; i < 3 * n; ++i) rz_new += r[i] * z[i];
+      const double beta = rz_new / rz;
+      rz = rz_new;
+      for (size_t i = 0; i < 3 * n; ++i) p[i] = z[i] + beta * p[i];
+    }
+    bool finite = true;
+    for (double v : d) finite = finite && std::isfinite(v);
+    if (!finite) break;
+    const std::vector<double> before = x;
+    std::vector<char> moved(n, 0);
+    for (size_t v = 0; v < n; ++v) {
+      if (!key_used[v]) continue;
+      for (int c = 0; c < 3; ++c) x[3 * v + c] += d[3 * v + c];
+      moved[v] = 1;
+    }
+    out.reverted += undo_flips(before, tri, &moved, &x);
+    out.reverted += undo_new_bad_triangles(key, before, &moved, &x);
+  }
+  return out;
+}
+
+}  // namespace ultron::tracking

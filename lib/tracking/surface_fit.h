@@ -1,0 +1,45 @@
+// Fitting the tracked key frame's surface to the frame's, both ways at once.
+//
+// After registration and projection the key's vertices lie on the frame's
+// surface, but its triangles do not: the frame's own vertices sit off them
+// (two triangulations of one surface), and eval's metric counts both
+// directions. One least-squares solve for a displacement of every key vertex
+// balances them: each frame vertex towards its closest point on the key's
+// surface (through that triangle's barycentric weights), each key vertex and
+// triangle centre along the frame's normal towards the frame's surface, and a
+// membrane term keeping neighbouring displacements alike.
+#pragma once
+
+#include <vector>
+
+#include "registration.h"
+
+namespace ultron::tracking {
+
+struct FitOptions {
+  int rounds = 2;            // closest points found again before each solve
+  double smoothness = 1.0;   // membrane weight against the mean data term
+  double anchor = 0.01;      // pull of each displacement towards zero (tangential drift)
+  int max_cg_iterations = 100;
+};
+
+struct FitResult {
+  double frame_to_key_mse = 0;  // frame vertices to the key's surface, before the last solve
+  double key_to_frame_mse = 0;  // key vertices and triangle centres to the frame, before the last solve
+  size_t reverted = 0;          // vertices put back because their move spoilt a triangle
+};
+
+// A search hint on triangle t of mesh m (its first corner).
+SurfaceQuery::Hit hint_on(const Mesh& m, uint32_t t);
+
+// `key_near[v]`: a key vertex near frame vertex v (or UINT32_MAX);
+// `vertex_triangle[k]`: a non-degenerate key triangle around key vertex k (or
+// UINT32_MAX); `frame_hint[k]`: the frame triangle closest to key vertex k (or
+// UINT32_MAX). Moves `positions` (the deformed `key`, 3 per vertex); no move
+// that flips or collapses a triangle against the key frame is kept.
+Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key,
+                               const std::vector<uint32_t>& vertex_triangle, const std::vector<uint32_t>& key_near,
+                               const std::vector<uint32_t>& frame_hint, const FitOptions& options,
+                               std::vector<double>* positions);
+
+}  // namespace ultron::tracking
