@@ -2,19 +2,46 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
+#include <utility>
 
 #include "surface_transfer.h"
 
 namespace ultron::tracking {
 namespace {
 
-SurfaceQuery::Hit hint_on(const std::vector<double>& p, const std::vector<uint32_t>& tri, uint32_t t) {
+SurfaceQuery::Hit hint_on_positions(const std::vector<double>& p, const std::vector<uint32_t>& tri, uint32_t t) {
   SurfaceQuery::Hit h;
   const size_t a = 3 * size_t(tri[3 * size_t(t)]);
   h.point = {p[a], p[a + 1], p[a + 2]};
   h.triangle = t;
   h.squared_distance = 0;
   return h;
+}
+
+struct PointRow {
+  uint32_t triangle;  // key triangle closest to the frame vertex
+  double w[3];        // its barycentric weights there
+  double q[3];        // the frame vertex
+};
+
+// n . (sum_k c_k (x_k + d_k)) should be n . p, p the closest frame point.
+struct PlaneRow {
+  uint32_t v[3];
+  double c[3];
+  int count;
+  double normal[3];
+  double offset;  // normal . (frame point - current point)
+};
+
+PlaneRow plane_row(const Target& frame, const std::vector<double>& x, const uint32_t* vs, const double* cs, int count,
+                   uint32_t hint, double* squared_sum, uint32_t* hit_triangle);
+
+template <class A, class B>
+void on_two_cores(A&& a, B&& b) {
+  std::thread other(std::forward<B>(b));
+  a();
+  other.join();
 }
 
 }  // namespace
@@ -27,6 +54,28 @@ SurfaceQuery::Hit hint_on(const Mesh& m, uint32_t t) {
   h.squared_distance = 0;
   return h;
 }
+
+namespace {
+
+PlaneRow plane_row(const Target& frame, const std::vector<double>& x, const uint32_t* vs, const double* cs, int count,
+                   uint32_t hint, double* squared_sum, uint32_t* hit_triangle) {
+  double p[3] = {0, 0, 0};
+  for (int k = 0; k < count; ++k)
+    for (int c = 0; c < 3; ++c) p[c] += cs[k] * x[3 * size_t(vs[k]) + c];
+  const SurfaceQuery::Hit hit =
+      hint != UINT32_MAX ? frame.surface->closest(p, hint_on(*frame.mesh, hint)) : frame.surface->closest(p);
+  *squared_sum += hit.squared_distance;
+  *hit_triangle = hit.triangle;
+  PlaneRow r;
+  r.count = count;
+  for (int k = 0; k < count; ++k) r.v[k] = vs[k], r.c[k] = cs[k];
+  const auto& nrm = frame.triangle_normals[hit.triangle];
+  r.offset = 0;
+  for (int c = 0; c < 3; ++c) r.normal[c] = nrm[c], r.offset += nrm[c] * (hit.point[c] - p[c]);
+  return r;
+}
+
+}  // namespace
 
 Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key,
                                const std::vector<uint32_t>& vertex_triangle, const std::vector<uint32_t>& key_near,
@@ -61,72 +110,62 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key,
     ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> key_surface, SurfaceQuery::build(deformed, false));
 
     // Frame vertices to the key's surface: sum_k w_k (x_k + d_k) should be q.
-    struct PointRow {
-      uint32_t triangle;  // key triangle closest to the frame vertex
-      double w[3];        // its barycentric weights there
-      double q[3];        // the frame vertex
-    };
     std::vector<PointRow> rows_b;
     double sum_b = 0;
-    for (size_t v = 0; v < fm.vertex_count(); ++v) {
-      if (!frame_used[v]) continue;
-      const double q[3] = {fm.positions[3 * v], fm.positions[3 * v + 1], fm.positions[3 * v + 2]};
-      SurfaceQuery::Hit hit;
-      if (key_hint[v] != UINT32_MAX) {
-        hit = key_surface->closest(q, hint_on(x, tri, key_hint[v]));
-      } else if (key_near[v] != UINT32_MAX && vertex_triangle[key_near[v]] != UINT32_MAX) {
-        hit = key_surface->closest(q, hint_on(x, tri, vertex_triangle[key_near[v]]));
-      } else {
-        hit = key_surface->closest(q);
+    auto frame_vertices = [&] {
+      for (size_t v = 0; v < fm.vertex_count(); ++v) {
+        if (!frame_used[v]) continue;
+        const double q[3] = {fm.positions[3 * v], fm.positions[3 * v + 1], fm.positions[3 * v + 2]};
+        SurfaceQuery::Hit hit;
+        if (key_hint[v] != UINT32_MAX) {
+          hit = key_surface->closest(q, hint_on_positions(x, tri, key_hint[v]));
+        } else if (key_near[v] != UINT32_MAX && vertex_triangle[key_near[v]] != UINT32_MAX) {
+          hit = key_surface->closest(q, hint_on_positions(x, tri, vertex_triangle[key_near[v]]));
+        } else {
+          hit = key_surface->closest(q);
+        }
+        key_hint[v] = hit.triangle;
+        sum_b += hit.squared_distance;
+        const uint32_t* f = &tri[3 * size_t(hit.triangle)];
+        double w[3];
+        barycentric(hit.point.data(), &deformed.positions[3 * size_t(f[0])], &deformed.positions[3 * size_t(f[1])],
+                    &deformed.positions[3 * size_t(f[2])], w);
+        double total = 0;
+        for (double& wk : w) total += (wk = std::max(0.0, wk));
+        if (!(total > 0)) continue;
+        for (double& wk : w) wk /= total;
+        rows_b.push_back({hit.triangle, {w[0], w[1], w[2]}, {q[0], q[1], q[2]}});
       }
-      key_hint[v] = hit.triangle;
-      sum_b += hit.squared_distance;
-      const uint32_t* f = &tri[3 * size_t(hit.triangle)];
-      double w[3];
-      barycentric(hit.point.data(), &deformed.positions[3 * size_t(f[0])], &deformed.positions[3 * size_t(f[1])],
-                  &deformed.positions[3 * size_t(f[2])], w);
-      double total = 0;
-      for (double& wk : w) total += (wk = std::max(0.0, wk));
-      if (!(total > 0)) continue;
-      for (double& wk : w) wk /= total;
-      rows_b.push_back({hit.triangle, {w[0], w[1], w[2]}, {q[0], q[1], q[2]}});
-    }
+    };
     // Key vertices and triangle centres to the frame, along its normal.
-    struct PlaneRow {
-      uint32_t v[3];
-      double c[3];
-      int count;
-      double normal[3];
-      double offset;  // normal . (frame point - current point)
-    };
-    std::vector<PlaneRow> rows_f;
-    double sum_f = 0;
-    auto add_plane = [&](const uint32_t* vs, const double* cs, int count, uint32_t hint) {
-      double p[3] = {0, 0, 0};
-      for (int k = 0; k < count; ++k)
-        for (int c = 0; c < 3; ++c) p[c] += cs[k] * x[3 * size_t(vs[k]) + c];
-      const SurfaceQuery::Hit hit =
-          hint != UINT32_MAX ? frame.surface->closest(p, hint_on(fm, hint)) : frame.surface->closest(p);
-      sum_f += hit.squared_distance;
-      PlaneRow r;
-      r.count = count;
-      for (int k = 0; k < count; ++k) r.v[k] = vs[k], r.c[k] = cs[k];
-      const auto& nrm = frame.triangle_normals[hit.triangle];
-      r.offset = 0;
-      for (int c = 0; c < 3; ++c) r.normal[c] = nrm[c], r.offset += nrm[c] * (hit.point[c] - p[c]);
-      rows_f.push_back(r);
-      return hit.triangle;
-    };
-    for (uint32_t v = 0; v < n; ++v) {
-      if (!key_used[v] || vertex_triangle[v] == UINT32_MAX) continue;
+    std::vector<PlaneRow> rows_f, rows_centre[2];
+    double sum_f = 0, sum_centre[2] = {0, 0};
+    auto key_vertices = [&] {
       const double one = 1.0;
-      frame_hint[v] = add_plane(&v, &one, 1, frame_hint[v]);
-    }
-    for (size_t t = 0; t + 2 < tri.size(); t += 3) {
-      const uint32_t* f = &tri[t];
-      if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
+      for (uint32_t v = 0; v < n; ++v) {
+        if (!key_used[v] || vertex_triangle[v] == UINT32_MAX) continue;
+        rows_f.push_back(plane_row(frame, x, &v, &one, 1, frame_hint[v], &sum_f, &frame_hint[v]));
+      }
+    };
+    auto key_centres = [&](int half) {
       const double third[3] = {1.0 / 3, 1.0 / 3, 1.0 / 3};
-      add_plane(f, third, 3, frame_hint[f[0]]);
+      const size_t count = tri.size() / 3, first = half ? count / 2 : 0, last = half ? count : count / 2;
+      uint32_t unused;
+      for (size_t t = first; t < last; ++t) {
+        const uint32_t* f = &tri[3 * t];
+        if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
+        rows_centre[half].push_back(plane_row(frame, x, f, third, 3, frame_hint[f[0]], &sum_centre[half], &unused));
+      }
+    };
+    // The searches share nothing but read-only trees (CGAL builds its lazy
+    // parts under a lock): each half of the work on one core, each writing
+    // its own rows, joined in a fixed order so the result does not depend on
+    // the timing.
+    on_two_cores(frame_vertices, key_vertices);
+    on_two_cores([&] { key_centres(0); }, [&] { key_centres(1); });
+    for (int half = 0; half < 2; ++half) {
+      rows_f.insert(rows_f.end(), rows_centre[half].begin(), rows_centre[half].end());
+      sum_f += sum_centre[half];
     }
     out.frame_to_key_mse = rows_b.empty() ? 0 : sum_b / double(rows_b.size());
     out.key_to_frame_mse = rows_f.empty() ? 0 : sum_f / double(rows_f.size());
