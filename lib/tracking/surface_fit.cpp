@@ -8,6 +8,16 @@
 #include "surface_transfer.h"
 
 namespace ultron::tracking {
+
+SurfaceQuery::Hit hint_on(const Mesh& m, uint32_t t) {
+  SurfaceQuery::Hit h;
+  const size_t a = 3 * size_t(m.triangles[3 * size_t(t)]);
+  h.point = {m.positions[a], m.positions[a + 1], m.positions[a + 2]};
+  h.triangle = t;
+  h.squared_distance = 0;
+  return h;
+}
+
 namespace {
 
 SurfaceQuery::Hit hint_on_positions(const std::vector<double>& p, const std::vector<uint32_t>& tri, uint32_t t) {
@@ -34,28 +44,12 @@ struct PlaneRow {
   double offset;  // normal . (frame point - current point)
 };
 
-PlaneRow plane_row(const Target& frame, const std::vector<double>& x, const uint32_t* vs, const double* cs, int count,
-                   uint32_t hint, double* squared_sum, uint32_t* hit_triangle);
-
 template <class A, class B>
 void on_two_cores(A&& a, B&& b) {
   std::thread other(std::forward<B>(b));
   a();
   other.join();
 }
-
-}  // namespace
-
-SurfaceQuery::Hit hint_on(const Mesh& m, uint32_t t) {
-  SurfaceQuery::Hit h;
-  const size_t a = 3 * size_t(m.triangles[3 * size_t(t)]);
-  h.point = {m.positions[a], m.positions[a + 1], m.positions[a + 2]};
-  h.triangle = t;
-  h.squared_distance = 0;
-  return h;
-}
-
-namespace {
 
 PlaneRow plane_row(const Target& frame, const std::vector<double>& x, const uint32_t* vs, const double* cs, int count,
                    uint32_t hint, double* squared_sum, uint32_t* hit_triangle) {
@@ -73,6 +67,36 @@ PlaneRow plane_row(const Target& frame, const std::vector<double>& x, const uint
   r.offset = 0;
   for (int c = 0; c < 3; ++c) r.normal[c] = nrm[c], r.offset += nrm[c] * (hit.point[c] - p[c]);
   return r;
+}
+
+// Solves A d = g from d = 0 by conjugate gradients with a Jacobi
+// preconditioner; `apply(in, out)` computes out = A in.
+template <class Apply>
+std::vector<double> conjugate_gradients(Apply&& apply, const std::vector<double>& g, const std::vector<double>& diag,
+                                        int max_iterations) {
+  const size_t m = g.size();
+  std::vector<double> d(m, 0.0), r = g, z(m), p(m), q(m);
+  for (size_t i = 0; i < m; ++i) z[i] = r[i] / diag[i];
+  p = z;
+  double rz = 0, r0 = 0;
+  for (size_t i = 0; i < m; ++i) rz += r[i] * z[i], r0 += r[i] * r[i];
+  for (int iteration = 0; iteration < max_iterations && r0 > 0; ++iteration) {
+    apply(p, q);
+    double pq = 0;
+    for (size_t i = 0; i < m; ++i) pq += p[i] * q[i];
+    if (!(pq > 0)) break;
+    const double alpha = rz / pq;
+    double rr = 0;
+    for (size_t i = 0; i < m; ++i) d[i] += alpha * p[i], r[i] -= alpha * q[i], rr += r[i] * r[i];
+    if (rr <= 1e-8 * r0) break;
+    for (size_t i = 0; i < m; ++i) z[i] = r[i] / diag[i];
+    double rz_new = 0;
+    for (size_t i = 0; i < m; ++i) rz_new += r[i] * z[i];
+    const double beta = rz_new / rz;
+    rz = rz_new;
+    for (size_t i = 0; i < m; ++i) p[i] = z[i] + beta * p[i];
+  }
+  return d;
 }
 
 }  // namespace
@@ -221,29 +245,7 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key,
           res[3 * b + c] -= diff;
         }
     };
-    // Preconditioned conjugate gradients from d = 0 (Jacobi preconditioner).
-    std::vector<double> d(3 * n, 0.0), r = g, z(3 * n), p(3 * n), q(3 * n);
-    for (size_t i = 0; i < 3 * n; ++i) z[i] = r[i] / diag[i];
-    p = z;
-    double rz = 0, r0 = 0;
-    for (size_t i = 0; i < 3 * n; ++i) rz += r[i] * z[i], r0 += r[i] * r[i];
-    int iterations = 0;
-    for (; iterations < o.max_cg_iterations && r0 > 0; ++iterations) {
-      apply(p, q);
-      double pq = 0;
-      for (size_t i = 0; i < 3 * n; ++i) pq += p[i] * q[i];
-      if (!(pq > 0)) break;
-      const double alpha = rz / pq;
-      double rr = 0;
-      for (size_t i = 0; i < 3 * n; ++i) d[i] += alpha * p[i], r[i] -= alpha * q[i], rr += r[i] * r[i];
-      if (rr <= 1e-8 * r0) break;
-      for (size_t i = 0; i < 3 * n; ++i) z[i] = r[i] / diag[i];
-      double rz_new = 0;
-      for (size_t i = 0; i < 3 * n; ++i) rz_new += r[i] * z[i];
-      const double beta = rz_new / rz;
-      rz = rz_new;
-      for (size_t i = 0; i < 3 * n; ++i) p[i] = z[i] + beta * p[i];
-    }
+    const std::vector<double> d = conjugate_gradients(apply, g, diag, o.max_cg_iterations);
     bool finite = true;
     for (double v : d) finite = finite && std::isfinite(v);
     if (!finite) break;
