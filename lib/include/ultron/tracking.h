@@ -31,8 +31,9 @@ struct TrackerOptions {
   // Instead of the pull: this many least-squares fits of the deformed key's
   // surface to the frame's, both directions at once (tracking/surface_fit.h;
   // 0: the pull). Measured on vlasic-samba-remeshed (bench/compare.sh): at
-  // --tolerance 0.0003, 2.06x at 72.42 dB against 1.59x at 72.91 dB with the
-  // pull, for about 0.45 s more per 20k-vertex frame.
+  // --tolerance 0.0003, 1.96x smaller than Draco at 72.55 dB against 1.59x
+  // at 72.91 dB with the pull; tracking a 20k-vertex frame takes 522 ms
+  // instead of 240 ms (tracking_bench, the fit's searches on both cores).
   int fit_rounds = 2;
   double fit_smoothness = 1.0;  // membrane weight against the mean data term
   // More flipped or collapsed triangles than this (share of the key's
