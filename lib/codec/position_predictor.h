@@ -34,7 +34,8 @@
 // including those coded after it, and clamped into its cell again. Motion is
 // smooth over the surface and the grid's rounding noise is not, so this
 // brings the states closer to the true positions the next frame is predicted
-// from (measured: 4% fewer bytes on vlasic-samba, 3% on sumner-horse-gallop).
+// from (measured on top of f8: 3.6% fewer bytes on vlasic-samba, 2.7% on
+// sumner-horse-gallop, 6.7% on chicken-crossing).
 #pragma once
 
 #include <cstdint>
