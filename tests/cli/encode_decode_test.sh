@@ -67,6 +67,22 @@ head -c "$(python3 -c "import json; d=json.load(open('info.json')); s=d['segment
 [ "$(grep -c $'\tkey\t' decisions.tsv)" = 3 ] || fail "decisions: $(cat decisions.tsv)"
 "$ultron" eval var var.ult > /dev/null
 
+# With --tolerance the same frames are tracked onto the key; the surface fit
+# (default) and the pull (--fit-rounds 0) both decode to every frame.
+"$ultron" synth --kind varying --frames 4 --detail 0.25 -o var4
+for rounds in 2 0; do
+  "$ultron" encode -i var4 -o "track$rounds.ult" --tolerance 0.002 --fit-rounds $rounds --log-decisions "track$rounds.tsv" -q
+  grep -q $'\ttracked\t' "track$rounds.tsv" || fail "--fit-rounds $rounds tracked nothing: $(cat "track$rounds.tsv")"
+  "$ultron" decode -i "track$rounds.ult" -o "track$rounds" 2> /dev/null
+  [ "$(ls "track$rounds" | wc -l)" = 4 ] || fail "--fit-rounds $rounds decoded $(ls "track$rounds" | wc -l) frames"
+done
+cmp -s track2.ult track0.ult && fail "--fit-rounds made no difference"
+set +e
+"$ultron" encode -i var4 -o x.ult --tolerance 0.002 --fit-rounds 9 2> rounds.err
+code=$?
+set -e
+[ $code = 2 ] && grep -q "^--fit-rounds: Value 9 not in range 0 to 8" rounds.err || fail "--fit-rounds 9: exit $code, $(cat rounds.err)"
+
 # Bad input: one line, non-zero exit, what came before is kept.
 cp -r input badin && printf 'ply\nformat ascii 1.0\nelement vertex 1\nend_header\n' > badin/frame_00006.ply
 if "$ultron" encode -i badin -o bad.ult --max-segment 5 -q 2> bad.err; then fail "encode accepted a malformed frame"; fi
