@@ -110,9 +110,10 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
 
   // The frame's own surface noise is not the key's: vertices on the frame's
   // surface still leave the frame's vertices off the key's triangles. The
-  // metric takes the worse of the two directions, so each key vertex moves
-  // part of the way towards the frame vertices its triangles were closest
-  // to, trading a little of one direction for much of the other.
+  // metric takes the worse of the two directions, so the key's surface is
+  // fitted to the frame's in both at once (or, with no fit rounds, each key
+  // vertex moves part of the way towards the frame vertices its triangles
+  // were closest to, trading a little of one direction for much of the other).
   if (s.options.fit_rounds > 0) {
     tracking::FitOptions fit;
     fit.rounds = s.options.fit_rounds;
@@ -124,8 +125,10 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
     // again what the metric takes.
     for (size_t v = 0; v < distance.size(); ++v) {
       if (s.vertex_triangle[v] == UINT32_MAX) continue;
-      distance[v] = std::sqrt(landed[v] != UINT32_MAX ? surface->closest(&positions[3 * v], tracking::hint_on(target, landed[v])).squared_distance
-                                                      : surface->squared_distance(&positions[3 * v]));
+      const double* p = &positions[3 * v];
+      const double d2 = landed[v] != UINT32_MAX ? surface->closest(p, tracking::hint_on(target, landed[v])).squared_distance
+                                                : surface->squared_distance(p);
+      distance[v] = std::sqrt(d2);
     }
   }
   if (s.options.fit_rounds <= 0 && s.options.pull_rate > 0) {

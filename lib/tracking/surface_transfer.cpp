@@ -32,7 +32,6 @@ void barycentric(const double* p, const float* a, const float* b, const float* c
   w[0] = 1 - w[1] - w[2];
 }
 
-
 ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>& tri, double spacing,
                               const std::vector<const SurfaceQuery::Hit*>& hints, std::vector<double>* positions,
                               std::vector<double>* distances, std::vector<uint32_t>* hit_triangles) {
