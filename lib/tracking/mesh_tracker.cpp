@@ -126,8 +126,10 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
     for (size_t v = 0; v < distance.size(); ++v) {
       if (s.vertex_triangle[v] == UINT32_MAX) continue;
       const double* p = &positions[3 * v];
-      const double d2 = landed[v] != UINT32_MAX ? surface->closest(p, tracking::hint_on(target, landed[v])).squared_distance
-                                                : surface->squared_distance(p);
+      const double d2 =
+          landed[v] != UINT32_MAX
+              ? surface->closest(p, tracking::hint_on(target.positions, target.triangles, landed[v])).squared_distance
+              : surface->squared_distance(p);
       distance[v] = std::sqrt(d2);
     }
   }

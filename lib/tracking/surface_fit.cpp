@@ -8,26 +8,7 @@
 #include "surface_transfer.h"
 
 namespace ultron::tracking {
-
-SurfaceQuery::Hit hint_on(const Mesh& m, uint32_t t) {
-  SurfaceQuery::Hit h;
-  const size_t a = 3 * size_t(m.triangles[3 * size_t(t)]);
-  h.point = {m.positions[a], m.positions[a + 1], m.positions[a + 2]};
-  h.triangle = t;
-  h.squared_distance = 0;
-  return h;
-}
-
 namespace {
-
-SurfaceQuery::Hit hint_on_positions(const std::vector<double>& p, const std::vector<uint32_t>& tri, uint32_t t) {
-  SurfaceQuery::Hit h;
-  const size_t a = 3 * size_t(tri[3 * size_t(t)]);
-  h.point = {p[a], p[a + 1], p[a + 2]};
-  h.triangle = t;
-  h.squared_distance = 0;
-  return h;
-}
 
 struct PointRow {
   uint32_t triangle;  // key triangle closest to the frame vertex
@@ -57,7 +38,7 @@ PlaneRow plane_row(const Target& frame, const std::vector<double>& x, const uint
   for (int k = 0; k < count; ++k)
     for (int c = 0; c < 3; ++c) p[c] += cs[k] * x[3 * size_t(vs[k]) + c];
   const SurfaceQuery::Hit hit =
-      hint != UINT32_MAX ? frame.surface->closest(p, hint_on(*frame.mesh, hint)) : frame.surface->closest(p);
+      hint != UINT32_MAX ? frame.surface->closest(p, hint_on(frame.mesh->positions, frame.mesh->triangles, hint)) : frame.surface->closest(p);
   *squared_sum += hit.squared_distance;
   *hit_triangle = hit.triangle;
   PlaneRow r;
@@ -142,9 +123,9 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key,
         const double q[3] = {fm.positions[3 * v], fm.positions[3 * v + 1], fm.positions[3 * v + 2]};
         SurfaceQuery::Hit hit;
         if (key_hint[v] != UINT32_MAX) {
-          hit = key_surface->closest(q, hint_on_positions(x, tri, key_hint[v]));
+          hit = key_surface->closest(q, hint_on(x, tri, key_hint[v]));
         } else if (key_near[v] != UINT32_MAX && vertex_triangle[key_near[v]] != UINT32_MAX) {
-          hit = key_surface->closest(q, hint_on_positions(x, tri, vertex_triangle[key_near[v]]));
+          hit = key_surface->closest(q, hint_on(x, tri, vertex_triangle[key_near[v]]));
         } else {
           hit = key_surface->closest(q);
         }
