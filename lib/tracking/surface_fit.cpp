@@ -33,13 +33,12 @@ void on_two_cores(A&& a, B&& b) {
 }
 
 PlaneRow plane_row(const Target& frame, const std::vector<double>& x, const uint32_t* vs, const double* cs, int count,
-                   uint32_t hint, double* squared_sum, uint32_t* hit_triangle) {
+                   uint32_t hint, uint32_t* hit_triangle) {
   double p[3] = {0, 0, 0};
   for (int k = 0; k < count; ++k)
     for (int c = 0; c < 3; ++c) p[c] += cs[k] * x[3 * size_t(vs[k]) + c];
   const SurfaceQuery::Hit hit =
       hint != UINT32_MAX ? frame.surface->closest(p, hint_on(frame.mesh->positions, frame.mesh->triangles, hint)) : frame.surface->closest(p);
-  *squared_sum += hit.squared_distance;
   *hit_triangle = hit.triangle;
   PlaneRow r;
   r.count = count;
@@ -116,7 +115,6 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key,
 
     // Frame vertices to the key's surface: sum_k w_k (x_k + d_k) should be q.
     std::vector<PointRow> rows_b;
-    double sum_b = 0;
     auto frame_vertices = [&] {
       for (size_t v = 0; v < fm.vertex_count(); ++v) {
         if (!frame_used[v]) continue;
@@ -130,7 +128,6 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key,
           hit = key_surface->closest(q);
         }
         key_hint[v] = hit.triangle;
-        sum_b += hit.squared_distance;
         const uint32_t* f = &tri[3 * size_t(hit.triangle)];
         double w[3];
         barycentric(hit.point.data(), &deformed.positions[3 * size_t(f[0])], &deformed.positions[3 * size_t(f[1])],
@@ -144,12 +141,11 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key,
     };
     // Key vertices and triangle centres to the frame, along its normal.
     std::vector<PlaneRow> rows_f, rows_centre[2];
-    double sum_f = 0, sum_centre[2] = {0, 0};
     auto key_vertices = [&] {
       const double one = 1.0;
       for (uint32_t v = 0; v < n; ++v) {
         if (!key_used[v] || vertex_triangle[v] == UINT32_MAX) continue;
-        rows_f.push_back(plane_row(frame, x, &v, &one, 1, frame_hint[v], &sum_f, &frame_hint[v]));
+        rows_f.push_back(plane_row(frame, x, &v, &one, 1, frame_hint[v], &frame_hint[v]));
       }
     };
     auto key_centres = [&](int half) {
@@ -159,7 +155,7 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key,
       for (size_t t = first; t < last; ++t) {
         const uint32_t* f = &tri[3 * t];
         if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
-        rows_centre[half].push_back(plane_row(frame, x, f, third, 3, frame_hint[f[0]], &sum_centre[half], &unused));
+        rows_centre[half].push_back(plane_row(frame, x, f, third, 3, frame_hint[f[0]], &unused));
       }
     };
     // The searches share nothing but read-only trees (CGAL builds its lazy
@@ -168,12 +164,7 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key,
     // the timing.
     on_two_cores(frame_vertices, key_vertices);
     on_two_cores([&] { key_centres(0); }, [&] { key_centres(1); });
-    for (int half = 0; half < 2; ++half) {
-      rows_f.insert(rows_f.end(), rows_centre[half].begin(), rows_centre[half].end());
-      sum_f += sum_centre[half];
-    }
-    out.frame_to_key_mse = rows_b.empty() ? 0 : sum_b / double(rows_b.size());
-    out.key_to_frame_mse = rows_f.empty() ? 0 : sum_f / double(rows_f.size());
+    for (int half = 0; half < 2; ++half) rows_f.insert(rows_f.end(), rows_centre[half].begin(), rows_centre[half].end());
     if (rows_b.empty() || rows_f.empty()) break;
 
     // Normal equations, each direction weighted as the mean the metric takes,

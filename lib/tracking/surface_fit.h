@@ -24,9 +24,7 @@ struct FitOptions {
 };
 
 struct FitResult {
-  double frame_to_key_mse = 0;  // frame vertices to the key's surface, before the last solve
-  double key_to_frame_mse = 0;  // key vertices and triangle centres to the frame, before the last solve
-  size_t reverted = 0;          // vertices put back because their move spoilt a triangle
+  size_t reverted = 0;  // vertices put back because their move spoilt a triangle
 };
 
 // A search hint on triangle t of `triangles` (its first corner), for

@@ -50,7 +50,7 @@ struct TrackingReport {
   double registration_rms = 0;
   size_t bad_triangles = 0;
   size_t projected = 0;      // vertices moved onto the frame's surface
-  size_t fit_reverted = 0;   // fitted moves undone because they flipped a triangle
+  size_t fit_reverted = 0;   // fitted moves undone because they flipped or spoilt a triangle
 };
 
 // distortion (FrameTracker::Tracked) = rms / bounding-box diagonal of the
