@@ -15,6 +15,34 @@ void triangle_normal(const double* a, const double* b, const double* c, double o
 
 double dot(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
+// Puts back (to `before`) the moved corners of every triangle `spoilt(f)`
+// (f: its three corners) calls spoilt, pass after pass while a pass still
+// puts something back (undoing one vertex can spoil its neighbour's
+// triangle), at most `max_passes` times; returns how many it put back.
+template <class Spoilt>
+size_t put_back_corners(const std::vector<uint32_t>& tri, const std::vector<double>& before, int max_passes,
+                        Spoilt&& spoilt, std::vector<char>* moved, std::vector<double>* positions) {
+  std::vector<double>& p = *positions;
+  size_t reverted = 0;
+  for (int pass = 0; pass < max_passes; ++pass) {
+    size_t undone = 0;
+    for (size_t t = 0; t + 2 < tri.size(); t += 3) {
+      const uint32_t* f = &tri[t];
+      if (!spoilt(f)) continue;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = f[k];
+        if (!(*moved)[v]) continue;
+        for (int c = 0; c < 3; ++c) p[3 * v + c] = before[3 * v + c];
+        (*moved)[v] = 0;
+        ++undone;
+      }
+    }
+    reverted += undone;
+    if (undone == 0) break;
+  }
+  return reverted;
+}
+
 }  // namespace
 
 void barycentric(const double* p, const float* a, const float* b, const float* c, double w[3]) {
@@ -68,26 +96,18 @@ ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>&
 
 size_t undo_flips(const std::vector<double>& before, const std::vector<uint32_t>& tri, std::vector<char>* moved,
                   std::vector<double>* positions) {
-  std::vector<double>& p = *positions;
-  size_t reverted = 0;
-  // Twice over: undoing one vertex can reveal another.
-  for (int pass = 0; pass < 2; ++pass) {
-    for (size_t t = 0; t + 2 < tri.size(); t += 3) {
-      double nb[3], na[3];
-      triangle_normal(&before[3 * tri[t]], &before[3 * tri[t + 1]], &before[3 * tri[t + 2]], nb);
-      triangle_normal(&p[3 * tri[t]], &p[3 * tri[t + 1]], &p[3 * tri[t + 2]], na);
-      const double ab = std::sqrt(dot(nb, nb)), aa = std::sqrt(dot(na, na));
-      if (dot(na, nb) > 0 && aa >= 0.05 * ab) continue;
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t v = tri[t + k];
-        if (!(*moved)[v]) continue;
-        for (int c = 0; c < 3; ++c) p[3 * v + c] = before[3 * v + c];
-        (*moved)[v] = 0;
-        ++reverted;
-      }
-    }
-  }
-  return reverted;
+  const std::vector<double>& p = *positions;
+  // Twice over at most: undoing one vertex can reveal another.
+  return put_back_corners(
+      tri, before, 2,
+      [&](const uint32_t* f) {
+        double nb[3], na[3];
+        triangle_normal(&before[3 * f[0]], &before[3 * f[1]], &before[3 * f[2]], nb);
+        triangle_normal(&p[3 * f[0]], &p[3 * f[1]], &p[3 * f[2]], na);
+        const double ab = std::sqrt(dot(nb, nb)), aa = std::sqrt(dot(na, na));
+        return !(dot(na, nb) > 0 && aa >= 0.05 * ab);
+      },
+      moved, positions);
 }
 
 double frame_to_key(const Mesh& frame, const SurfaceQuery& key_surface, const std::vector<double>& key,
@@ -189,25 +209,11 @@ size_t count_bad_triangles(const Mesh& key, const std::vector<double>& p) {
 
 size_t undo_new_bad_triangles(const Mesh& key, const std::vector<double>& before, std::vector<char>* moved,
                               std::vector<double>* positions) {
-  std::vector<double>& p = *positions;
-  size_t reverted = 0;
-  for (int pass = 0; pass < 16; ++pass) {
-    size_t undone = 0;
-    for (size_t t = 0; t < key.triangle_count(); ++t) {
-      const uint32_t* f = &key.triangles[3 * t];
-      if (!bad_against_key(key, f, p) || bad_against_key(key, f, before)) continue;
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t v = f[k];
-        if (!(*moved)[v]) continue;
-        for (int c = 0; c < 3; ++c) p[3 * v + c] = before[3 * v + c];
-        (*moved)[v] = 0;
-        ++undone;
-      }
-    }
-    reverted += undone;
-    if (undone == 0) break;  // undoing one vertex can make its neighbour's triangle bad
-  }
-  return reverted;
+  const std::vector<double>& p = *positions;
+  return put_back_corners(
+      key.triangles, before, 16,
+      [&](const uint32_t* f) { return bad_against_key(key, f, p) && !bad_against_key(key, f, before); }, moved,
+      positions);
 }
 
 void transfer_attributes(const Target& target, Mesh* m) {
