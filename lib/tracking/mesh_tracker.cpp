@@ -44,6 +44,7 @@ void MeshTracker::start_segment(const Mesh& key) {
   ro.smooth_start = s.options.stiffness_start;
   ro.smooth_end = s.options.stiffness_end;
   ro.reject_start = s.options.reject_spacings;
+  ro.frame_pairs = s.options.frame_pairs;
   s.registrar = std::make_unique<tracking::Registrar>(s.key, s.graph, ro);
   s.nearest_sample = tracking::nearest_along_edges(s.key, s.registrar->samples());
   s.vertex_triangle.assign(s.key.vertex_count(), UINT32_MAX);

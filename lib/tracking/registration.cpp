@@ -64,7 +64,8 @@ struct Registrar::Impl {
   // node pairs.
   std::map<std::pair<uint32_t, uint32_t>, uint32_t> block_of;
   std::vector<std::pair<uint32_t, uint32_t>> block_nodes;
-  std::vector<std::array<uint32_t, kNodesPerVertex * kNodesPerVertex>> sample_blocks;
+  // Per key vertex (any vertex can carry a frame-to-key pair).
+  std::vector<std::array<uint32_t, kNodesPerVertex * kNodesPerVertex>> vertex_blocks;
   std::vector<std::pair<uint32_t, uint32_t>> edges;  // j < k
 
   Impl(const Mesh& k, const DeformationGraph& g, RegistrationOptions o) : key(k), graph(g), options(o) {
@@ -91,11 +92,12 @@ struct Registrar::Impl {
         block(j, k2);
         if (j < k2) edges.push_back({j, k2});
       }
-    sample_blocks.resize(samples.size());
-    for (size_t s = 0; s < samples.size(); ++s) {
-      const auto& nodes = graph.vertex_nodes[samples[s]];
+    vertex_blocks.resize(n);
+    for (uint32_t v = 0; v < n; ++v) {
+      if (!referenced[v]) continue;
+      const auto& nodes = graph.vertex_nodes[v];
       for (int a = 0; a < kNodesPerVertex; ++a)
-        for (int b = 0; b < kNodesPerVertex; ++b) sample_blocks[s][a * kNodesPerVertex + b] = block(nodes[a], nodes[b]);
+        for (int b = 0; b < kNodesPerVertex; ++b) vertex_blocks[v][a * kNodesPerVertex + b] = block(nodes[a], nodes[b]);
     }
   }
 };
@@ -158,6 +160,28 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> solver;
   bool analysed = false;
 
+  // The frame's side of the data term: as many evenly strided vertices as the
+  // key has samples, with area-weighted normals for the rejection test.
+  std::vector<uint32_t> frame_samples;
+  std::vector<std::array<double, 3>> frame_normals;
+  Mesh deformed_mesh;
+  std::vector<SurfaceQuery::Hit> frame_hits;
+  if (o.frame_pairs > 0) {
+    const Mesh& fm = *target.mesh;
+    std::vector<double> fpos(fm.positions.begin(), fm.positions.end());
+    frame_normals = vertex_normals(fpos, fm.triangles);
+    std::vector<char> referenced(fm.vertex_count(), 0);
+    for (uint32_t v : fm.triangles) referenced[v] = 1;
+    size_t used = 0;
+    for (char r : referenced) used += r;
+    const size_t stride = std::max<size_t>(1, (used + o.max_samples - 1) / std::max<size_t>(1, o.max_samples));
+    size_t k = 0;
+    for (uint32_t v = 0; v < fm.vertex_count(); ++v)
+      if (referenced[v] && k++ % stride == 0) frame_samples.push_back(v);
+    deformed_mesh.positions.resize(s.key.positions.size());
+    deformed_mesh.triangles = s.key.triangles;
+  }
+
   for (int it = 0; it < o.iterations; ++it) {
     const double f = o.iterations > 1 ? double(it) / (o.iterations - 1) : 1.0;
     auto blend = [f](double a, double b) { return a * std::pow(b / a, f); };
@@ -174,18 +198,15 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
     size_t pairs = 0;
     const double data_weight = inv_unit2 / std::max<size_t>(1, s.samples.size());
 
-    // Data and prior terms, one sample vertex at a time. For node k of the
-    // vertex, with q = R_k (p - g_k): a row n.(v' - c) has derivatives
-    // w_k (q x n) for the rotation update and w_k n for the translation.
-    for (size_t si = 0; si < s.samples.size(); ++si) {
-      const uint32_t v = s.samples[si];
-      const double* x = &deformed[3 * v];
-      SurfaceQuery::Hit hit = have_hit[si] ? target.surface->closest(x, result.hits[si]) : target.surface->closest(x);
-      result.hits[si] = hit;
-      have_hit[si] = 1;
-      const double d = std::sqrt(hit.squared_distance);
-      const auto& tn = target.triangle_normals[hit.triangle];
-      const bool accept = d <= reject && dot3(normals[v].data(), tn.data()) >= o.reject_normal_cos;
+    // Rows r + n.(v' - v) on one key vertex v. For node k of the vertex, with
+    // q = R_k (p - g_k), a row has derivatives w_k (q x n) for the rotation
+    // update and w_k n for the translation.
+    struct Row {
+      double n[3];
+      double r;
+      double w;
+    };
+    auto add_rows = [&](uint32_t v, const Row* rows, int nrows) {
       const float* p = &s.key.positions[3 * v];
       double q[kNodesPerVertex][3], w[kNodesPerVertex];
       for (int k = 0; k < kNodesPerVertex; ++k) {
@@ -195,30 +216,6 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
         const double dp[3] = {p[0] - gn[0], p[1] - gn[1], p[2] - gn[2]};
         for (int m = 0; m < 3; ++m) q[k][m] = r[3 * m] * dp[0] + r[3 * m + 1] * dp[1] + r[3 * m + 2] * dp[2];
         w[k] = g.vertex_weights[v][k];
-      }
-      struct Row {
-        double n[3];
-        double r;
-        double w;
-      } rows[7];
-      int nrows = 0;
-      if (accept) {
-        const double res = (x[0] - hit.point[0]) * tn[0] + (x[1] - hit.point[1]) * tn[1] + (x[2] - hit.point[2]) * tn[2];
-        rows[nrows++] = {{tn[0], tn[1], tn[2]}, res, data_weight};
-        for (int m = 0; m < 3; ++m) {
-          Row rr{{0, 0, 0}, x[m] - hit.point[m], data_weight * o.point_to_point};
-          rr.n[m] = 1;
-          rows[nrows++] = rr;
-        }
-        data_sq += d * d;
-        ++pairs;
-      }
-      if (w_prior > 0) {
-        for (int m = 0; m < 3; ++m) {
-          Row rr{{0, 0, 0}, x[m] - (*prior)[3 * v + m], data_weight * w_prior};
-          rr.n[m] = 1;
-          rows[nrows++] = rr;
-        }
       }
       for (int ri = 0; ri < nrows; ++ri) {
         const Row& row = rows[ri];
@@ -238,10 +235,96 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
             // A vertex's nodes are distinct; unused slots (weight 0) repeat one.
             const uint32_t jb = g.vertex_nodes[v][b];
             if (w[a] == 0 || w[b] == 0 || ja > jb || (ja == jb && a != b)) continue;
-            Block& blk = blocks[s.sample_blocks[si][a * kNodesPerVertex + b]];
+            Block& blk = blocks[s.vertex_blocks[v][a * kNodesPerVertex + b]];
             for (int c = 0; c < kParams; ++c)
               for (int c2 = 0; c2 < kParams; ++c2) blk(c, c2) += row.w * jac[a][c] * jac[b][c2];
           }
+        }
+      }
+    };
+    // A point-to-plane row along n and the point-to-point share, for the
+    // vertex moving by what it is off the point `to` (through `from`).
+    auto pair_rows = [&](const double* from, const double* to, const double* n, double weight, Row* rows) {
+      rows[0] = {{n[0], n[1], n[2]}, (from[0] - to[0]) * n[0] + (from[1] - to[1]) * n[1] + (from[2] - to[2]) * n[2], weight};
+      for (int m = 0; m < 3; ++m) {
+        rows[1 + m] = Row{{0, 0, 0}, from[m] - to[m], weight * o.point_to_point};
+        rows[1 + m].n[m] = 1;
+      }
+      return 4;
+    };
+
+    // Key to frame: each sample vertex towards its closest point on the frame.
+    for (size_t si = 0; si < s.samples.size(); ++si) {
+      const uint32_t v = s.samples[si];
+      const double* x = &deformed[3 * v];
+      SurfaceQuery::Hit hit = have_hit[si] ? target.surface->closest(x, result.hits[si]) : target.surface->closest(x);
+      result.hits[si] = hit;
+      have_hit[si] = 1;
+      const double d = std::sqrt(hit.squared_distance);
+      const auto& tn = target.triangle_normals[hit.triangle];
+      const bool accept = d <= reject && dot3(normals[v].data(), tn.data()) >= o.reject_normal_cos;
+      Row rows[7];
+      int nrows = 0;
+      if (accept) {
+        nrows += pair_rows(x, hit.point.data(), tn.data(), data_weight, rows);
+        data_sq += d * d;
+        ++pairs;
+      }
+      if (w_prior > 0) {
+        for (int m = 0; m < 3; ++m) {
+          Row rr{{0, 0, 0}, x[m] - (*prior)[3 * v + m], data_weight * w_prior};
+          rr.n[m] = 1;
+          rows[nrows++] = rr;
+        }
+      }
+      add_rows(v, rows, nrows);
+    }
+
+    // Frame to key: each frame sample pulls the deformed key's closest point
+    // towards itself (through the nearest corner of its triangle). Closest
+    // points from the key alone lose a fast limb whose key copy lies nearer
+    // another part of the frame; the frame's own points of that limb still
+    // find the key's copy.
+    if (o.frame_pairs > 0 && !frame_samples.empty()) {
+      for (size_t i = 0; i < deformed.size(); ++i) deformed_mesh.positions[i] = static_cast<float>(deformed[i]);
+      // After the first iteration the key moved little: last iteration's
+      // triangles are good search starts, and the tree needs no acceleration.
+      auto key_surface = SurfaceQuery::build(deformed_mesh, frame_hits.empty());
+      if (key_surface.ok()) {
+        const bool hinted = !frame_hits.empty();
+        frame_hits.resize(frame_samples.size());
+        const double rev_weight = o.frame_pairs * inv_unit2 / double(frame_samples.size());
+        for (size_t fi = 0; fi < frame_samples.size(); ++fi) {
+          const uint32_t fv = frame_samples[fi];
+          const float* fp = &target.mesh->positions[3 * size_t(fv)];
+          const double f[3] = {fp[0], fp[1], fp[2]};
+          const SurfaceQuery::Hit hit =
+              hinted ? (*key_surface)->closest(f, hint_on(deformed, s.key.triangles, frame_hits[fi].triangle))
+                     : (*key_surface)->closest(f);
+          frame_hits[fi] = hit;
+          const double d = std::sqrt(hit.squared_distance);
+          if (!(d <= reject)) continue;
+          const uint32_t* corners = &s.key.triangles[3 * size_t(hit.triangle)];
+          const double* a = &deformed[3 * corners[0]];
+          const double* b = &deformed[3 * corners[1]];
+          const double* c = &deformed[3 * corners[2]];
+          const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+          double kn[3];
+          cross(u, w, kn);
+          const double len = std::sqrt(dot3(kn, kn));
+          if (!(len > 0)) continue;
+          for (double& e : kn) e /= len;
+          if (dot3(kn, frame_normals[fv].data()) < o.reject_normal_cos) continue;
+          uint32_t nearest = corners[0];
+          double best = 1e300;
+          for (int k = 0; k < 3; ++k) {
+            const double* x = &deformed[3 * corners[k]];
+            const double dd = (x[0] - hit.point[0]) * (x[0] - hit.point[0]) + (x[1] - hit.point[1]) * (x[1] - hit.point[1]) +
+                              (x[2] - hit.point[2]) * (x[2] - hit.point[2]);
+            if (dd < best) best = dd, nearest = corners[k];
+          }
+          Row rows[4];
+          add_rows(nearest, rows, pair_rows(hit.point.data(), f, kn, rev_weight, rows));
         }
       }
     }

@@ -1,7 +1,8 @@
 // Non-rigid registration of a key frame onto a target surface through its
 // deformation graph: Gauss-Newton on the node transforms with a data term
-// (point-to-plane distance to the target's closest points, pairs rejected by
-// distance and normal angle), a smoothness term (neighbouring nodes agree on
+// in both directions (key samples to their closest points on the target, and
+// target samples to theirs on the deformed key; point-to-plane, pairs
+// rejected by distance and normal angle), a smoothness term (neighbouring nodes agree on
 // where each other go) and a matching term (stay near the motion-predicted
 // positions) whose weight fades out while the stiffness goes from high to
 // low. Node transforms are rotations (updated through the exponential map)
@@ -24,6 +25,8 @@ struct RegistrationOptions {
   double point_to_point = 0.1;   // share of point-to-point in the data term
   double reject_start = 3, reject_end = 1;  // pair distance limit, in node spacings
   double reject_normal_cos = 0.3;
+  // Weight of the frame-to-key pairs against the key-to-frame ones (0: none).
+  double frame_pairs = 1.0;
 };
 
 // The target frame, prepared once: its surface query and triangle normals.
@@ -34,6 +37,18 @@ struct Target {
   double diagonal = 0;
 };
 Target make_target(const Mesh& mesh, const SurfaceQuery& surface);
+
+// A search hint on triangle t of `triangles` (its first corner), for
+// positions in float (a Mesh's) or double (a deformed key's), 3 per vertex.
+template <class Positions>
+SurfaceQuery::Hit hint_on(const Positions& positions, const std::vector<uint32_t>& triangles, uint32_t t) {
+  SurfaceQuery::Hit h;
+  const size_t a = 3 * size_t(triangles[3 * size_t(t)]);
+  h.point = {positions[a], positions[a + 1], positions[a + 2]};
+  h.triangle = t;
+  h.squared_distance = 0;
+  return h;
+}
 
 struct RegistrationResult {
   std::vector<double> positions;  // deformed key vertices (3 per vertex)

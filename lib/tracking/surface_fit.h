@@ -27,18 +27,6 @@ struct FitResult {
   size_t reverted = 0;  // vertices put back because their move spoilt a triangle
 };
 
-// A search hint on triangle t of `triangles` (its first corner), for
-// positions in float (a Mesh's) or double (a deformed key's), 3 per vertex.
-template <class Positions>
-SurfaceQuery::Hit hint_on(const Positions& positions, const std::vector<uint32_t>& triangles, uint32_t t) {
-  SurfaceQuery::Hit h;
-  const size_t a = 3 * size_t(triangles[3 * size_t(t)]);
-  h.point = {positions[a], positions[a + 1], positions[a + 2]};
-  h.triangle = t;
-  h.squared_distance = 0;
-  return h;
-}
-
 // `key_near[v]`: a key vertex near frame vertex v (or UINT32_MAX);
 // `vertex_triangle[k]`: a non-degenerate key triangle around key vertex k (or
 // UINT32_MAX); `frame_hint[k]`: the frame triangle closest to key vertex k (or

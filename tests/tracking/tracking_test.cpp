@@ -3,10 +3,14 @@
 // frame, and the whole path is deterministic.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <cmath>
+#include <string>
 
 #include "encoder/encode_logged.h"
 #include "ultron/decoder.h"
+#include "ultron/frame_source.h"
 #include "ultron/metrics.h"
 #include "ultron/sample.h"
 #include "ultron/stream_encoder.h"
@@ -87,6 +91,36 @@ TEST(Tracking, SurfaceFitBeatsThePullOnAReMeshedCopy) {
   EXPECT_LT(rms[1], 0.9 * rms[0]) << "pull " << rms[0] << ", fit " << rms[1];
   // The fit spoils no triangle the pull left intact.
   EXPECT_LE(bad[1], bad[0]);
+}
+
+TEST(Tracking, FramePairsFollowTheSwingingSkirtOfVlasicSamba) {
+  // vlasic-samba-remeshed frame 35 to 36: the skirt's hem moves 9 cm (4% of
+  // the diagonal) in one frame. The key's own closest points lose it; the
+  // frame's points of the hem still find the key's copy of it.
+  const std::string dir = std::string(ULTRON_SHARED_DATA) + "/vlasic-samba-remeshed/";
+  struct stat st;
+  if (::stat((dir + "frame_00036.ply").c_str(), &st) != 0) GTEST_SKIP() << "no " << dir;
+  auto frames = open_frame_source({dir + "frame_00035.ply", dir + "frame_00036.ply"});
+  ASSERT_TRUE(frames.ok()) << frames.status().message();
+  Mesh meshes[2];
+  for (Mesh& m : meshes) {
+    auto f = (*frames)->next();
+    ASSERT_TRUE(f.ok() && *f) << (f.ok() ? "no frame" : f.status().message());
+    m = std::move((*f)->mesh);
+  }
+  double distortion[2];
+  for (int pairs = 0; pairs < 2; ++pairs) {
+    TrackerOptions options;
+    options.frame_pairs = pairs;
+    MeshTracker tracker(options);
+    tracker.start_segment(meshes[0]);
+    auto t = tracker.track(meshes[1]);
+    ASSERT_TRUE(t.ok()) << t.status().message();
+    distortion[pairs] = t->distortion;
+  }
+  // Measured: 0.000403 without, 0.000245 with.
+  EXPECT_LT(distortion[1], 0.75 * distortion[0]) << "without " << distortion[0] << ", with " << distortion[1];
+  EXPECT_LT(distortion[1], 0.0003);
 }
 
 // Two separate balls: another topology than the one-piece creature.

@@ -16,13 +16,22 @@ struct TrackerOptions {
   // Deformation graph size: one node per this many key vertices (bounded).
   size_t vertices_per_node = 50;
   size_t min_nodes = 24, max_nodes = 600;
-  int iterations = 6;           // Gauss-Newton iterations (closest points each)
-  size_t max_samples = 2000;    // key vertices in the data term
+  // Gauss-Newton iterations (closest points each) and the stiffness of the
+  // deformation (smoothness weight against the data term) from the first
+  // iteration to the last. Measured on vlasic-samba-remeshed at --tolerance
+  // 0.0003 (with frame_pairs): 6 iterations down to 0.3 keep 16 of 60 frames
+  // as keys (756476 bytes), 12 down to 0.05 keep 10 (612963 bytes); fast
+  // limbs need the longer, softer schedule.
+  int iterations = 12;
+  double stiffness_start = 20, stiffness_end = 0.05;
+  size_t max_samples = 2000;    // key vertices (and as many frame vertices) in the data term
   size_t max_metric_samples = 4000;  // frame vertices measured against the deformed key
-  // Stiffness of the deformation (smoothness weight against the data term),
-  // from the first Gauss-Newton iteration to the last.
-  double stiffness_start = 20, stiffness_end = 0.3;
   double reject_spacings = 3;   // pairs farther than this many node spacings are dropped (first iteration)
+  // Weight of the frame-to-key pairs in registration (0: key-to-frame only).
+  // A limb that moved farther than the gap to another part loses the key's
+  // closest points but not the frame's: at the settings above 14 key frames
+  // without them, 10 with them (704495 vs 612963 bytes, same sequence).
+  double frame_pairs = 1.0;
   bool project = true;          // final per-vertex projection onto the frame
   // After projection, how far each vertex moves towards the frame vertices
   // its triangles are closest to (0: not at all, 1: all the way); measured on
