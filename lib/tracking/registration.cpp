@@ -6,6 +6,8 @@
 #include <cmath>
 #include <map>
 
+#include "two_cores.h"
+
 namespace ultron::tracking {
 namespace {
 
@@ -253,13 +255,40 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
       return 4;
     };
 
+    // The closest-point searches of the two directions are independent: one
+    // direction per core, then the rows in a fixed order.
+    auto key_searches = [&] {
+      for (size_t si = 0; si < s.samples.size(); ++si) {
+        const double* x = &deformed[3 * s.samples[si]];
+        result.hits[si] = have_hit[si] ? target.surface->closest(x, result.hits[si]) : target.surface->closest(x);
+        have_hit[si] = 1;
+      }
+    };
+    bool frame_searched = false;
+    auto frame_searches = [&] {
+      if (!(o.frame_pairs > 0) || frame_samples.empty()) return;
+      for (size_t i = 0; i < deformed.size(); ++i) deformed_mesh.positions[i] = static_cast<float>(deformed[i]);
+      // After the first iteration the key moved little: last iteration's
+      // triangles are good search starts, and the tree needs no acceleration.
+      const bool hinted = !frame_hits.empty();
+      auto key_surface = SurfaceQuery::build(deformed_mesh, !hinted);
+      if (!key_surface.ok()) return;
+      frame_hits.resize(frame_samples.size());
+      for (size_t fi = 0; fi < frame_samples.size(); ++fi) {
+        const float* fp = &target.mesh->positions[3 * size_t(frame_samples[fi])];
+        const double f[3] = {fp[0], fp[1], fp[2]};
+        frame_hits[fi] = hinted ? (*key_surface)->closest(f, hint_on(deformed, s.key.triangles, frame_hits[fi].triangle))
+                                : (*key_surface)->closest(f);
+      }
+      frame_searched = true;
+    };
+    on_two_cores(key_searches, frame_searches);
+
     // Key to frame: each sample vertex towards its closest point on the frame.
     for (size_t si = 0; si < s.samples.size(); ++si) {
       const uint32_t v = s.samples[si];
       const double* x = &deformed[3 * v];
-      SurfaceQuery::Hit hit = have_hit[si] ? target.surface->closest(x, result.hits[si]) : target.surface->closest(x);
-      result.hits[si] = hit;
-      have_hit[si] = 1;
+      const SurfaceQuery::Hit& hit = result.hits[si];
       const double d = std::sqrt(hit.squared_distance);
       const auto& tn = target.triangle_normals[hit.triangle];
       const bool accept = d <= reject && dot3(normals[v].data(), tn.data()) >= o.reject_normal_cos;
@@ -285,47 +314,36 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
     // points from the key alone lose a fast limb whose key copy lies nearer
     // another part of the frame; the frame's own points of that limb still
     // find the key's copy.
-    if (o.frame_pairs > 0 && !frame_samples.empty()) {
-      for (size_t i = 0; i < deformed.size(); ++i) deformed_mesh.positions[i] = static_cast<float>(deformed[i]);
-      // After the first iteration the key moved little: last iteration's
-      // triangles are good search starts, and the tree needs no acceleration.
-      auto key_surface = SurfaceQuery::build(deformed_mesh, frame_hits.empty());
-      if (key_surface.ok()) {
-        const bool hinted = !frame_hits.empty();
-        frame_hits.resize(frame_samples.size());
-        const double rev_weight = o.frame_pairs * inv_unit2 / double(frame_samples.size());
-        for (size_t fi = 0; fi < frame_samples.size(); ++fi) {
-          const uint32_t fv = frame_samples[fi];
-          const float* fp = &target.mesh->positions[3 * size_t(fv)];
-          const double f[3] = {fp[0], fp[1], fp[2]};
-          const SurfaceQuery::Hit hit =
-              hinted ? (*key_surface)->closest(f, hint_on(deformed, s.key.triangles, frame_hits[fi].triangle))
-                     : (*key_surface)->closest(f);
-          frame_hits[fi] = hit;
-          const double d = std::sqrt(hit.squared_distance);
-          if (!(d <= reject)) continue;
-          const uint32_t* corners = &s.key.triangles[3 * size_t(hit.triangle)];
-          const double* a = &deformed[3 * corners[0]];
-          const double* b = &deformed[3 * corners[1]];
-          const double* c = &deformed[3 * corners[2]];
-          const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-          double kn[3];
-          cross(u, w, kn);
-          const double len = std::sqrt(dot3(kn, kn));
-          if (!(len > 0)) continue;
-          for (double& e : kn) e /= len;
-          if (dot3(kn, frame_normals[fv].data()) < o.reject_normal_cos) continue;
-          uint32_t nearest = corners[0];
-          double best = 1e300;
-          for (int k = 0; k < 3; ++k) {
-            const double* x = &deformed[3 * corners[k]];
-            const double dd = (x[0] - hit.point[0]) * (x[0] - hit.point[0]) + (x[1] - hit.point[1]) * (x[1] - hit.point[1]) +
-                              (x[2] - hit.point[2]) * (x[2] - hit.point[2]);
-            if (dd < best) best = dd, nearest = corners[k];
-          }
-          Row rows[4];
-          add_rows(nearest, rows, pair_rows(hit.point.data(), f, kn, rev_weight, rows));
+    if (frame_searched) {
+      const double rev_weight = o.frame_pairs * inv_unit2 / double(frame_samples.size());
+      for (size_t fi = 0; fi < frame_samples.size(); ++fi) {
+        const uint32_t fv = frame_samples[fi];
+        const float* fp = &target.mesh->positions[3 * size_t(fv)];
+        const double f[3] = {fp[0], fp[1], fp[2]};
+        const SurfaceQuery::Hit& hit = frame_hits[fi];
+        const double d = std::sqrt(hit.squared_distance);
+        if (!(d <= reject)) continue;
+        const uint32_t* corners = &s.key.triangles[3 * size_t(hit.triangle)];
+        const double* a = &deformed[3 * corners[0]];
+        const double* b = &deformed[3 * corners[1]];
+        const double* c = &deformed[3 * corners[2]];
+        const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        double kn[3];
+        cross(u, w, kn);
+        const double len = std::sqrt(dot3(kn, kn));
+        if (!(len > 0)) continue;
+        for (double& e : kn) e /= len;
+        if (dot3(kn, frame_normals[fv].data()) < o.reject_normal_cos) continue;
+        uint32_t nearest = corners[0];
+        double best = 1e300;
+        for (int k = 0; k < 3; ++k) {
+          const double* x = &deformed[3 * corners[k]];
+          const double dd = (x[0] - hit.point[0]) * (x[0] - hit.point[0]) + (x[1] - hit.point[1]) * (x[1] - hit.point[1]) +
+                            (x[2] - hit.point[2]) * (x[2] - hit.point[2]);
+          if (dd < best) best = dd, nearest = corners[k];
         }
+        Row rows[4];
+        add_rows(nearest, rows, pair_rows(hit.point.data(), f, kn, rev_weight, rows));
       }
     }
     result.data_rms = pairs ? std::sqrt(data_sq / pairs) : 0;

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <thread>
 #include <utility>
 
 #include "surface_transfer.h"
+#include "two_cores.h"
 
 namespace ultron::tracking {
 namespace {
@@ -24,13 +24,6 @@ struct PlaneRow {
   double normal[3];
   double offset;  // normal . (frame point - current point)
 };
-
-template <class A, class B>
-void on_two_cores(A&& a, B&& b) {
-  std::thread other(std::forward<B>(b));
-  a();
-  other.join();
-}
 
 PlaneRow plane_row(const Target& frame, const std::vector<double>& x, const uint32_t* vs, const double* cs, int count,
                    uint32_t hint, uint32_t* hit_triangle) {
