@@ -46,6 +46,8 @@ void BM_RegistrationSolve(benchmark::State& state) {
   ro.max_samples = defaults.max_samples;
   ro.smooth_start = defaults.stiffness_start;
   ro.smooth_end = defaults.stiffness_end;
+  ro.reject_start = defaults.reject_spacings;
+  ro.frame_pairs = defaults.frame_pairs;
   tracking::Registrar reg(key, g, ro);
   auto q = SurfaceQuery::build(frames()[1]);
   const tracking::Target t = tracking::make_target(frames()[1], **q);

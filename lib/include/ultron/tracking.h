@@ -39,10 +39,11 @@ struct TrackerOptions {
   double pull_rate = 0.5;
   // Instead of the pull: this many least-squares fits of the deformed key's
   // surface to the frame's, both directions at once (tracking/surface_fit.h;
-  // 0: the pull). Measured on vlasic-samba-remeshed (bench/compare.sh): at
-  // --tolerance 0.0003, 1.96x smaller than Draco at 72.55 dB against 1.59x
-  // at 72.91 dB with the pull; tracking a 20k-vertex frame takes 522 ms
-  // instead of 240 ms (tracking_bench, the fit's searches on both cores).
+  // 0: the pull). Measured on vlasic-samba-remeshed (bench/compare.sh, with
+  // the 6-iteration registration of before): at --tolerance 0.0003, 1.96x
+  // smaller than Draco at 72.55 dB against 1.59x at 72.91 dB with the pull;
+  // the fit costs 216 ms per 20k-vertex frame (tracking_bench TrackFrame/2
+  // against /0, the fit's searches on both cores).
   int fit_rounds = 2;
   double fit_smoothness = 1.0;  // membrane weight against the mean data term
   // More flipped or collapsed triangles than this (share of the key's
