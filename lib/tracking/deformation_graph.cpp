@@ -154,4 +154,29 @@ void deform_vertices(const DeformationGraph& g, const std::vector<NodeTransform>
   }
 }
 
+std::vector<std::array<double, 3>> turned_triangle_normals(const DeformationGraph& g,
+                                                           const std::vector<NodeTransform>& tr, const Mesh& key) {
+  std::vector<std::array<double, 3>> out(key.triangle_count());
+  for (size_t t = 0; t < key.triangle_count(); ++t) {
+    const uint32_t* f = &key.triangles[3 * t];
+    const float* a = &key.positions[3 * size_t(f[0])];
+    const float* b = &key.positions[3 * size_t(f[1])];
+    const float* c = &key.positions[3 * size_t(f[2])];
+    const double u[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
+    const double v[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
+    const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    double turned[3] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k) {
+      const auto& r = tr[g.vertex_nodes[f[k]][0]].a;  // the corner's nearest node
+      for (int m = 0; m < 3; ++m) turned[m] += r[3 * m] * n[0] + r[3 * m + 1] * n[1] + r[3 * m + 2] * n[2];
+    }
+    // Keep the key's area: the collapse test compares against it.
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    const double tlen = std::sqrt(turned[0] * turned[0] + turned[1] * turned[1] + turned[2] * turned[2]);
+    const double scale = tlen > 0 ? len / tlen : 0.0;
+    out[t] = {turned[0] * scale, turned[1] * scale, turned[2] * scale};
+  }
+  return out;
+}
+
 }  // namespace ultron::tracking

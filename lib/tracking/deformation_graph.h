@@ -36,6 +36,14 @@ struct NodeTransform {
 // weights use the nearest nodes among its region and the regions around it.
 DeformationGraph build_deformation_graph(const Mesh& key, size_t target_nodes);
 
+// Each key triangle's area normal turned by the rotations of the nodes
+// nearest its corners: where the triangle faces if it turns with its
+// neighbourhood. A part that turned over (a swinging skirt, a hand) faces
+// away from its key normal without being folded; a fold faces away from
+// this one.
+std::vector<std::array<double, 3>> turned_triangle_normals(const DeformationGraph& graph,
+                                                           const std::vector<NodeTransform>& transforms, const Mesh& key);
+
 // Applies the node transforms to the key frame's vertices.
 void deform_vertices(const DeformationGraph& graph, const std::vector<NodeTransform>& transforms, const Mesh& key,
                      std::vector<double>* out_positions);

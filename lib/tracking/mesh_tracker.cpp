@@ -70,6 +70,9 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
   std::vector<double> prior(s.last.size());
   for (size_t i = 0; i < prior.size(); ++i) prior[i] = 2 * s.last[i] - s.before_last[i];
   tracking::RegistrationResult reg = s.registrar->solve(t, s.transforms, s.frames_tracked >= 1 ? &prior : nullptr);
+  // Folds are judged against the registration's local rotations, not the
+  // key's normals: over a segment whole parts turn past 90 degrees.
+  const std::vector<std::array<double, 3>> turned = tracking::turned_triangle_normals(s.graph, s.transforms, s.key);
 
   Tracked out;
   out.iterations = reg.iterations;
@@ -119,7 +122,7 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
     tracking::FitOptions fit;
     fit.rounds = s.options.fit_rounds;
     fit.smoothness = s.options.fit_smoothness;
-    ULTRON_ASSIGN_OR_RETURN(tracking::FitResult fitted, tracking::fit_to_frame(t, s.key, s.vertex_triangle,
+    ULTRON_ASSIGN_OR_RETURN(tracking::FitResult fitted, tracking::fit_to_frame(t, s.key, turned, s.vertex_triangle,
                                                                                key_near, landed, fit, &positions));
     s.report.fit_reverted = fitted.reverted;
     // The fit moves vertices off the frame's surface on purpose: measure
@@ -157,7 +160,7 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
       distance[v] += std::sqrt(d2);
     }
   }
-  s.report.bad_triangles = tracking::count_bad_triangles(s.key, positions);
+  s.report.bad_triangles = tracking::count_bad_triangles(s.key, turned, positions);
   ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> deformed_surface, key_surface());
   tracking::transfer_attributes(t, &deformed);
 

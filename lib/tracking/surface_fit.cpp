@@ -74,7 +74,7 @@ std::vector<double> conjugate_gradients(Apply&& apply, const std::vector<double>
 
 }  // namespace
 
-Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key,
+Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const std::vector<std::array<double, 3>>& turned,
                                const std::vector<uint32_t>& vertex_triangle, const std::vector<uint32_t>& key_near,
                                const std::vector<uint32_t>& frame_hint_in, const FitOptions& o,
                                std::vector<double>* positions) {
@@ -222,7 +222,7 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key,
       moved[v] = 1;
     }
     out.reverted += undo_flips(before, tri, &moved, &x);
-    out.reverted += undo_new_bad_triangles(key, before, &moved, &x);
+    out.reverted += undo_new_bad_triangles(key, turned, before, &moved, &x);
   }
   return out;
 }

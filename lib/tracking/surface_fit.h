@@ -10,6 +10,7 @@
 // membrane term keeping neighbouring displacements alike.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "registration.h"
@@ -30,9 +31,11 @@ struct FitResult {
 // `key_near[v]`: a key vertex near frame vertex v (or UINT32_MAX);
 // `vertex_triangle[k]`: a non-degenerate key triangle around key vertex k (or
 // UINT32_MAX); `frame_hint[k]`: the frame triangle closest to key vertex k (or
-// UINT32_MAX). Moves `positions` (the deformed `key`, 3 per vertex); no move
-// that flips or collapses a triangle against the key frame is kept.
-Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key,
+// UINT32_MAX); `turned`: the key's triangle normals turned with the
+// registration (deformation_graph.h). Moves `positions` (the deformed `key`,
+// 3 per vertex); no move that flips a triangle, or makes it face away from its
+// turned normal or collapse, is kept.
+Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const std::vector<std::array<double, 3>>& turned,
                                const std::vector<uint32_t>& vertex_triangle, const std::vector<uint32_t>& key_near,
                                const std::vector<uint32_t>& frame_hint, const FitOptions& options,
                                std::vector<double>* positions);

@@ -1,6 +1,7 @@
 #include "surface_transfer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace ultron::tracking {
@@ -184,36 +185,38 @@ std::vector<uint32_t> nearest_along_edges(const Mesh& mesh, const std::vector<ui
 
 namespace {
 
-// Flipped against the key frame, or collapsed to under 1% of its area there
-// (a triangle degenerate in the key has nothing to keep).
-bool bad_against_key(const Mesh& key, const uint32_t* f, const std::vector<double>& p) {
+// Facing away from `turned` (the key triangle's area normal turned with its
+// neighbourhood, deformation_graph.h), or collapsed to under 1% of the key's
+// area (a triangle degenerate in the key has nothing to keep).
+bool bad_against_key(const uint32_t* f, const std::array<double, 3>& turned, const std::vector<double>& p) {
   if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) return false;
-  double a[3][3];
-  for (int k = 0; k < 3; ++k)
-    for (int c = 0; c < 3; ++c) a[k][c] = key.positions[3 * f[k] + c];
-  double nk[3], nd[3];
-  triangle_normal(a[0], a[1], a[2], nk);
+  double nd[3];
   triangle_normal(&p[3 * f[0]], &p[3 * f[1]], &p[3 * f[2]], nd);
-  const double ak = std::sqrt(dot(nk, nk)), ad = std::sqrt(dot(nd, nd));
+  const double ak = std::sqrt(dot(turned.data(), turned.data())), ad = std::sqrt(dot(nd, nd));
   if (ak == 0) return false;
-  return dot(nk, nd) <= 0 || ad < 0.01 * ak;
+  return dot(turned.data(), nd) <= 0 || ad < 0.01 * ak;
 }
 
 }  // namespace
 
-size_t count_bad_triangles(const Mesh& key, const std::vector<double>& p) {
+size_t count_bad_triangles(const Mesh& key, const std::vector<std::array<double, 3>>& turned,
+                           const std::vector<double>& p) {
   size_t bad = 0;
-  for (size_t t = 0; t < key.triangle_count(); ++t) bad += bad_against_key(key, &key.triangles[3 * t], p);
+  for (size_t t = 0; t < key.triangle_count(); ++t) bad += bad_against_key(&key.triangles[3 * t], turned[t], p);
   return bad;
 }
 
-size_t undo_new_bad_triangles(const Mesh& key, const std::vector<double>& before, std::vector<char>* moved,
+size_t undo_new_bad_triangles(const Mesh& key, const std::vector<std::array<double, 3>>& turned,
+                              const std::vector<double>& before, std::vector<char>* moved,
                               std::vector<double>* positions) {
   const std::vector<double>& p = *positions;
   return put_back_corners(
       key.triangles, before, 16,
-      [&](const uint32_t* f) { return bad_against_key(key, f, p) && !bad_against_key(key, f, before); }, moved,
-      positions);
+      [&](const uint32_t* f) {
+        const auto& n = turned[size_t(f - key.triangles.data()) / 3];
+        return bad_against_key(f, n, p) && !bad_against_key(f, n, before);
+      },
+      moved, positions);
 }
 
 void transfer_attributes(const Target& target, Mesh* m) {

@@ -4,6 +4,7 @@
 // flipped or collapsed on the way.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "registration.h"
@@ -53,14 +54,17 @@ std::vector<uint32_t> nearest_along_edges(const Mesh& mesh, const std::vector<ui
 size_t undo_flips(const std::vector<double>& before, const std::vector<uint32_t>& triangles, std::vector<char>* moved,
                   std::vector<double>* positions);
 
-// Triangles of `positions` that are flipped against the key frame's, or
-// collapsed to under 1% of their area there.
-size_t count_bad_triangles(const Mesh& key, const std::vector<double>& positions);
+// Triangles of `positions` that face away from their turned key normals
+// (`turned`, one per key triangle: deformation_graph.h), or collapsed to
+// under 1% of their area in the key.
+size_t count_bad_triangles(const Mesh& key, const std::vector<std::array<double, 3>>& turned,
+                           const std::vector<double>& positions);
 
 // Puts back (to `before`) the vertices marked in `moved` of every triangle
 // that their moves made bad in count_bad_triangles' sense (it was not in
 // `before`), until none is left; clears their marks and returns how many.
-size_t undo_new_bad_triangles(const Mesh& key, const std::vector<double>& before, std::vector<char>* moved,
+size_t undo_new_bad_triangles(const Mesh& key, const std::vector<std::array<double, 3>>& turned,
+                              const std::vector<double>& before, std::vector<char>* moved,
                               std::vector<double>* positions);
 
 // Colours and normals of the target at each vertex's closest point

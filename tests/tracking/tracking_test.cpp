@@ -118,9 +118,9 @@ TEST(Tracking, FramePairsFollowTheSwingingSkirtOfVlasicSamba) {
     ASSERT_TRUE(t.ok()) << t.status().message();
     distortion[pairs] = t->distortion;
   }
-  // Measured: 0.000403 without, 0.000245 with.
-  EXPECT_LT(distortion[1], 0.75 * distortion[0]) << "without " << distortion[0] << ", with " << distortion[1];
-  EXPECT_LT(distortion[1], 0.0003);
+  // Measured: 0.000289 without, 0.000219 with.
+  EXPECT_LT(distortion[1], 0.85 * distortion[0]) << "without " << distortion[0] << ", with " << distortion[1];
+  EXPECT_LT(distortion[1], 0.00025);
 }
 
 // Two separate balls: another topology than the one-piece creature.

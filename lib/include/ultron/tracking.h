@@ -46,8 +46,9 @@ struct TrackerOptions {
   // against /0, the fit's searches on both cores).
   int fit_rounds = 2;
   double fit_smoothness = 1.0;  // membrane weight against the mean data term
-  // More flipped or collapsed triangles than this (share of the key's
-  // triangles) and the deformation is refused: the frame becomes a key.
+  // More folded or collapsed triangles than this (share of the key's
+  // triangles; folded: facing away from the key normal turned with the
+  // registration) and the deformation is refused: the frame becomes a key.
   double max_bad_triangles = 0.002;
 };
 
