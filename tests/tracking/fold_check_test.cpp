@@ -44,9 +44,9 @@ struct TurnedOver {
 };
 
 TEST(FoldCheck, APartTurnedOverWholeIsNotFolded) {
-  TurnedOver t;
-  const Mesh& key = t.key;
-  const DeformationGraph& g = t.g;
+  TurnedOver scene;
+  const Mesh& key = scene.key;
+  const DeformationGraph& g = scene.g;
   size_t usable = 0;
   for (size_t t = 0; t < key.triangle_count(); ++t) {
     const uint32_t* f = &key.triangles[3 * t];
@@ -54,15 +54,15 @@ TEST(FoldCheck, APartTurnedOverWholeIsNotFolded) {
   }
   // Against the key's own normals (no rotation) most triangles face away.
   const std::vector<NodeTransform> still(g.size());
-  EXPECT_GT(count_bad_triangles(key, turned_triangle_normals(g, still, key), t.p), usable / 2);
-  EXPECT_EQ(count_bad_triangles(key, turned_triangle_normals(g, t.transforms, key), t.p), 0u);
+  EXPECT_GT(count_bad_triangles(key, turned_triangle_normals(g, still, key), scene.p), usable / 2);
+  EXPECT_EQ(count_bad_triangles(key, turned_triangle_normals(g, scene.transforms, key), scene.p), 0u);
 }
 
 TEST(FoldCheck, AVertexPushedThroughItsNeighboursIsFolded) {
-  TurnedOver t;
-  const Mesh& key = t.key;
-  std::vector<double>& p = t.p;
-  const auto turned = turned_triangle_normals(t.g, t.transforms, key);
+  TurnedOver scene;
+  const Mesh& key = scene.key;
+  std::vector<double>& p = scene.p;
+  const auto turned = turned_triangle_normals(scene.g, scene.transforms, key);
   // Push vertex 0 through its fan: far along minus its turned normal.
   double n[3] = {0, 0, 0}, len = 0;
   for (size_t t = 0; t < key.triangle_count(); ++t)

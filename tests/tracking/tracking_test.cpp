@@ -1,6 +1,7 @@
 // The Ultron method on the built-in sample: registration follows a known
 // deformation, a re-meshed copy is tracked, a topology change makes a key
-// frame, and the whole path is deterministic.
+// frame, and the whole path is deterministic; with ../shared/data, the
+// registration's frame pairs follow a fast part of a real sequence.
 #include <gtest/gtest.h>
 
 #include <sys/stat.h>
