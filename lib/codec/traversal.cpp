@@ -24,9 +24,23 @@ void add_parallelograms(const std::vector<uint32_t>& triangles, const std::vecto
     sides.push_back({edge_of(y, z), x});
     sides.push_back({edge_of(z, x), y});
   }
-  std::sort(sides.begin(), sides.end(),
-            [](const EdgeSide& l, const EdgeSide& r) { return l.edge != r.edge ? l.edge < r.edge : l.third < r.third; });
+  // Sorted by (edge, third): bucketed by the edge's smaller end first (a
+  // counting sort, linear), then each bucket's few sides sorted alone. One
+  // sort of all 6 sides per vertex took most of a key frame's decoding.
   const size_t n = rank.size();
+  {
+    std::vector<uint32_t> bucket(n + 1, 0);
+    for (const EdgeSide& e : sides) ++bucket[(e.edge >> 32) + 1];
+    for (size_t i = 0; i < n; ++i) bucket[i + 1] += bucket[i];
+    std::vector<EdgeSide> sorted(sides.size());
+    std::vector<uint32_t> next(bucket.begin(), bucket.end() - 1);
+    for (const EdgeSide& e : sides) sorted[next[e.edge >> 32]++] = e;
+    for (size_t i = 0; i < n; ++i)
+      std::sort(sorted.begin() + bucket[i], sorted.begin() + bucket[i + 1], [](const EdgeSide& l, const EdgeSide& r) {
+        return l.edge != r.edge ? l.edge < r.edge : l.third < r.third;
+      });
+    sides.swap(sorted);
+  }
   std::vector<uint32_t> count(n + 1, 0);
   // The two triangles of a manifold edge {a, b} with thirds o < v: v closes
   // the parallelogram (its triangle is the one coded last).
