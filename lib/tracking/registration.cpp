@@ -16,6 +16,22 @@ using Block = Eigen::Matrix<double, kParams, kParams>;
 
 double dot3(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
+// Every stride-th vertex that a triangle uses, the stride chosen so that at
+// most `max` are taken: an even spread over the surface (the data term's
+// samples, on the key and on the frame alike).
+std::vector<uint32_t> strided_used_vertices(const Mesh& m, size_t max) {
+  std::vector<char> used(m.vertex_count(), 0);
+  for (uint32_t v : m.triangles) used[v] = 1;
+  size_t count = 0;
+  for (char u : used) count += u;
+  const size_t stride = std::max<size_t>(1, (count + max - 1) / std::max<size_t>(1, max));
+  std::vector<uint32_t> out;
+  size_t k = 0;
+  for (uint32_t v = 0; v < m.vertex_count(); ++v)
+    if (used[v] && k++ % stride == 0) out.push_back(v);
+  return out;
+}
+
 }  // namespace
 
 std::vector<std::array<double, 3>> vertex_normals(const std::vector<double>& p, const std::vector<uint32_t>& tri) {
@@ -74,11 +90,7 @@ struct Registrar::Impl {
     const size_t n = key.vertex_count();
     std::vector<char> referenced(n, 0);
     for (uint32_t v : key.triangles) referenced[v] = 1;
-    std::vector<uint32_t> usable;
-    for (uint32_t v = 0; v < n; ++v)
-      if (referenced[v]) usable.push_back(v);
-    const size_t stride = std::max<size_t>(1, (usable.size() + options.max_samples - 1) / options.max_samples);
-    for (size_t i = 0; i < usable.size(); i += stride) samples.push_back(usable[i]);
+    samples = strided_used_vertices(key, options.max_samples);
     auto block = [&](uint32_t a, uint32_t b) {
       if (a > b) std::swap(a, b);
       auto it = block_of.find({a, b});
@@ -172,14 +184,7 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
     const Mesh& fm = *target.mesh;
     std::vector<double> fpos(fm.positions.begin(), fm.positions.end());
     frame_normals = vertex_normals(fpos, fm.triangles);
-    std::vector<char> referenced(fm.vertex_count(), 0);
-    for (uint32_t v : fm.triangles) referenced[v] = 1;
-    size_t used = 0;
-    for (char r : referenced) used += r;
-    const size_t stride = std::max<size_t>(1, (used + o.max_samples - 1) / std::max<size_t>(1, o.max_samples));
-    size_t k = 0;
-    for (uint32_t v = 0; v < fm.vertex_count(); ++v)
-      if (referenced[v] && k++ % stride == 0) frame_samples.push_back(v);
+    frame_samples = strided_used_vertices(fm, o.max_samples);
     deformed_mesh.positions.resize(s.key.positions.size());
     deformed_mesh.triangles = s.key.triangles;
   }
