@@ -4,7 +4,7 @@
 #include <climits>
 #include <cstdlib>
 #include <deque>
-#include <unordered_map>
+#include <utility>
 
 namespace ultron::codec {
 namespace {
@@ -22,33 +22,45 @@ Result<std::vector<uint32_t>> match_decoded_points(const std::vector<int32_t>& s
                                                    const std::vector<int32_t>& decoded_q,
                                                    const std::vector<uint32_t>& decoded_triangles) {
   const size_t points = decoded_q.size() / 3;
-  std::unordered_map<uint64_t, std::vector<uint32_t>> by_cell;
+  // Sorted (key, value) lists rather than hash maps of vectors: a key frame
+  // has one list entry per vertex and per directed edge, and a vector per
+  // hash entry cost more allocations than the whole match.
+  using Entry = std::pair<uint64_t, uint32_t>;
+  std::vector<Entry> by_cell;
   by_cell.reserve(source_q.size() / 3);
   for (uint32_t v = 0; v < source_q.size() / 3; ++v)
-    by_cell[cell_key(source_q[3 * v], source_q[3 * v + 1], source_q[3 * v + 2])].push_back(v);
+    by_cell.emplace_back(cell_key(source_q[3 * v], source_q[3 * v + 1], source_q[3 * v + 2]), v);
+  std::sort(by_cell.begin(), by_cell.end());
   // Directed edge of a source face -> the face's third vertex.
-  std::unordered_map<uint64_t, std::vector<uint32_t>> third;
+  std::vector<Entry> third;
   third.reserve(source_triangles.size());
   for (size_t t = 0; t + 2 < source_triangles.size(); t += 3) {
     const uint32_t* f = &source_triangles[t];
-    for (int k = 0; k < 3; ++k) third[edge_key(f[k], f[(k + 1) % 3])].push_back(f[(k + 2) % 3]);
+    for (int k = 0; k < 3; ++k) third.emplace_back(edge_key(f[k], f[(k + 1) % 3]), f[(k + 2) % 3]);
   }
+  std::sort(third.begin(), third.end());
+  auto entries = [](const std::vector<Entry>& list, uint64_t key) {
+    return std::equal_range(list.begin(), list.end(), Entry{key, 0},
+                            [](const Entry& a, const Entry& b) { return a.first < b.first; });
+  };
+  auto has_edge = [&](uint64_t key) {
+    const auto range = entries(third, key);
+    return range.first != range.second;
+  };
 
   // Candidates: the source vertices in the point's cell; Draco's float
   // rounding can put a point one cell away, so look around when the cell is empty.
   std::vector<std::vector<uint32_t>> candidates(points);
   for (size_t p = 0; p < points; ++p) {
     const int32_t* q = &decoded_q[3 * p];
-    auto it = by_cell.find(cell_key(q[0], q[1], q[2]));
-    if (it != by_cell.end()) {
-      candidates[p] = it->second;
-      continue;
-    }
+    const auto cell = entries(by_cell, cell_key(q[0], q[1], q[2]));
+    for (auto it = cell.first; it != cell.second; ++it) candidates[p].push_back(it->second);
+    if (!candidates[p].empty()) continue;
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
-          auto near = by_cell.find(cell_key(q[0] + dx, q[1] + dy, q[2] + dz));
-          if (near != by_cell.end()) candidates[p].insert(candidates[p].end(), near->second.begin(), near->second.end());
+          const auto near = entries(by_cell, cell_key(q[0] + dx, q[1] + dy, q[2] + dz));
+          for (auto it = near.first; it != near.second; ++it) candidates[p].push_back(it->second);
         }
     if (candidates[p].empty()) return corrupt("key frame: a decoded point has no source vertex near it");
   }
@@ -124,13 +136,15 @@ Result<std::vector<uint32_t>> match_decoded_points(const std::vector<int32_t>& s
         // Corner b follows A around the face: edge A->b must exist in the
         // source; corner c precedes it: edge c->A. With b known too, c is the
         // third vertex of the source face on edge A->B.
-        narrow(b, [&](uint32_t v) { return third.count(edge_key(A, v)) != 0; });
+        narrow(b, [&](uint32_t v) { return has_edge(edge_key(A, v)); });
         if (match[b] != UINT32_MAX) {
-          auto it = third.find(edge_key(A, match[b]));
-          if (it != third.end())
-            narrow(c, [&](uint32_t v) { return std::find(it->second.begin(), it->second.end(), v) != it->second.end(); });
+          const auto faces = entries(third, edge_key(A, match[b]));
+          if (faces.first != faces.second)
+            narrow(c, [&](uint32_t v) {
+              return std::any_of(faces.first, faces.second, [v](const Entry& e) { return e.second == v; });
+            });
         } else {
-          narrow(c, [&](uint32_t v) { return third.count(edge_key(v, A)) != 0; });
+          narrow(c, [&](uint32_t v) { return has_edge(edge_key(v, A)); });
         }
       }
     }
@@ -162,8 +176,8 @@ Result<std::vector<uint32_t>> match_decoded_points(const std::vector<int32_t>& s
         int k = 0;
         while (f[k] != p) ++k;
         const uint32_t b = match[f[(k + 1) % 3]], c = match[f[(k + 2) % 3]];
-        if (b != UINT32_MAX) score += 1024 * (third.count(edge_key(v, b)) != 0);
-        if (c != UINT32_MAX) score += 1024 * (third.count(edge_key(c, v)) != 0);
+        if (b != UINT32_MAX) score += 1024 * has_edge(edge_key(v, b));
+        if (c != UINT32_MAX) score += 1024 * has_edge(edge_key(c, v));
       }
       if (score > best) best = score, choice = v;
     }
