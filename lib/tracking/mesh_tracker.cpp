@@ -6,6 +6,7 @@
 #include "registration.h"
 #include "surface_fit.h"
 #include "surface_transfer.h"
+#include "two_cores.h"
 #include "ultron/tracking.h"
 
 namespace ultron {
@@ -127,15 +128,17 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
     s.report.fit_reverted = fitted.reverted;
     // The fit moves vertices off the frame's surface on purpose: measure
     // again what the metric takes.
-    for (size_t v = 0; v < distance.size(); ++v) {
-      if (s.vertex_triangle[v] == UINT32_MAX) continue;
-      const double* p = &positions[3 * v];
-      const double d2 =
-          landed[v] != UINT32_MAX
-              ? surface->closest(p, tracking::hint_on(target.positions, target.triangles, landed[v])).squared_distance
-              : surface->squared_distance(p);
-      distance[v] = std::sqrt(d2);
-    }
+    tracking::split_on_two_cores(distance.size(), [&](size_t first, size_t last) {
+      for (size_t v = first; v < last; ++v) {
+        if (s.vertex_triangle[v] == UINT32_MAX) continue;
+        const double* p = &positions[3 * v];
+        const double d2 =
+            landed[v] != UINT32_MAX
+                ? surface->closest(p, tracking::hint_on(target.positions, target.triangles, landed[v])).squared_distance
+                : surface->squared_distance(p);
+        distance[v] = std::sqrt(d2);
+      }
+    });
   }
   if (s.options.fit_rounds <= 0 && s.options.pull_rate > 0) {
     ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> surface_now, key_surface());

@@ -4,6 +4,8 @@
 #include <array>
 #include <cmath>
 
+#include "two_cores.h"
+
 namespace ultron::tracking {
 namespace {
 
@@ -74,19 +76,27 @@ ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>&
   distances->assign(n, 0.0);
   hit_triangles->assign(n, UINT32_MAX);
   const double limit2 = 0.25 * spacing * spacing;
-  for (size_t v = 0; v < n; ++v) {
-    if (normals[v][0] == 0 && normals[v][1] == 0 && normals[v][2] == 0) continue;  // not on a face
-    const SurfaceQuery::Hit hit = v < hints.size() && hints[v] ? target.surface->closest(&p[3 * v], *hints[v])
-                                                               : target.surface->closest(&p[3 * v]);
-    unmoved_distance[v] = (*distances)[v] = std::sqrt(hit.squared_distance);
-    (*hit_triangles)[v] = hit.triangle;
-    if (!(spacing > 0) || hit.squared_distance > limit2) continue;
-    if (dot(normals[v].data(), target.triangle_normals[hit.triangle].data()) < 0.5) continue;
-    for (int k = 0; k < 3; ++k) p[3 * v + k] = hit.point[k];
-    moved[v] = 1;
-    (*distances)[v] = 0;
-    ++out.projected;
-  }
+  // The vertices are independent (each reads the positions as they were
+  // and writes its own): half on each core.
+  size_t projected[2] = {0, 0};
+  split_on_two_cores(n, [&](size_t first, size_t last) {
+    size_t& count = projected[first == 0 ? 0 : 1];
+    for (size_t v = first; v < last; ++v) {
+      if (normals[v][0] == 0 && normals[v][1] == 0 && normals[v][2] == 0) continue;  // not on a face
+      const double* from = &before[3 * v];
+      const SurfaceQuery::Hit hit =
+          v < hints.size() && hints[v] ? target.surface->closest(from, *hints[v]) : target.surface->closest(from);
+      unmoved_distance[v] = (*distances)[v] = std::sqrt(hit.squared_distance);
+      (*hit_triangles)[v] = hit.triangle;
+      if (!(spacing > 0) || hit.squared_distance > limit2) continue;
+      if (dot(normals[v].data(), target.triangle_normals[hit.triangle].data()) < 0.5) continue;
+      for (int k = 0; k < 3; ++k) p[3 * v + k] = hit.point[k];
+      moved[v] = 1;
+      (*distances)[v] = 0;
+      ++count;
+    }
+  });
+  out.projected = projected[0] + projected[1];
   std::vector<char> kept = moved;
   out.reverted = undo_flips(before, tri, &kept, positions);
   out.projected -= out.reverted;

@@ -4,6 +4,7 @@
 // which thread finished first.
 #pragma once
 
+#include <cstddef>
 #include <thread>
 #include <utility>
 
@@ -14,6 +15,13 @@ void on_two_cores(A&& a, B&& b) {
   std::thread other(std::forward<B>(b));
   a();
   other.join();
+}
+
+// body(first, last) over [0, n) in two halves at once; for loops whose
+// iterations read shared data and each write only their own entries.
+template <class Body>
+void split_on_two_cores(size_t n, Body&& body) {
+  on_two_cores([&] { body(size_t(0), n / 2); }, [&] { body(n / 2, n); });
 }
 
 }  // namespace ultron::tracking
