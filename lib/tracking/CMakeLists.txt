@@ -1,4 +1,4 @@
-# Tracking and registration: the only CGAL (through metrics) and Eigen on the encoder side.
+# Tracking and registration: with metrics, the only CGAL (AABB trees there, a kd-tree here) and Eigen.
 ultron_module(tracking
-  SOURCES deformation_graph.cpp registration.cpp surface_transfer.cpp surface_fit.cpp mesh_tracker.cpp
-  DEPS ultron_metrics ultron_encoder Eigen3::Eigen Threads::Threads)
+  SOURCES deformation_graph.cpp fan_search.cpp registration.cpp surface_transfer.cpp surface_fit.cpp mesh_tracker.cpp
+  DEPS ultron_metrics ultron_encoder CGAL::CGAL Eigen3::Eigen Threads::Threads)

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 
+#include "fan_search.h"
 #include "two_cores.h"
 
 namespace ultron::tracking {
@@ -85,12 +86,14 @@ struct Registrar::Impl {
   // Per key vertex (any vertex can carry a frame-to-key pair).
   std::vector<std::array<uint32_t, kNodesPerVertex * kNodesPerVertex>> vertex_blocks;
   std::vector<std::pair<uint32_t, uint32_t>> edges;  // j < k
+  VertexFans fans;  // for the frame's searches on the deformed key
 
   Impl(const Mesh& k, const DeformationGraph& g, RegistrationOptions o) : key(k), graph(g), options(o) {
     const size_t n = key.vertex_count();
     std::vector<char> referenced(n, 0);
     for (uint32_t v : key.triangles) referenced[v] = 1;
     samples = strided_used_vertices(key, options.max_samples);
+    if (options.frame_pairs > 0) fans = vertex_fans(key.triangles, n);
     auto block = [&](uint32_t a, uint32_t b) {
       if (a > b) std::swap(a, b);
       auto it = block_of.find({a, b});
@@ -178,15 +181,12 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
   // key has samples, with area-weighted normals for the rejection test.
   std::vector<uint32_t> frame_samples;
   std::vector<std::array<double, 3>> frame_normals;
-  Mesh deformed_mesh;
   std::vector<SurfaceQuery::Hit> frame_hits;
   if (o.frame_pairs > 0) {
     const Mesh& fm = *target.mesh;
     std::vector<double> fpos(fm.positions.begin(), fm.positions.end());
     frame_normals = vertex_normals(fpos, fm.triangles);
     frame_samples = strided_used_vertices(fm, o.max_samples);
-    deformed_mesh.positions.resize(s.key.positions.size());
-    deformed_mesh.triangles = s.key.triangles;
   }
 
   for (int it = 0; it < o.iterations; ++it) {
@@ -272,18 +272,14 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
     bool frame_searched = false;
     auto frame_searches = [&] {
       if (!(o.frame_pairs > 0) || frame_samples.empty()) return;
-      for (size_t i = 0; i < deformed.size(); ++i) deformed_mesh.positions[i] = static_cast<float>(deformed[i]);
-      // After the first iteration the key moved little: last iteration's
-      // triangles are good search starts, and the tree needs no acceleration.
-      const bool hinted = !frame_hits.empty();
-      auto key_surface = SurfaceQuery::build(deformed_mesh, !hinted);
-      if (!key_surface.ok()) return;
+      // The key moves every iteration: a kd-tree over its vertices is
+      // rebuilt for a fraction of a triangle tree's cost (fan_search.h).
+      const FanSearch key_surface(s.fans, s.key.triangles, deformed);
       frame_hits.resize(frame_samples.size());
       for (size_t fi = 0; fi < frame_samples.size(); ++fi) {
         const float* fp = &target.mesh->positions[3 * size_t(frame_samples[fi])];
         const double f[3] = {fp[0], fp[1], fp[2]};
-        frame_hits[fi] = hinted ? (*key_surface)->closest(f, hint_on(deformed, s.key.triangles, frame_hits[fi].triangle))
-                                : (*key_surface)->closest(f);
+        frame_hits[fi] = key_surface.closest(f);
       }
       frame_searched = true;
     };
@@ -327,18 +323,8 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
         const double f[3] = {fp[0], fp[1], fp[2]};
         const SurfaceQuery::Hit& hit = frame_hits[fi];
         const double d = std::sqrt(hit.squared_distance);
-        if (!(d <= reject)) continue;
+        if (!(d <= reject) || hit.triangle == UINT32_MAX) continue;
         const uint32_t* corners = &s.key.triangles[3 * size_t(hit.triangle)];
-        const double* a = &deformed[3 * corners[0]];
-        const double* b = &deformed[3 * corners[1]];
-        const double* c = &deformed[3 * corners[2]];
-        const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-        double kn[3];
-        cross(u, w, kn);
-        const double len = std::sqrt(dot3(kn, kn));
-        if (!(len > 0)) continue;
-        for (double& e : kn) e /= len;
-        if (dot3(kn, frame_normals[fv].data()) < o.reject_normal_cos) continue;
         uint32_t nearest = corners[0];
         double best = 1e300;
         for (int k = 0; k < 3; ++k) {
@@ -347,6 +333,11 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
                             (x[2] - hit.point[2]) * (x[2] - hit.point[2]);
           if (dd < best) best = dd, nearest = corners[k];
         }
+        // The plane is the nearest corner's (the vertex the row moves), not
+        // the hit triangle's: where the closest point is on an edge or a
+        // corner, which of the triangles there the search names is chance.
+        const double* kn = normals[nearest].data();
+        if (dot3(kn, frame_normals[fv].data()) < o.reject_normal_cos) continue;
         Row rows[4];
         add_rows(nearest, rows, pair_rows(hit.point.data(), f, kn, rev_weight, rows));
       }
