@@ -6,6 +6,7 @@
 #include <CGAL/Search_traits_adapter.h>
 #include <CGAL/Simple_cartesian.h>
 
+#include <algorithm>
 #include <boost/property_map/property_map.hpp>
 #include <limits>
 
@@ -56,17 +57,15 @@ VertexFans vertex_fans(const std::vector<uint32_t>& triangles, size_t vertex_cou
 struct FanSearch::Impl {
   const VertexFans& fans;
   const std::vector<uint32_t>& triangles;
-  const std::vector<double>& positions;
   int nearest;
-  std::vector<Point> points;
+  std::vector<Point> points;  // the positions, as the kd-tree and the projections take them
   std::unique_ptr<Tree> tree;
-  Impl(const VertexFans& f, const std::vector<uint32_t>& t, const std::vector<double>& p, int k)
-      : fans(f), triangles(t), positions(p), nearest(k) {}
+  Impl(const VertexFans& f, const std::vector<uint32_t>& t, int k) : fans(f), triangles(t), nearest(k) {}
 };
 
 FanSearch::FanSearch(const VertexFans& fans, const std::vector<uint32_t>& triangles,
                      const std::vector<double>& positions, int nearest_vertices)
-    : impl_(std::make_unique<Impl>(fans, triangles, positions, std::max(1, nearest_vertices))) {
+    : impl_(std::make_unique<Impl>(fans, triangles, std::max(1, nearest_vertices))) {
   Impl& s = *impl_;
   const size_t n = fans.first.empty() ? 0 : fans.first.size() - 1;
   s.points.reserve(n);

@@ -28,8 +28,8 @@ VertexFans vertex_fans(const std::vector<uint32_t>& triangles, size_t vertex_cou
 
 class FanSearch {
  public:
-  // positions: 3 per vertex (the mesh as it is now); kept by reference, as
-  // are fans and triangles, for the search's lifetime.
+  // positions: 3 per vertex (the mesh as it is now), copied; fans and
+  // triangles are kept by reference for the search's lifetime.
   FanSearch(const VertexFans& fans, const std::vector<uint32_t>& triangles, const std::vector<double>& positions,
             int nearest_vertices = 3);
   ~FanSearch();
