@@ -74,6 +74,8 @@ FanSearch::FanSearch(const VertexFans& fans, const std::vector<uint32_t>& triang
     s.points.emplace_back(positions[3 * size_t(v)], positions[3 * size_t(v) + 1], positions[3 * size_t(v) + 2]);
     if (fans.first[v + 1] > fans.first[v]) used.push_back(v);
   }
+  // CGAL asserts on building an empty tree: no tree, no hits.
+  if (used.empty()) return;
   PointOfVertex map;
   map.points = &s.points;
   s.tree = std::make_unique<Tree>(used.begin(), used.end(), Tree::Splitter(), Traits(map));
@@ -90,7 +92,7 @@ SurfaceQuery::Hit FanSearch::closest(const double query[3]) const {
   best.point = {0, 0, 0};
   best.triangle = UINT32_MAX;
   best.squared_distance = std::numeric_limits<double>::infinity();
-  if (s.tree->empty()) return best;
+  if (!s.tree) return best;
   const Point q(query[0], query[1], query[2]);
   PointOfVertex map;
   map.points = &s.points;
