@@ -76,7 +76,10 @@ SurfaceQuery::Hit SurfaceQuery::closest(const double query[3], const Hit& hint) 
   auto it = std::lower_bound(impl_->source_index.begin(), impl_->source_index.end(), hint.triangle);
   if (it == impl_->source_index.end() || *it != hint.triangle) return closest(query);
   const auto primitive = impl_->triangles.cbegin() + (it - impl_->source_index.begin());
-  const Tree::Point_and_primitive_id start(Point(hint.point[0], hint.point[1], hint.point[2]), primitive);
+  // The search keeps to boxes within the start's distance: start from the
+  // hint triangle's own closest point, not the point the caller had (often a
+  // corner, an edge length away, whose wider sphere meets many more boxes).
+  const Tree::Point_and_primitive_id start(Kernel::Construct_projected_point_3()(*primitive, p), primitive);
   return make_hit(p, impl_->tree.closest_point_and_primitive(p, start), impl_->triangles, impl_->source_index);
 }
 
