@@ -7,6 +7,7 @@
 #include <map>
 
 #include "fan_search.h"
+#include "surface_transfer.h"
 #include "two_cores.h"
 
 namespace ultron::tracking {
@@ -70,7 +71,23 @@ Target make_target(const Mesh& mesh, const SurfaceQuery& surface) {
     if (l > 0) x[0] /= l, x[1] /= l, x[2] /= l;
     t.triangle_normals[i] = {x[0], x[1], x[2]};
   }
+  const std::vector<double> positions(mesh.positions.begin(), mesh.positions.end());
+  t.vertex_normals = vertex_normals(positions, mesh.triangles);
   return t;
+}
+
+std::array<double, 3> normal_at(const Target& target, const SurfaceQuery::Hit& hit) {
+  const Mesh& m = *target.mesh;
+  const uint32_t* f = &m.triangles[3 * size_t(hit.triangle)];
+  double w[3];
+  barycentric(hit.point.data(), &m.positions[3 * size_t(f[0])], &m.positions[3 * size_t(f[1])],
+              &m.positions[3 * size_t(f[2])], w);
+  double n[3] = {0, 0, 0};
+  for (int k = 0; k < 3; ++k)
+    for (int c = 0; c < 3; ++c) n[c] += std::max(0.0, w[k]) * target.vertex_normals[f[k]][c];
+  const double l = std::sqrt(dot3(n, n));
+  if (!(l > 0)) return target.triangle_normals[hit.triangle];
+  return {n[0] / l, n[1] / l, n[2] / l};
 }
 
 struct Registrar::Impl {
@@ -178,16 +195,10 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
   bool analysed = false;
 
   // The frame's side of the data term: as many evenly strided vertices as the
-  // key has samples, with area-weighted normals for the rejection test.
+  // key has samples (the target's vertex normals for the rejection test).
   std::vector<uint32_t> frame_samples;
-  std::vector<std::array<double, 3>> frame_normals;
   std::vector<SurfaceQuery::Hit> frame_hits;
-  if (o.frame_pairs > 0) {
-    const Mesh& fm = *target.mesh;
-    std::vector<double> fpos(fm.positions.begin(), fm.positions.end());
-    frame_normals = vertex_normals(fpos, fm.triangles);
-    frame_samples = strided_used_vertices(fm, o.max_samples);
-  }
+  if (o.frame_pairs > 0) frame_samples = strided_used_vertices(*target.mesh, o.max_samples);
 
   for (int it = 0; it < o.iterations; ++it) {
     const double f = o.iterations > 1 ? double(it) / (o.iterations - 1) : 1.0;
@@ -291,7 +302,7 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
       const double* x = &deformed[3 * v];
       const SurfaceQuery::Hit& hit = result.hits[si];
       const double d = std::sqrt(hit.squared_distance);
-      const auto& tn = target.triangle_normals[hit.triangle];
+      const auto tn = normal_at(target, hit);
       const bool accept = d <= reject && dot3(normals[v].data(), tn.data()) >= o.reject_normal_cos;
       Row rows[7];
       int nrows = 0;
@@ -337,7 +348,7 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
         // the hit triangle's: where the closest point is on an edge or a
         // corner, which of the triangles there the search names is chance.
         const double* kn = normals[nearest].data();
-        if (dot3(kn, frame_normals[fv].data()) < o.reject_normal_cos) continue;
+        if (dot3(kn, target.vertex_normals[fv].data()) < o.reject_normal_cos) continue;
         Row rows[4];
         add_rows(nearest, rows, pair_rows(hit.point.data(), f, kn, rev_weight, rows));
       }

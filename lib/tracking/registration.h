@@ -34,9 +34,16 @@ struct Target {
   const Mesh* mesh = nullptr;
   const SurfaceQuery* surface = nullptr;
   std::vector<std::array<double, 3>> triangle_normals;
+  std::vector<std::array<double, 3>> vertex_normals;  // area-weighted
   double diagonal = 0;
 };
 Target make_target(const Mesh& mesh, const SurfaceQuery& surface);
+
+// The frame's normal at a closest point: the hit triangle's corner normals
+// blended by the point's barycentric weights. A point on an edge or at a
+// corner gets the same normal from every triangle there, so which of them a
+// search names (a tie, broken by rounding) does not matter.
+std::array<double, 3> normal_at(const Target& target, const SurfaceQuery::Hit& hit);
 
 // A search hint on triangle t of `triangles` (its first corner), for
 // positions in float (a Mesh's) or double (a deformed key's), 3 per vertex.

@@ -36,7 +36,7 @@ PlaneRow plane_row(const Target& frame, const std::vector<double>& x, const uint
   PlaneRow r;
   r.count = count;
   for (int k = 0; k < count; ++k) r.v[k] = vs[k], r.c[k] = cs[k];
-  const auto& nrm = frame.triangle_normals[hit.triangle];
+  const auto nrm = normal_at(frame, hit);
   r.offset = 0;
   for (int c = 0; c < 3; ++c) r.normal[c] = nrm[c], r.offset += nrm[c] * (hit.point[c] - p[c]);
   return r;

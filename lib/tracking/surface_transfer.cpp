@@ -89,7 +89,7 @@ ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>&
       unmoved_distance[v] = (*distances)[v] = std::sqrt(hit.squared_distance);
       (*hit_triangles)[v] = hit.triangle;
       if (!(spacing > 0) || hit.squared_distance > limit2) continue;
-      if (dot(normals[v].data(), target.triangle_normals[hit.triangle].data()) < 0.5) continue;
+      if (dot(normals[v].data(), normal_at(target, hit).data()) < 0.5) continue;
       for (int k = 0; k < 3; ++k) p[3 * v + k] = hit.point[k];
       moved[v] = 1;
       (*distances)[v] = 0;
