@@ -78,9 +78,7 @@ ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>&
   const double limit2 = 0.25 * spacing * spacing;
   // The vertices are independent (each reads the positions as they were
   // and writes its own): half on each core.
-  size_t projected[2] = {0, 0};
   split_on_two_cores(n, [&](size_t first, size_t last) {
-    size_t& count = projected[first == 0 ? 0 : 1];
     for (size_t v = first; v < last; ++v) {
       if (normals[v][0] == 0 && normals[v][1] == 0 && normals[v][2] == 0) continue;  // not on a face
       const double* from = &before[3 * v];
@@ -93,10 +91,9 @@ ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>&
       for (int k = 0; k < 3; ++k) p[3 * v + k] = hit.point[k];
       moved[v] = 1;
       (*distances)[v] = 0;
-      ++count;
     }
   });
-  out.projected = projected[0] + projected[1];
+  out.projected = static_cast<size_t>(std::count(moved.begin(), moved.end(), 1));
   std::vector<char> kept = moved;
   out.reverted = undo_flips(before, tri, &kept, positions);
   out.projected -= out.reverted;
