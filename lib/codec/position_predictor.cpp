@@ -54,6 +54,71 @@ void rotation_feature(const uint32_t* neighbours, uint32_t count, const int32_t*
   }
 }
 
+void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, const int32_t* s1, double* weights) {
+  constexpr double kUnit = 1.0 / (1 << kStateShift);
+  const int32_t* own = &s1[3 * vertex];
+  // Least squares over the vertex (offset 0) and its neighbours, centred on
+  // their mean offset dbar: (C + ridge I) G = sum (d - dbar) m^T, and
+  // b = mean(m) - G dbar = sum_k (1/W - h . (d_k - dbar)) m_k with
+  // h = (C + ridge I)^-1 dbar. The sum of the offsets is an exact integer.
+  int64_t offset_sum[3] = {0, 0, 0};
+  for (uint32_t e = 0; e < count; ++e)
+    for (int c = 0; c < 3; ++c) offset_sum[c] += int64_t(s1[3 * size_t(neighbours[e]) + c]) - own[c];
+  const double mean = 1.0 / double(count + 1);
+  double dbar[3];
+  for (int c = 0; c < 3; ++c) dbar[c] = double(offset_sum[c]) * kUnit * mean;
+  auto centred = [&](uint32_t e, double p[3]) {
+    for (int c = 0; c < 3; ++c) p[c] = double(int64_t(s1[3 * size_t(neighbours[e]) + c]) - own[c]) * kUnit - dbar[c];
+  };
+  double c00 = kRefineRidge, c11 = kRefineRidge, c22 = kRefineRidge, c01 = 0, c02 = 0, c12 = 0;
+  auto add = [&](const double* p) {
+    c00 += p[0] * p[0];
+    c11 += p[1] * p[1];
+    c22 += p[2] * p[2];
+    c01 += p[0] * p[1];
+    c02 += p[0] * p[2];
+    c12 += p[1] * p[2];
+  };
+  const double self[3] = {-dbar[0], -dbar[1], -dbar[2]};
+  add(self);
+  for (uint32_t e = 0; e < count; ++e) {
+    double p[3];
+    centred(e, p);
+    add(p);
+  }
+  // Symmetric 3x3, positive definite (the ridge): its inverse is adj / det.
+  const double m00 = c11 * c22 - c12 * c12, m01 = c02 * c12 - c01 * c22, m02 = c01 * c12 - c02 * c11;
+  const double m11 = c00 * c22 - c02 * c02, m12 = c01 * c02 - c00 * c12, m22 = c00 * c11 - c01 * c01;
+  const double inv_det = 1.0 / (c00 * m00 + c01 * m01 + c02 * m02);
+  const double h0 = (m00 * dbar[0] + m01 * dbar[1] + m02 * dbar[2]) * inv_det;
+  const double h1 = (m01 * dbar[0] + m11 * dbar[1] + m12 * dbar[2]) * inv_det;
+  const double h2 = (m02 * dbar[0] + m12 * dbar[1] + m22 * dbar[2]) * inv_det;
+  weights[0] = mean - (h0 * self[0] + h1 * self[1] + h2 * self[2]);
+  for (uint32_t e = 0; e < count; ++e) {
+    double p[3];
+    centred(e, p);
+    weights[1 + e] = mean - (h0 * p[0] + h1 * p[1] + h2 * p[2]);
+  }
+}
+
+void affine_estimate(const double* weights, const uint32_t* neighbours, uint32_t count, size_t vertex,
+                     const int32_t* motion, int64_t out[3]) {
+  const int32_t* own = &motion[3 * vertex];
+  double y[3] = {weights[0] * double(own[0]), weights[0] * double(own[1]), weights[0] * double(own[2])};
+  for (uint32_t e = 0; e < count; ++e) {
+    const int32_t* m = &motion[3 * size_t(neighbours[e])];
+    for (int c = 0; c < 3; ++c) y[c] += weights[1 + e] * double(m[c]);
+  }
+  for (int c = 0; c < 3; ++c) {
+    // Bounded: a wild fit on bad input must not overflow the integer pipeline.
+    const double x = y[c] > 1e12 ? 1e12 : y[c] < -1e12 ? -1e12 : y[c];
+    const double half_up = x + 0.5;
+    int64_t f = static_cast<int64_t>(half_up);
+    if (double(f) > half_up) --f;
+    out[c] = f;
+  }
+}
+
 PositionPredictor::PositionPredictor(const Traversal& traversal, const std::vector<int32_t>& frame0)
     : tr_(traversal), residual_prev_(3 * traversal.size(), 0), residual_cur_(3 * traversal.size(), 0) {
   const size_t n = traversal.size();
@@ -101,23 +166,24 @@ void PositionPredictor::refine_states(uint32_t t, const std::vector<int32_t>& va
   std::vector<int32_t>& motion = motion_;
   motion.resize(3 * n);
   for (size_t v = 0; v < 3 * n; ++v) motion[v] = s0[v] - s1[v];
+  // The offsets are S[t-1]'s, fixed through the passes: the weights of
+  // each fit are solved once.
+  weights_.resize(tr_.all.size() + n);
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t ab = tr_.all_begin[i], ae = tr_.all_begin[i + 1];
+    if (ab != ae) affine_weights(&tr_.all[ab], ae - ab, i, s1.data(), &weights_[ab + i]);
+  }
   for (int pass = 0; pass < kRefinePasses; ++pass) {
     // In place, in traversal order: a vertex sees the neighbours before it
     // as this pass left them and those after it as the last pass did.
     for (size_t i = 0; i < n; ++i) {
       const uint32_t ab = tr_.all_begin[i], ae = tr_.all_begin[i + 1];
       if (ab == ae) continue;
-      int64_t sum[3] = {0, 0, 0};
-      for (uint32_t e = ab; e < ae; ++e) {
-        const int32_t* m = &motion[3 * size_t(tr_.all[e])];
-        sum[0] += m[0];
-        sum[1] += m[1];
-        sum[2] += m[2];
-      }
-      const int64_t rka = reciprocal(ae - ab);
+      int64_t estimate[3];
+      affine_estimate(&weights_[ab + i], &tr_.all[ab], ae - ab, i, motion.data(), estimate);
       for (int c = 0; c < 3; ++c) {
         const size_t v = 3 * i + c;
-        const int64_t refined = s1[v] + ((motion[v] + mean_of(sum[c], rka)) >> 1);
+        const int64_t refined = s1[v] + estimate[c];
         const int64_t centre = int64_t(values[v]) * (1 << kStateShift);
         const int64_t lo = centre - half + kRefineMargin, hi = centre + half - kRefineMargin;
         motion[v] = static_cast<int32_t>((refined < lo ? lo : refined > hi ? hi : refined) - s1[v]);

@@ -30,12 +30,17 @@
 // The weights are fitted by the encoder for each frame and coordinate.
 //
 // Once a frame is decoded, its states are refined (refine_states): each
-// state's motion is averaged with the mean motion of all its neighbours,
-// including those coded after it, and clamped into its cell again. Motion is
-// smooth over the surface and the grid's rounding noise is not, so this
-// brings the states closer to the true positions the next frame is predicted
-// from (measured on top of f8: 3.6% fewer bytes on vlasic-samba, 2.7% on
-// sumner-horse-gallop, 6.7% on chicken-crossing).
+// state's motion is replaced by the affine motion field that best fits its
+// own and all its neighbours' motions (those coded after it too), evaluated
+// at the vertex, and clamped into its cell again. Motion is smooth over the
+// surface and the grid's rounding noise is not, so this brings the states
+// closer to the true positions the next frame is predicted from. An affine
+// field rather than the neighbours' mean: the mean is off by the motion's
+// gradient times the neighbours' offset from the vertex, which an irregular
+// mesh makes large. Against version 2's average of own and mean motion
+// (bench/compare.sh, --qp 10): 9.5% fewer bytes on vlasic-samba, 3.3% on
+// sumner-horse-gallop, 4.6% on chicken-crossing; that average itself was
+// 3.6%, 2.7% and 6.7% fewer than no refinement.
 #pragma once
 
 #include <cstdint>
@@ -50,10 +55,13 @@ constexpr int kFeatures = 9;
 constexpr int kWeightShift = 8;
 constexpr int kStateShift = 8;
 constexpr int32_t kDefaultStateMargin = 90;  // 0.35 of a step
-// Refinement: passes, and how far from its cell's edge a refined state stays
-// (1/256 step). Tuned on vlasic-samba, sumner-horse-gallop, chicken-crossing.
+// Refinement: passes, how far from its cell's edge a refined state stays
+// (1/256 step), and the ridge on the fitted field's gradient (square steps:
+// with few or nearly coplanar neighbours the fit falls back towards their
+// mean motion). Tuned on vlasic-samba, sumner-horse-gallop, chicken-crossing.
 constexpr int kRefinePasses = 2;
-constexpr int32_t kRefineMargin = 40;
+constexpr int32_t kRefineMargin = 30;
+constexpr double kRefineRidge = 10.0;
 constexpr int32_t kMaxWeight = 4 << kWeightShift;  // weights in [-4, 4]
 
 struct PredictorParams {
@@ -70,6 +78,19 @@ inline int64_t mean_of(int64_t sum, int64_t recip) { return (sum * recip + (int6
 // sum1/sum0 their sums over the neighbours (3 components each).
 void rotation_feature(const uint32_t* neighbours, uint32_t count, const int32_t* s1, const int32_t* s0,
                       const int64_t* sum1, const int64_t* sum0, const int32_t* own_s1, int64_t out[3]);
+
+// The refinement's motion estimate at one vertex (3 coordinates, 1/256
+// step): the affine field m(d) = b + G d fitted by least squares (ridge
+// kRefineRidge on G) to the vertex's own motion at d = 0 and each
+// neighbour's at its offset d from the vertex, evaluated at d = 0 (b). b is a
+// fixed combination of the motions whose weights the offsets alone set (the
+// same in every pass): affine_weights writes count + 1 of them (the vertex's
+// own first, then each neighbour's) from the states at t-1, affine_estimate
+// applies them to the motions S[t] - S[t-1] as the pass has them.
+// `neighbours`: positions in traversal order of the count neighbours.
+void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, const int32_t* s1, double* weights);
+void affine_estimate(const double* weights, const uint32_t* neighbours, uint32_t count, size_t vertex,
+                     const int32_t* motion, int64_t out[3]);
 
 // What a frame's coding sees of one coordinate of one vertex.
 struct Prediction {
@@ -112,7 +133,10 @@ class PositionPredictor {
   std::vector<int32_t> states_[4];
   std::vector<int64_t> causal_sum_[4], ring_sum_[4];
   std::vector<int32_t> residual_prev_, residual_cur_;
-  std::vector<int32_t> motion_;  // refine_states' scratch
+  // refine_states' scratch: the motions, and each vertex's affine weights
+  // (vertex i's count + 1 from all_begin[i] + i).
+  std::vector<int32_t> motion_;
+  std::vector<double> weights_;
 };
 
 template <class Decide>

@@ -45,10 +45,12 @@ TEST(SegmentErrors, TrailingBytesAndWrongFrameCount) {
 TEST(SegmentErrors, BadHeaderFields) {
   EncodedSegment e = small_segment(2);
   std::vector<uint8_t> b = e.payload;
-  b[0] = 1;  // version 1 (older encoders): no longer read
-  auto d = decode_segment(b.data(), b.size(), 2);
-  ASSERT_FALSE(d.ok());
-  EXPECT_EQ(d.status().code(), ErrorCode::kUnsupported);
+  for (uint8_t older : {1, 2}) {  // older encoders' payloads: no longer read
+    b[0] = older;
+    auto d = decode_segment(b.data(), b.size(), 2);
+    ASSERT_FALSE(d.ok());
+    EXPECT_EQ(d.status().code(), ErrorCode::kUnsupported);
+  }
   b = e.payload;
   b[1] |= 0x80;  // reserved flag
   EXPECT_NE(decode_segment(b.data(), b.size(), 2).status().message().find("reserved"), std::string::npos);
