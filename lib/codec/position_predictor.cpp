@@ -54,7 +54,8 @@ void rotation_feature(const uint32_t* neighbours, uint32_t count, const int32_t*
   }
 }
 
-void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, const int32_t* s1, double* weights) {
+void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, const int32_t* s1, bool with_vertex,
+                    double* weights) {
   constexpr double kUnit = 1.0 / (1 << kStateShift);
   const int32_t* own = &s1[3 * vertex];
   // Least squares over the vertex (offset 0) and its neighbours, centred on
@@ -64,7 +65,7 @@ void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, c
   int64_t offset_sum[3] = {0, 0, 0};
   for (uint32_t e = 0; e < count; ++e)
     for (int c = 0; c < 3; ++c) offset_sum[c] += int64_t(s1[3 * size_t(neighbours[e]) + c]) - own[c];
-  const double mean = 1.0 / double(count + 1);
+  const double mean = 1.0 / double(count + (with_vertex ? 1 : 0));
   double dbar[3];
   for (int c = 0; c < 3; ++c) dbar[c] = double(offset_sum[c]) * kUnit * mean;
   auto centred = [&](uint32_t e, double p[3]) {
@@ -80,7 +81,7 @@ void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, c
     c12 += p[1] * p[2];
   };
   const double self[3] = {-dbar[0], -dbar[1], -dbar[2]};
-  add(self);
+  if (with_vertex) add(self);
   for (uint32_t e = 0; e < count; ++e) {
     double p[3];
     centred(e, p);
@@ -93,12 +94,46 @@ void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, c
   const double h0 = (m00 * dbar[0] + m01 * dbar[1] + m02 * dbar[2]) * inv_det;
   const double h1 = (m01 * dbar[0] + m11 * dbar[1] + m12 * dbar[2]) * inv_det;
   const double h2 = (m02 * dbar[0] + m12 * dbar[1] + m22 * dbar[2]) * inv_det;
-  weights[0] = mean - (h0 * self[0] + h1 * self[1] + h2 * self[2]);
+  if (with_vertex) *weights++ = mean - (h0 * self[0] + h1 * self[1] + h2 * self[2]);
   for (uint32_t e = 0; e < count; ++e) {
     double p[3];
     centred(e, p);
-    weights[1 + e] = mean - (h0 * p[0] + h1 * p[1] + h2 * p[2]);
+    weights[e] = mean - (h0 * p[0] + h1 * p[1] + h2 * p[2]);
   }
+}
+
+namespace {
+
+// floor(x + 0.5) of x bounded to +-1e12 (a wild fit on bad input must not
+// overflow the integer pipeline), without a libm call.
+int64_t round_bounded(double x) {
+  x = x > 1e12 ? 1e12 : x < -1e12 ? -1e12 : x;
+  const double half_up = x + 0.5;
+  int64_t f = static_cast<int64_t>(half_up);
+  if (double(f) > half_up) --f;
+  return f;
+}
+
+}  // namespace
+
+void causal_affine_feature(const uint32_t* neighbours, uint32_t count, size_t vertex, const int32_t* s1,
+                           const int32_t* s0, int64_t out[3]) {
+  // The causal neighbours are few (about 3): their weights live on the stack.
+  constexpr uint32_t kStack = 16;
+  double stack[kStack];
+  std::vector<double> heap;
+  double* weights = stack;
+  if (count > kStack) {
+    heap.resize(count);
+    weights = heap.data();
+  }
+  affine_weights(neighbours, count, vertex, s1, false, weights);
+  double y[3] = {0, 0, 0};
+  for (uint32_t e = 0; e < count; ++e) {
+    const size_t u = 3 * size_t(neighbours[e]);
+    for (int c = 0; c < 3; ++c) y[c] += weights[e] * double(int64_t(s0[u + c]) - s1[u + c]);
+  }
+  for (int c = 0; c < 3; ++c) out[c] = round_bounded(y[c]);
 }
 
 void affine_estimate(const double* weights, const uint32_t* neighbours, uint32_t count, size_t vertex,
@@ -109,14 +144,7 @@ void affine_estimate(const double* weights, const uint32_t* neighbours, uint32_t
     const int32_t* m = &motion[3 * size_t(neighbours[e])];
     for (int c = 0; c < 3; ++c) y[c] += weights[1 + e] * double(m[c]);
   }
-  for (int c = 0; c < 3; ++c) {
-    // Bounded: a wild fit on bad input must not overflow the integer pipeline.
-    const double x = y[c] > 1e12 ? 1e12 : y[c] < -1e12 ? -1e12 : y[c];
-    const double half_up = x + 0.5;
-    int64_t f = static_cast<int64_t>(half_up);
-    if (double(f) > half_up) --f;
-    out[c] = f;
-  }
+  for (int c = 0; c < 3; ++c) out[c] = round_bounded(y[c]);
 }
 
 PositionPredictor::PositionPredictor(const Traversal& traversal, const std::vector<int32_t>& frame0)
@@ -171,7 +199,7 @@ void PositionPredictor::refine_states(uint32_t t, const std::vector<int32_t>& va
   weights_.resize(tr_.all.size() + n);
   for (size_t i = 0; i < n; ++i) {
     const uint32_t ab = tr_.all_begin[i], ae = tr_.all_begin[i + 1];
-    if (ab != ae) affine_weights(&tr_.all[ab], ae - ab, i, s1.data(), &weights_[ab + i]);
+    if (ab != ae) affine_weights(&tr_.all[ab], ae - ab, i, s1.data(), true, &weights_[ab + i]);
   }
   for (int pass = 0; pass < kRefinePasses; ++pass) {
     // In place, in traversal order: a vertex sees the neighbours before it

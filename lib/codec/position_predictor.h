@@ -21,8 +21,13 @@
 //        m(u) = S[t](u) - S[t-1](u), P the triangles (a, b, o) across
 //        which v closes a parallelogram (exact for an affine motion field,
 //        where f0 only is for a constant one)
-// (without causal neighbours f0, f2 fall back to f1, f4 to f3 and f7 is 0;
-// without parallelograms f8 falls back to f0).
+//   f9 = the affine motion field fitted to the causal neighbours' motion
+//        now (offsets at t-1, affine_weights without the vertex),
+//        evaluated at the vertex: f0 corrected by the motion's gradient
+//        (version 4: 1.5% fewer bytes on vlasic-samba, 4.3% on
+//        sumner-horse-gallop, 0.3% more on chicken-crossing)
+// (without causal neighbours f0, f2, f9 fall back to f1, f4 to f3 and f7 is
+// 0; without parallelograms f8 falls back to f0).
 // f7: c is the causal neighbours' centroid at t-1 and w the small rotation
 // (rotation vector) that best carries their offsets from c at t-1 to those
 // from their centroid at t, regularised towards no rotation; it is computed
@@ -51,7 +56,7 @@
 
 namespace ultron::codec {
 
-constexpr int kFeatures = 9;
+constexpr int kFeatures = 10;
 constexpr int kWeightShift = 8;
 constexpr int kStateShift = 8;
 constexpr int32_t kDefaultStateMargin = 90;  // 0.35 of a step
@@ -88,9 +93,16 @@ void rotation_feature(const uint32_t* neighbours, uint32_t count, const int32_t*
 // own first, then each neighbour's) from the states at t-1, affine_estimate
 // applies them to the motions S[t] - S[t-1] as the pass has them.
 // `neighbours`: positions in traversal order of the count neighbours.
-void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, const int32_t* s1, double* weights);
+// Without `with_vertex` (feature f9, whose own motion is not known yet) the
+// fit is over the neighbours alone and writes count weights.
+void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, const int32_t* s1, bool with_vertex,
+                    double* weights);
 void affine_estimate(const double* weights, const uint32_t* neighbours, uint32_t count, size_t vertex,
                      const int32_t* motion, int64_t out[3]);
+// f9 of one vertex: the neighbours' affine field now, at the vertex; the
+// motions are s0 - s1 of the k causal neighbours.
+void causal_affine_feature(const uint32_t* neighbours, uint32_t count, size_t vertex, const int32_t* s1,
+                           const int32_t* s0, int64_t out[3]);
 
 // What a frame's coding sees of one coordinate of one vertex.
 struct Prediction {
@@ -184,8 +196,11 @@ bool PositionPredictor::code_frame(const PredictorParams& params, Decide&& decid
       for (int c = 0; c < 3; ++c)
         para_sum[c] += (int64_t(s0[a + c]) - s1[a + c]) + (int64_t(s0[b + c]) - s1[b + c]) - (int64_t(s0[o + c]) - s1[o + c]);
     }
-    int64_t rotation[3] = {0, 0, 0};
-    if (k) rotation_feature(&tr_.causal[cb], k, s1.data(), s0.data(), &c1[v], &c0[v], &s1[v], rotation);
+    int64_t rotation[3] = {0, 0, 0}, affine[3] = {0, 0, 0};
+    if (k) {
+      rotation_feature(&tr_.causal[cb], k, s1.data(), s0.data(), &c1[v], &c0[v], &s1[v], rotation);
+      causal_affine_feature(&tr_.causal[cb], k, i, s1.data(), s0.data(), affine);
+    }
     int32_t previous_coordinate_residual = 0;
     for (int c = 0; c < 3; ++c) {
       Prediction p;
@@ -199,6 +214,7 @@ bool PositionPredictor::code_frame(const PredictorParams& params, Decide&& decid
       p.features[6] = ka ? mean_of(r2[v + c] - r3[v + c], rka) : own2;
       p.features[7] = rotation[c];
       p.features[8] = pe > pb ? mean_of(para_sum[c], rp) : p.features[0];
+      p.features[9] = k ? affine[c] : own1;
       int64_t acc = 0;
       for (int j = 0; j < kFeatures; ++j) acc += params.weights[c][j] * p.features[j];
       p.base = s1[v + c];

@@ -11,7 +11,7 @@
 
 namespace ultron::codec {
 
-constexpr uint8_t kPayloadVersion = 3;
+constexpr uint8_t kPayloadVersion = 4;
 constexpr int kMaxGridBits = 22;  // states are grid values * 256 in 32 bits
 
 enum : uint8_t {

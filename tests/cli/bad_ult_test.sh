@@ -189,7 +189,7 @@ for _ in range(2):
     while a[payload] & 0x80:
         payload += 1
     payload += 1
-assert a[payload] == 3 and a[payload + 21] == 3, "codec payload version and frame count"
+assert a[payload] == 4 and a[payload + 21] == 3, "codec payload version and frame count"
 huge["codec_frame_count"] = (forged([(payload + 21, b"\x7f")], [s1]),
     (1, ["ultron: codec_frame_count.ult: segment 1: segment payload holds 127 frames, the container says 3",
          "ultron decode: wrote 5 frames to out"]), frames(0, 2),

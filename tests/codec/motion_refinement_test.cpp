@@ -1,6 +1,7 @@
-// The refinement's motion estimate is the affine field through the vertex's
-// neighbourhood, not the neighbours' mean: on an irregular neighbourhood the
-// mean is off by the field's gradient times the neighbours' offset.
+// The refinement's motion estimate (and feature f9) is the affine field
+// through the vertex's neighbourhood, not the neighbours' mean: on an
+// irregular neighbourhood the mean is off by the field's gradient times the
+// neighbours' offset.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,7 +15,7 @@ namespace {
 void affine_motion_estimate(const uint32_t* neighbours, uint32_t count, size_t vertex, const int32_t* s1,
                             const int32_t* motion, int64_t out[3]) {
   std::vector<double> weights(size_t(count) + 1);
-  affine_weights(neighbours, count, vertex, s1, weights.data());
+  affine_weights(neighbours, count, vertex, s1, true, weights.data());
   affine_estimate(weights.data(), neighbours, count, vertex, motion, out);
 }
 
@@ -59,6 +60,24 @@ TEST(MotionRefinement, AffineFieldIsRecoveredWhereTheMeanIsNot) {
     EXPECT_NEAR(double(estimate[c]), truth, 3.0) << "coordinate " << c;
     EXPECT_GT(std::abs(mean - truth), 20.0) << "coordinate " << c;
   }
+}
+
+TEST(MotionRefinement, CausalFeatureExtrapolatesTheNeighboursField) {
+  // f9 sees only the neighbours (the vertex's own motion is what is being
+  // predicted): the same field, at the vertex, from their motions alone.
+  auto field = [](const double d[3], int c) {
+    const double b[3] = {-200, 80, 500};
+    const double g[3][3] = {{1.5, 0, -0.5}, {0.25, -2.0, 1.0}, {2.0, 1.0, 0}};
+    return b[c] + g[c][0] * d[0] + g[c][1] * d[1] + g[c][2] * d[2];
+  };
+  const Neighbourhood n = lopsided(field);
+  std::vector<int32_t> s0(n.s1.size());
+  for (size_t i = 0; i < s0.size(); ++i) s0[i] = n.s1[i] + n.motion[i];
+  s0[0] = s0[1] = s0[2] = -12345;  // the vertex's own state now: not read
+  int64_t f9[3];
+  causal_affine_feature(n.neighbours.data(), 5, 0, n.s1.data(), s0.data(), f9);
+  const double zero[3] = {0, 0, 0};
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(double(f9[c]), field(zero, c), 3.0) << "coordinate " << c;
 }
 
 TEST(MotionRefinement, ConstantMotionStaysExact) {

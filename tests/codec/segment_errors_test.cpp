@@ -45,7 +45,7 @@ TEST(SegmentErrors, TrailingBytesAndWrongFrameCount) {
 TEST(SegmentErrors, BadHeaderFields) {
   EncodedSegment e = small_segment(2);
   std::vector<uint8_t> b = e.payload;
-  for (uint8_t older : {1, 2}) {  // older encoders' payloads: no longer read
+  for (uint8_t older : {1, 2, 3}) {  // older encoders' payloads: no longer read
     b[0] = older;
     auto d = decode_segment(b.data(), b.size(), 2);
     ASSERT_FALSE(d.ok());

@@ -20,7 +20,7 @@ namespace ultron {
 
 // Four-character code of this codec in the .ult stream header ("USC1").
 constexpr uint32_t kSegmentCodecId = 0x31435355u;
-constexpr uint16_t kSegmentCodecVersion = 3;
+constexpr uint16_t kSegmentCodecVersion = 4;
 
 enum class GridMode {
   // Step = the finest of Draco's per-frame steps at --qp over the segment's
