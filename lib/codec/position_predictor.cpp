@@ -8,6 +8,33 @@ namespace ultron::codec {
 // (or collinear ones) the fit falls back towards no rotation.
 constexpr double kRotationRidge = 10.0;
 
+namespace {
+
+// floor(x + 0.5) of x bounded to +-1e12 (a wild fit on bad input must not
+// overflow the integer pipeline), without a libm call.
+int64_t round_bounded(double x) {
+  x = x > 1e12 ? 1e12 : x < -1e12 ? -1e12 : x;
+  const double half_up = x + 0.5;
+  int64_t f = static_cast<int64_t>(half_up);
+  if (double(f) > half_up) --f;
+  return f;
+}
+
+// x = A^-1 b for the symmetric positive definite A = [a00 a01 a02; a01 a11
+// a12; a02 a12 a22], by its adjugate over its determinant (in the order of
+// operations codec.md gives for the rotation feature and the affine fits).
+void solve_symmetric3(double a00, double a11, double a22, double a01, double a02, double a12, const double b[3],
+                      double x[3]) {
+  const double m00 = a11 * a22 - a12 * a12, m01 = a02 * a12 - a01 * a22, m02 = a01 * a12 - a02 * a11;
+  const double m11 = a00 * a22 - a02 * a02, m12 = a01 * a02 - a00 * a12, m22 = a00 * a11 - a01 * a01;
+  const double inv_det = 1.0 / (a00 * m00 + a01 * m01 + a02 * m02);
+  x[0] = (m00 * b[0] + m01 * b[1] + m02 * b[2]) * inv_det;
+  x[1] = (m01 * b[0] + m11 * b[1] + m12 * b[2]) * inv_det;
+  x[2] = (m02 * b[0] + m12 * b[1] + m22 * b[2]) * inv_det;
+}
+
+}  // namespace
+
 void rotation_feature(const uint32_t* neighbours, uint32_t count, const int32_t* s1, const int32_t* s0,
                       const int64_t* sum1, const int64_t* sum0, const int32_t* own_s1, int64_t out[3]) {
   constexpr double kUnit = 1.0 / (1 << kStateShift);
@@ -33,25 +60,13 @@ void rotation_feature(const uint32_t* neighbours, uint32_t count, const int32_t*
     b1 += p2 * d0 - p0 * d2;
     b2 += p0 * d1 - p1 * d0;
   }
-  // Symmetric 3x3, positive definite (the ridge): w = adj(A) b / det(A).
-  const double m00 = a11 * a22 - a12 * a12, m01 = a02 * a12 - a01 * a22, m02 = a01 * a12 - a02 * a11;
-  const double m11 = a00 * a22 - a02 * a02, m12 = a01 * a02 - a00 * a12, m22 = a00 * a11 - a01 * a01;
-  const double inv_det = 1.0 / (a00 * m00 + a01 * m01 + a02 * m02);
-  const double w0 = (m00 * b0 + m01 * b1 + m02 * b2) * inv_det;
-  const double w1 = (m01 * b0 + m11 * b1 + m12 * b2) * inv_det;
-  const double w2 = (m02 * b0 + m12 * b1 + m22 * b2) * inv_det;
+  // Symmetric 3x3, positive definite (the ridge).
+  const double b[3] = {b0, b1, b2};
+  double w[3];
+  solve_symmetric3(a00, a11, a22, a01, a02, a12, b, w);
   const double o0 = own_s1[0] * kUnit - cp0, o1 = own_s1[1] * kUnit - cp1, o2 = own_s1[2] * kUnit - cp2;
-  const double r[3] = {w1 * o2 - w2 * o1, w2 * o0 - w0 * o2, w0 * o1 - w1 * o0};
-  for (int c = 0; c < 3; ++c) {
-    double x = r[c] * (1 << kStateShift);
-    // Bounded: a wild fit on bad input must not overflow the integer pipeline.
-    x = x > 1e12 ? 1e12 : x < -1e12 ? -1e12 : x;
-    // floor(x + 0.5), without a libm call.
-    const double y = x + 0.5;
-    int64_t f = static_cast<int64_t>(y);
-    if (double(f) > y) --f;
-    out[c] = f;
-  }
+  const double r[3] = {w[1] * o2 - w[2] * o1, w[2] * o0 - w[0] * o2, w[0] * o1 - w[1] * o0};
+  for (int c = 0; c < 3; ++c) out[c] = round_bounded(r[c] * (1 << kStateShift));
 }
 
 void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, const int32_t* s1, bool with_vertex,
@@ -87,34 +102,16 @@ void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, c
     centred(e, p);
     add(p);
   }
-  // Symmetric 3x3, positive definite (the ridge): its inverse is adj / det.
-  const double m00 = c11 * c22 - c12 * c12, m01 = c02 * c12 - c01 * c22, m02 = c01 * c12 - c02 * c11;
-  const double m11 = c00 * c22 - c02 * c02, m12 = c01 * c02 - c00 * c12, m22 = c00 * c11 - c01 * c01;
-  const double inv_det = 1.0 / (c00 * m00 + c01 * m01 + c02 * m02);
-  const double h0 = (m00 * dbar[0] + m01 * dbar[1] + m02 * dbar[2]) * inv_det;
-  const double h1 = (m01 * dbar[0] + m11 * dbar[1] + m12 * dbar[2]) * inv_det;
-  const double h2 = (m02 * dbar[0] + m12 * dbar[1] + m22 * dbar[2]) * inv_det;
-  if (with_vertex) *weights++ = mean - (h0 * self[0] + h1 * self[1] + h2 * self[2]);
+  // Symmetric 3x3, positive definite (the ridge).
+  double h[3];
+  solve_symmetric3(c00, c11, c22, c01, c02, c12, dbar, h);
+  if (with_vertex) *weights++ = mean - (h[0] * self[0] + h[1] * self[1] + h[2] * self[2]);
   for (uint32_t e = 0; e < count; ++e) {
     double p[3];
     centred(e, p);
-    weights[e] = mean - (h0 * p[0] + h1 * p[1] + h2 * p[2]);
+    weights[e] = mean - (h[0] * p[0] + h[1] * p[1] + h[2] * p[2]);
   }
 }
-
-namespace {
-
-// floor(x + 0.5) of x bounded to +-1e12 (a wild fit on bad input must not
-// overflow the integer pipeline), without a libm call.
-int64_t round_bounded(double x) {
-  x = x > 1e12 ? 1e12 : x < -1e12 ? -1e12 : x;
-  const double half_up = x + 0.5;
-  int64_t f = static_cast<int64_t>(half_up);
-  if (double(f) > half_up) --f;
-  return f;
-}
-
-}  // namespace
 
 void causal_affine_feature(const uint32_t* neighbours, uint32_t count, size_t vertex, const int32_t* s1,
                            const int32_t* s0, int64_t out[3]) {
