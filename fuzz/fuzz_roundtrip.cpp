@@ -7,12 +7,15 @@
 // dequantize(quantize(input)) of each decoded point's source vertex, the key
 // frame is within half a step, the faces are the input's non-degenerate
 // faces, colours are exact, per-frame normals are their quantized values and
-// key-frame UVs and normals are within Draco's quantization error.
+// key-frame UVs and normals are within Draco's quantization error. Frames
+// the input marks as tracked (PositionCoding::kOnSurface, with a lambda from
+// the input) may take a neighbouring grid value: within one step.
 #include <algorithm>
 #include <array>
 
 #include "fuzz_util.h"
 #include "segment_format.h"
+#include "surface_rounding.h"
 #include "ultron/codec.h"
 
 using namespace ultron;
@@ -37,6 +40,7 @@ std::array<uint32_t, 3> canonical(uint32_t a, uint32_t b, uint32_t c) {
 struct Sequence {
   std::vector<Mesh> frames;
   CodecOptions options;
+  std::vector<PositionCoding> coding;  // per frame; frame 0 is the key
 };
 
 Sequence build(fuzz::Bytes& in) {
@@ -92,7 +96,23 @@ Sequence build(fuzz::Bytes& in) {
       for (uint8_t& c : m.colors) c = in.u8();
     s.frames.push_back(std::move(m));
   }
+  // Read last, so that inputs written before it build the same frames
+  // (and, with no byte left, code them all exactly).
+  const uint8_t tracked = in.u8();
+  static const double kLambda[] = {0, 1, 20, 1e4};
+  o.surface_lambda = kLambda[(tracked >> 6) & 3];
+  for (uint32_t f = 0; f < frame_count; ++f)
+    s.coding.push_back((f > 0 && ((tracked >> (f - 1)) & 1)) ? PositionCoding::kOnSurface : PositionCoding::kExact);
   return s;
+}
+
+// encode_segment, with each frame coded as the input says.
+Result<EncodedSegment> encode(const Sequence& s, const std::vector<const Mesh*>& frames) {
+  for (size_t f = 0; f < frames.size(); ++f) ULTRON_RETURN_IF_ERROR(validate_mesh(*frames[f]));
+  const SegmentBounds b = bounds_of(frames);
+  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SegmentEncoder> enc, SegmentEncoder::start(*frames[0], s.options, &b));
+  for (size_t f = 1; f < frames.size(); ++f) ULTRON_RETURN_IF_ERROR(enc->add(*frames[f], s.coding[f]));
+  return enc->finish();
 }
 
 void describe(const Sequence& s) {
@@ -123,7 +143,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   for (const Mesh& m : input) pointers.push_back(&m);
 
   if (std::getenv("FUZZ_VERBOSE")) describe(s);  // for triage: what the input built
-  Result<EncodedSegment> e = encode_segment(pointers, s.options);
+  Result<EncodedSegment> e = encode(s, pointers);
   if (!e.ok()) {
     fuzz::check_error(e.status());
     const std::string& msg = e.status().message();
@@ -182,7 +202,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       FUZZ_CHECK(v < src.vertex_count());
       for (int c = 0; c < 3; ++c) {
         const float x = src.positions[3 * v + c], y = m.positions[3 * p + c];
-        if (f > 0) {
+        if (f > 0 && s.coding[f] == PositionCoding::kOnSurface && s.options.surface_lambda > 0) {
+          const double ulps = 8 * 1.1920929e-7 * (std::fabs(g.origin[c]) + g.range + std::fabs(x));
+          FUZZ_CHECK(std::fabs(double(y) - x) <= codec::kSurfaceReach * g.delta() + ulps,
+                     "tracked frame " + std::to_string(f) + " point " + std::to_string(p) + " moved over a step");
+        } else if (f > 0) {
           FUZZ_CHECK(y == g.dequantize(g.quantize(x, c), c),
                      "frame " + std::to_string(f) + " point " + std::to_string(p) + " is off the grid");
         } else {

@@ -11,9 +11,11 @@ PredictorParams default_params() {
 PositionEncoder::PositionEncoder(const Traversal& traversal, const std::vector<int32_t>& frame0)
     : tr_(traversal), predictor_(traversal, frame0), rc_(bytes_) {}
 
-void PositionEncoder::add_frame(const std::vector<int32_t>& target) {
+void PositionEncoder::add_frame(std::vector<int32_t>* values, const SurfaceFrame* surface) {
   // A trial pass with the last frame's weights gives the observations the
-  // least-squares fit needs; the committed pass codes with the fitted ones.
+  // least-squares fit needs; the committed pass codes with the fitted ones
+  // (a surface frame's weights are fitted to its nearest grid values).
+  std::vector<int32_t>& target = *values;
   const PredictorParams start = params_.empty() ? default_params() : params_.back();
   PredictorFit fit;
   predictor_.code_frame(
@@ -25,9 +27,14 @@ void PositionEncoder::add_frame(const std::vector<int32_t>& target) {
       },
       &scratch_, false);
   const PredictorParams params = fit.solve(kDefaultStateMargin);
+  double across = 0;
   predictor_.code_frame(
       params,
       [&](size_t i, int c, const Prediction& p) {
+        if (surface) {
+          if (c == 0) across = 0;
+          target[3 * i + c] = round_on_surface(*surface, i, c, p.rounded, models_[c], p.activity, p.fraction, &across);
+        }
         const int32_t x = target[3 * i + c];
         models_[c].encode(rc_, x - p.rounded, p.activity, p.fraction);
         return x;

@@ -10,6 +10,7 @@
 
 #include "position_predictor.h"
 #include "predictor_fit.h"
+#include "surface_rounding.h"
 #include "traversal.h"
 #include "ultron/status.h"
 
@@ -19,8 +20,11 @@ class PositionEncoder {
  public:
   // frame0: the key frame's grid values as decoded, in traversal order.
   PositionEncoder(const Traversal& traversal, const std::vector<int32_t>& frame0);
-  // Codes the next frame (3 grid values per vertex, traversal order).
-  void add_frame(const std::vector<int32_t>& values);
+  // Codes the next frame (3 grid values per vertex, traversal order). With
+  // `surface`, the values are where the frame's coordinates round to and
+  // the coded ones are chosen near them (surface_rounding.h): they are
+  // written to `*values`.
+  void add_frame(std::vector<int32_t>* values, const SurfaceFrame* surface = nullptr);
   // The weights each coded frame used (what the decoder must be told).
   const std::vector<PredictorParams>& params() const { return params_; }
   uint32_t frames() const { return predictor_.frames_done(); }

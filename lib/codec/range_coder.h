@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -13,6 +14,12 @@ namespace ultron::codec {
 class AdaptiveBit {
  public:
   uint32_t p0() const { return (static_cast<uint32_t>(fast_) + slow_) >> 1; }
+  // Ideal code length of `bit` in bits (encoder estimates only: the coder
+  // itself never takes logarithms).
+  double cost(int bit) const {
+    const uint32_t p = bit ? 65536 - p0() : p0();
+    return 16.0 - std::log2(double(p > 0 ? p : 1));
+  }
   void update(int bit) {
     if (bit) {
       fast_ = static_cast<uint16_t>(fast_ - (fast_ >> 4));

@@ -51,6 +51,22 @@ class ResidualModel {
     if (e > 0) rc.encode_bits(static_cast<uint32_t>(v1 & ((1ull << e) - 1)), e);
   }
 
+  // What encode(r) would cost now, in bits (ideal code lengths of its
+  // decisions; an escape counts as 20): the encoder's rate-distortion
+  // choice between grid values (surface_rounding.h).
+  double cost(int32_t r, int activity, int fraction) const {
+    double bits = zero_[activity][fraction].cost(r != 0);
+    if (r == 0) return bits;
+    bits += sign_[activity][fraction].cost(r < 0);
+    const uint32_t m = static_cast<uint32_t>(r < 0 ? -static_cast<int64_t>(r) : r) - 1;
+    for (int i = 0; i < kUnaryMagnitudes; ++i) {
+      const int more = m > static_cast<uint32_t>(i);
+      bits += magnitude_[activity][i].cost(more);
+      if (!more) return bits;
+    }
+    return bits + 20;
+  }
+
   // Returns false on a magnitude no encoder writes (garbage input).
   bool decode(RangeDecoder& rc, int activity, int fraction, int32_t* r) {
     if (!rc.decode(zero_[activity][fraction])) {

@@ -81,6 +81,8 @@ Result<std::unique_ptr<SegmentEncoder>> SegmentEncoder::start(const Mesh& key, c
     return invalid_argument("--qt must be in 1.." + std::to_string(kMaxUvBits));
   if (options.normal_bits < 2 || options.normal_bits > 16) return invalid_argument("--qn must be in 2..16");
   if (!(options.grid_margin >= 0 && options.grid_margin <= 16)) return invalid_argument("grid margin must be in [0, 16]");
+  if (!(options.surface_lambda >= 0 && options.surface_lambda <= 1e6))
+    return invalid_argument("--tracked-lambda must be in [0, 1e6]");
   std::unique_ptr<SegmentEncoder> e(new SegmentEncoder());
   Impl& s = *e->impl_;
   s.options = options;
@@ -149,7 +151,7 @@ Status SegmentEncoder::accepts(const Mesh& m) const {
   return ok_status();
 }
 
-Status SegmentEncoder::add(const Mesh& m) {
+Status SegmentEncoder::add(const Mesh& m, PositionCoding coding) {
   Impl& s = *impl_;
   if (!s.positions) return invalid_argument("segment already finished");
   ULTRON_RETURN_IF_ERROR(accepts(m).with_context("frame " + std::to_string(s.frames) + " of the segment"));
@@ -159,7 +161,12 @@ Status SegmentEncoder::add(const Mesh& m) {
     const uint32_t src = s.kf.source_vertex[s.tr.order[i]];
     for (int c = 0; c < 3; ++c) s.scratch[3 * i + c] = s.grid.quantize(m.positions[3 * size_t(src) + c], c);
   }
-  s.positions->add_frame(s.scratch);
+  if (coding == PositionCoding::kOnSurface && s.options.surface_lambda > 0) {
+    const codec::SurfaceFrame surface = codec::make_surface_frame(m, s.grid, s.tr, s.kf.source_vertex, s.options.surface_lambda);
+    s.positions->add_frame(&s.scratch, &surface);
+  } else {
+    s.positions->add_frame(&s.scratch);
+  }
   if (s.normals) {
     s.quantized_normals(m, &s.scratch);
     s.normals_vary |= s.scratch != s.normals0;

@@ -149,7 +149,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
       ULTRON_RETURN_IF_ERROR(s.segment->add(mesh).with_context(where));
       break;
     case FrameRole::kTracked:
-      ULTRON_RETURN_IF_ERROR(s.segment->add(tracked->deformed).with_context(where));
+      ULTRON_RETURN_IF_ERROR(s.segment->add(tracked->deformed, PositionCoding::kOnSurface).with_context(where));
       ++s.totals.tracked_frames;
       break;
   }

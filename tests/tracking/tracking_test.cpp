@@ -203,6 +203,56 @@ TEST(Tracking, EncoderTracksVaryingFramesAndIsDeterministic) {
   EXPECT_LT((*reader)->segments().size(), 4u);
 }
 
+// Every frame of a .ult, decoded.
+std::vector<Mesh> decode_all(const std::vector<uint8_t>& bytes) {
+  StreamingDecoder decoder;
+  EXPECT_TRUE(decoder.feed(bytes.data(), bytes.size()).ok());
+  std::vector<Mesh> out;
+  while (auto frame = decoder.next_frame()) out.push_back(std::move(frame->mesh));
+  return out;
+}
+
+TEST(Tracking, TrackedFramesAreCodedAlongTheSurface) {
+  // The default codes tracked frames on the surface (a neighbouring grid
+  // value where it saves bits and does not move the vertex across the
+  // surface); --tracked-lambda 0 codes them exactly. Same decisions, fewer
+  // bytes, and no farther from the real frames.
+  std::vector<Mesh> frames;
+  for (size_t i = 0; i < 4; ++i) frames.push_back(sample(SampleKind::kVarying, i, 0.25));
+  auto encode = [&](double lambda, std::vector<DecisionRecord>* log) {
+    StreamEncoderOptions o;
+    o.machine.tolerance = 2e-3;
+    o.codec.surface_lambda = lambda;
+    MeshTracker tracker;
+    auto bytes = test::encode_logged(frames, o, &tracker, log);
+    EXPECT_TRUE(bytes.ok()) << bytes.status().message();
+    return bytes.ok() ? *bytes : std::vector<uint8_t>();
+  };
+  std::vector<DecisionRecord> on_surface_log, exact_log;
+  const std::vector<uint8_t> on_surface = encode(CodecOptions{}.surface_lambda, &on_surface_log);
+  const std::vector<uint8_t> exact = encode(0, &exact_log);
+  ASSERT_EQ(on_surface_log.size(), exact_log.size());
+  size_t tracked = 0;
+  for (size_t i = 0; i < exact_log.size(); ++i) {
+    EXPECT_EQ(on_surface_log[i].role, exact_log[i].role);
+    tracked += exact_log[i].role == FrameRole::kTracked;
+  }
+  ASSERT_GE(tracked, 1u);
+  EXPECT_LT(on_surface.size(), exact.size());
+  const std::vector<Mesh> a = decode_all(on_surface), b = decode_all(exact);
+  ASSERT_EQ(a.size(), frames.size());
+  ASSERT_EQ(b.size(), frames.size());
+  for (size_t i = 0; i < frames.size(); ++i) {
+    if (exact_log[i].role != FrameRole::kTracked) continue;
+    auto ea = measure_frame_error(frames[i], a[i]), eb = measure_frame_error(frames[i], b[i]);
+    ASSERT_TRUE(ea.ok() && eb.ok());
+    // Measured: within 0.05 dB either way on this sample (the real captures
+    // gain 0.05-0.5 dB, README); a vertex pushed across the surface by a
+    // whole step would cost several dB.
+    EXPECT_GT(ea->psnr_db, eb->psnr_db - 0.2) << "frame " << i;
+  }
+}
+
 TEST(Tracking, TightToleranceMakesEveryFrameAKey) {
   std::vector<DecisionRecord> log;
   encode_varying(1e-7, &log);

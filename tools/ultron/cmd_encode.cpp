@@ -33,6 +33,7 @@ struct EncodeOptions {
   std::string metadata;
   std::string tolerance;
   int fit_rounds = TrackerOptions{}.fit_rounds;
+  double tracked_lambda = CodecOptions{}.surface_lambda;
   size_t queue = 4;
   std::string on_overflow = "block";
   bool quiet = false;
@@ -145,6 +146,7 @@ int run_encode(const EncodeOptions& o) {
   options.codec.uv_bits = o.qt;
   options.codec.normal_bits = o.qn;
   options.codec.compression_level = o.cl;
+  options.codec.surface_lambda = o.tracked_lambda;
   if (o.grid == "segment") options.codec.grid = GridMode::kSegmentBox;
   else if (o.grid != "frame") return report(invalid_argument("--grid is frame or segment, not '" + o.grid + "'"));
   const double fps = o.fps > 0 ? o.fps : 30.0;
@@ -246,6 +248,11 @@ void register_encode(CLI::App& root, int& exit_code) {
                  "With --tolerance: least-squares fits of each tracked frame to the real one (0: one cheaper pull step)")
       ->capture_default_str()
       ->check(CLI::Range(0, 8));
+  c->add_option("--tracked-lambda", o->tracked_lambda,
+                "With --tolerance: coding of tracked frames, bits worth one square grid step of error along the "
+                "surface normal (larger: closer, more bytes; 0: every coordinate on its own grid cell)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e6));
   c->add_option("--log-decisions", o->log_decisions, "Write one line per frame: why it is a key frame or not");
   c->add_option("--metadata", o->metadata, "JSON stored in a metadata chunk (source, rig, licence...)");
   c->add_option("--queue", o->queue, "Frames read ahead of the encoder, at most")->capture_default_str()->check(CLI::Range(1, 1024));

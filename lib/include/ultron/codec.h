@@ -46,6 +46,23 @@ struct CodecOptions {
   // this share of its largest extent on every side. Frames that leave it
   // start a new segment.
   double grid_margin = 0.25;
+  // Frames added as PositionCoding::kOnSurface (tracked frames): bits one
+  // square grid step of distance along the surface normal is worth
+  // (--tracked-lambda; larger is closer to the frame and more bytes). 0 codes
+  // them exactly, like input frames.
+  double surface_lambda = 20;
+};
+
+// How SegmentEncoder::add may code a frame's positions.
+enum class PositionCoding {
+  // Each coordinate on its own grid cell: the decoder returns the frame as
+  // quantized (input frames).
+  kExact,
+  // The frame stands for a surface (a tracked frame: the key deformed onto
+  // the real one), so coordinates may take a neighbouring grid value where
+  // that costs fewer bits than the distance it adds along the surface's
+  // normal (CodecOptions::surface_lambda; at most one step per coordinate).
+  kOnSurface,
 };
 
 // The box and finest per-frame extent of frames known in advance (a batch),
@@ -91,7 +108,7 @@ class SegmentEncoder {
   // Ok when `frame` can join: the key's vertex count, triangles, attribute
   // layout and UVs, finite, and every vertex on the segment's grid.
   Status accepts(const Mesh& frame) const;
-  Status add(const Mesh& frame);
+  Status add(const Mesh& frame, PositionCoding coding = PositionCoding::kExact);
   uint32_t frames() const;
   // The payload; the encoder is done.
   Result<EncodedSegment> finish();
