@@ -32,8 +32,11 @@ void PositionEncoder::add_frame(std::vector<int32_t>* values, const SurfaceFrame
       params,
       [&](size_t i, int c, const Prediction& p) {
         if (surface) {
+          const uint32_t first = surface->same_as[i];
           if (c == 0) across = 0;
-          target[3 * i + c] = round_on_surface(*surface, i, c, p.rounded, models_[c], p.activity, p.fraction, &across);
+          target[3 * i + c] = first != i ? target[3 * size_t(first) + c]
+                                         : round_on_surface(*surface, i, c, p.rounded, models_[c], p.activity,
+                                                            p.fraction, &across);
         }
         const int32_t x = target[3 * i + c];
         models_[c].encode(rc_, x - p.rounded, p.activity, p.fraction);

@@ -1,6 +1,7 @@
 #include "surface_rounding.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace ultron::codec {
@@ -34,6 +35,21 @@ SurfaceFrame make_surface_frame(const Mesh& frame, const SegmentGrid& grid, cons
     if (len > 0)
       for (int c = 0; c < 3; ++c) s.normal[3 * i + c] = sum[v + c] / len;
   }
+  // Sorted by place in the frame, then by traversal position: each run of
+  // one place starts with the vertex coded first.
+  std::vector<uint32_t> by_place(n);
+  for (uint32_t i = 0; i < n; ++i) by_place[i] = i;
+  auto place = [&](uint32_t i) {
+    const float* p = &frame.positions[3 * size_t(source[traversal.order[i]])];
+    return std::array<float, 3>{p[0], p[1], p[2]};
+  };
+  std::sort(by_place.begin(), by_place.end(), [&](uint32_t a, uint32_t b) {
+    const auto pa = place(a), pb = place(b);
+    return pa != pb ? pa < pb : a < b;
+  });
+  s.same_as.resize(n);
+  for (size_t k = 0; k < n; ++k)
+    s.same_as[by_place[k]] = k > 0 && place(by_place[k]) == place(by_place[k - 1]) ? s.same_as[by_place[k - 1]] : by_place[k];
   return s;
 }
 
@@ -49,7 +65,8 @@ int32_t round_on_surface(const SurfaceFrame& frame, size_t i, int c, int32_t pre
   double best_cost = INFINITY;
   for (double x = lo; x <= hi; x += 1) {
     const double d = *across + n[c] * (x - v);
-    const double cost = model.cost(static_cast<int32_t>(x - predicted), activity, fraction) + frame.lambda * d * d;
+    const int64_t r = std::clamp<int64_t>(static_cast<int64_t>(x) - predicted, -(int64_t(1) << 30), int64_t(1) << 30);
+    const double cost = model.cost(static_cast<int32_t>(r), activity, fraction) + frame.lambda * d * d;
     if (cost < best_cost) best = x, best_cost = cost;
   }
   *across += n[c] * (best - v);

@@ -29,6 +29,10 @@ constexpr double kSurfaceReach = 1.0;
 struct SurfaceFrame {
   std::vector<double> position;  // grid steps from the origin, unrounded (traversal order, 3 per vertex)
   std::vector<double> normal;    // unit area-weighted vertex normals, 0 on no triangle
+  // The first vertex (traversal position) at the same place in the frame:
+  // a vertex Draco split, or one duplicated along a seam, takes the values
+  // that one took, so that rounding opens no crack. Itself when first.
+  std::vector<uint32_t> same_as;
   double lambda = 0;             // bits per square grid step along the normal
   uint32_t max_value = 0;        // the grid's largest value
 };

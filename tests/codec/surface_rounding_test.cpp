@@ -4,6 +4,7 @@
 // lambda code every coordinate on its own cell.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -132,6 +133,48 @@ TEST(SurfaceRounding, ZeroLambdaAndExactFramesCodeEveryCoordinateOnItsCell) {
   const Coded exact = code(frames, PositionCoding::kExact, 20);
   const Coded zero = code(frames, PositionCoding::kOnSurface, 0);
   EXPECT_EQ(exact.segment.payload, zero.segment.payload);
+}
+
+TEST(SurfaceRounding, VerticesAtOnePlaceStayTogether) {
+  // A seam: every other triangle's first corner is a copy of its vertex (as
+  // a mesh split for texture coordinates has). Rounding them apart, each on
+  // its own prediction, would open a crack.
+  std::vector<Mesh> frames = noisy_frames(5);
+  std::vector<uint32_t> copy_of;
+  const uint32_t n = static_cast<uint32_t>(frames[0].vertex_count());
+  std::vector<uint32_t> copy(n, UINT32_MAX);
+  for (size_t t = 0; t < frames[0].triangles.size(); t += 6) {
+    const uint32_t v = frames[0].triangles[t];
+    if (copy[v] == UINT32_MAX) copy[v] = n + static_cast<uint32_t>(copy_of.size()), copy_of.push_back(v);
+  }
+  for (Mesh& m : frames) {
+    for (uint32_t v : copy_of)
+      for (int c = 0; c < 3; ++c) m.positions.push_back(m.positions[3 * size_t(v) + c]);
+    for (size_t t = 0; t < m.triangles.size(); t += 6) m.triangles[t] = copy[m.triangles[t]];
+  }
+  const Coded coded = code(frames, PositionCoding::kOnSurface, CodecOptions{}.surface_lambda);
+  // Decoded points by source vertex (Draco may split one into several).
+  for (size_t f = 1; f < frames.size(); ++f) {
+    std::vector<const float*> at(frames[f].vertex_count(), nullptr);
+    const Mesh& d = coded.decoded[f];
+    for (size_t p = 0; p < d.vertex_count(); ++p) {
+      const uint32_t src = coded.segment.source_vertex[p];
+      if (at[src]) {
+        EXPECT_TRUE(std::equal(at[src], at[src] + 3, &d.positions[3 * p])) << "split point of " << src;
+      }
+      at[src] = &d.positions[3 * p];
+    }
+    // (A vertex whose every triangle now uses its copy is on no face: Draco
+    // drops it.)
+    size_t pairs = 0;
+    for (size_t k = 0; k < copy_of.size(); ++k) {
+      const float *a = at[copy_of[k]], *b = at[n + k];
+      if (!a || !b) continue;
+      ++pairs;
+      EXPECT_TRUE(std::equal(a, a + 3, b)) << "frame " << f << ": vertex " << copy_of[k] << " and its copy came apart";
+    }
+    EXPECT_GT(pairs, copy_of.size() / 2);
+  }
 }
 
 TEST(SurfaceRounding, AVertexOnNoTriangleKeepsItsCell) {
