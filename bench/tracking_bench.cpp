@@ -92,8 +92,20 @@ void BM_CodeTrackedSegment(benchmark::State& state) {
   }
   std::vector<const Mesh*> seg;
   for (const Mesh& m : deformed) seg.push_back(&m);
-  for (auto _ : state) benchmark::DoNotOptimize(encode_segment(seg, CodecOptions{}));
+  // Arg: 0 rounds every coordinate to its cell, 1 codes the tracked frames
+  // along the surface as the encoder does (--tracked-lambda).
+  const PositionCoding coding = state.range(0) ? PositionCoding::kOnSurface : PositionCoding::kExact;
+  const SegmentBounds bounds = bounds_of(seg);
+  size_t bytes = 0;
+  for (auto _ : state) {
+    auto enc = SegmentEncoder::start(*seg[0], CodecOptions{}, &bounds);
+    if (!enc.ok()) break;
+    for (size_t f = 1; f < seg.size(); ++f) benchmark::DoNotOptimize((*enc)->add(*seg[f], coding));
+    auto e = (*enc)->finish();
+    bytes = e.ok() ? e->payload.size() : 0;
+  }
   state.counters["frames/s"] = benchmark::Counter(double(seg.size()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["bytes"] = double(bytes);
 }
 
 }  // namespace
@@ -103,5 +115,5 @@ BENCHMARK(BM_Correspondence)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RegistrationSolve)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Metric)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrackFrame)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_CodeTrackedSegment)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CodeTrackedSegment)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
