@@ -77,6 +77,18 @@ for rounds in 2 0; do
   [ "$(ls "track$rounds" | wc -l)" = 4 ] || fail "--fit-rounds $rounds decoded $(ls "track$rounds" | wc -l) frames"
 done
 cmp -s track2.ult track0.ult && fail "--fit-rounds made no difference"
+# Tracked frames are coded along the surface by default; --tracked-lambda 0
+# rounds them to their cells: other bytes, the same decisions, both decode.
+"$ultron" encode -i var4 -o exact.ult --tolerance 0.002 --tracked-lambda 0 --log-decisions exact.tsv -q
+cut -f1-3 exact.tsv | cmp -s - <(cut -f1-3 track2.tsv) || fail "--tracked-lambda 0 changed the decisions"
+cmp -s exact.ult track2.ult && fail "--tracked-lambda made no difference"
+"$ultron" decode -i exact.ult -o exact 2> /dev/null
+[ "$(ls exact | wc -l)" = 4 ] || fail "--tracked-lambda 0 decoded $(ls exact | wc -l) frames"
+set +e
+"$ultron" encode -i var4 -o x.ult --tolerance 0.002 --tracked-lambda -1 2> lambda.err
+code=$?
+set -e
+[ $code = 2 ] && grep -q "^--tracked-lambda" lambda.err || fail "--tracked-lambda -1: exit $code, $(cat lambda.err)"
 set +e
 "$ultron" encode -i var4 -o x.ult --tolerance 0.002 --fit-rounds 9 2> rounds.err
 code=$?
