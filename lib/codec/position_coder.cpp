@@ -51,15 +51,14 @@ std::vector<uint8_t> PositionEncoder::finish() {
   return std::move(bytes_);
 }
 
-Result<std::vector<std::vector<int32_t>>> decode_positions(const Traversal& tr, uint32_t frame_count,
-                                                           const std::vector<int32_t>& frame0,
-                                                           const std::vector<PredictorParams>& params,
-                                                           uint32_t max_value, const uint8_t* data, size_t size) {
+Status decode_positions(const Traversal& tr, uint32_t frame_count, const std::vector<int32_t>& frame0,
+                        const std::vector<PredictorParams>& params, uint32_t max_value, const uint8_t* data,
+                        size_t size, const std::function<void(uint32_t, const std::vector<int32_t>&)>& on_frame) {
   if (params.size() + 1 != frame_count) return corrupt("position stream: one set of weights per frame needed");
   PositionPredictor predictor(tr, frame0);
   RangeDecoder rc(data, size);
   ResidualModel models[3];
-  std::vector<std::vector<int32_t>> frames(frame_count > 0 ? frame_count - 1 : 0);
+  std::vector<int32_t> values;
   for (uint32_t t = 1; t < frame_count; ++t) {
     const bool ok = predictor.code_frame(
         params[t - 1],
@@ -70,12 +69,13 @@ Result<std::vector<std::vector<int32_t>>> decode_positions(const Traversal& tr, 
           if (x < 0 || x > int64_t(max_value)) return INT32_MIN;
           return static_cast<int32_t>(x);
         },
-        &frames[t - 1], true);
+        &values, true);
     if (!ok || rc.overran())
       return corrupt("positions of frame " + std::to_string(t) + (rc.overran() ? ": stream truncated" : ": value off the grid"));
+    on_frame(t, values);
   }
   if (rc.unread() != 0) return trailing_bytes("position stream: " + std::to_string(rc.unread()) + " unused byte(s)");
-  return frames;
+  return ok_status();
 }
 
 }  // namespace ultron::codec

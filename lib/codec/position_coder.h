@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "position_predictor.h"
@@ -44,12 +45,14 @@ class PositionEncoder {
 // The default weights a segment starts from ("move with the neighbours").
 PredictorParams default_params();
 
-// Returns frames 1..frame_count-1's grid values (traversal order), one set of
-// weights per frame, rejecting values off the grid, truncated streams and
-// unused bytes.
-Result<std::vector<std::vector<int32_t>>> decode_positions(const Traversal& traversal, uint32_t frame_count,
-                                                           const std::vector<int32_t>& frame0,
-                                                           const std::vector<PredictorParams>& params,
-                                                           uint32_t max_value, const uint8_t* data, size_t size);
+// Decodes frames 1..frame_count-1's grid values (traversal order, one set
+// of weights per frame), handing each to `on_frame(t, values)` as soon as it
+// is decoded (one buffer serves every frame: a frame's values go where the
+// caller wants them, not into a copy per frame). Rejects values off the
+// grid, truncated streams and unused bytes; frames before a bad one have
+// been handed over.
+Status decode_positions(const Traversal& traversal, uint32_t frame_count, const std::vector<int32_t>& frame0,
+                        const std::vector<PredictorParams>& params, uint32_t max_value, const uint8_t* data,
+                        size_t size, const std::function<void(uint32_t, const std::vector<int32_t>&)>& on_frame);
 
 }  // namespace ultron::codec

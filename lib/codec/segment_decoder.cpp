@@ -55,14 +55,20 @@ Result<std::vector<Mesh>> decode_segment(const uint8_t* payload, size_t size, ui
   std::vector<int32_t> frame0(3 * n);
   for (size_t i = 0; i < n; ++i)
     for (int c = 0; c < 3; ++c) frame0[3 * i + c] = key.positions[3 * size_t(tr.order[i]) + c];
-  std::vector<std::vector<int32_t>> positions;
-  if (h.frame_count > 1) {
-    auto decoded =
-        decode_positions(tr, h.frame_count, frame0, h.predictor, h.grid.max_value(), s.positions, s.positions_size);
-    if (!decoded.ok()) return decoded.status();
-    positions = std::move(*decoded);
-  }
-  positions.insert(positions.begin(), std::move(frame0));
+  // Each frame's grid values go straight into its mesh, as they are decoded.
+  std::vector<Mesh> out(h.frame_count);
+  auto place_positions = [&](uint32_t f, const std::vector<int32_t>& values) {
+    std::vector<float>& to = out[f].positions;
+    to.resize(3 * n);
+    for (size_t i = 0; i < n; ++i) {
+      const size_t p = tr.order[i];
+      for (int c = 0; c < 3; ++c) to[3 * p + c] = h.grid.dequantize(values[3 * i + c], c);
+    }
+  };
+  place_positions(0, frame0);
+  if (h.frame_count > 1)
+    ULTRON_RETURN_IF_ERROR(decode_positions(tr, h.frame_count, frame0, h.predictor, h.grid.max_value(), s.positions,
+                                            s.positions_size, place_positions));
   std::vector<std::vector<int32_t>> normals, colors;
   if (h.flags & kFlagNormals) {
     ULTRON_ASSIGN_OR_RETURN(normals, decode_attribute(tr, 3, (1 << h.normal_bits) - 1, h.flags & kFlagNormalsVary,
@@ -73,14 +79,8 @@ Result<std::vector<Mesh>> decode_segment(const uint8_t* payload, size_t size, ui
                                                      h.frame_count, s.colors, s.colors_size));
   }
 
-  std::vector<Mesh> out(h.frame_count);
   for (uint32_t f = 0; f < h.frame_count; ++f) {
     Mesh& m = out[f];
-    m.positions.resize(3 * n);
-    for (size_t i = 0; i < n; ++i) {
-      const size_t p = tr.order[i];
-      for (int c = 0; c < 3; ++c) m.positions[3 * p + c] = h.grid.dequantize(positions[f][3 * i + c], c);
-    }
     m.triangles = key.triangles;
     m.uvs = key.uvs;
     if (h.flags & kFlagNormals) {
