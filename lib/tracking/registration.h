@@ -82,12 +82,4 @@ class Registrar {
   std::unique_ptr<Impl> impl_;
 };
 
-// Area-weighted vertex normals of positions over the key's triangles, for
-// positions in double (a deformed key's) or float (a Mesh's, computed in
-// double).
-std::vector<std::array<double, 3>> vertex_normals(const std::vector<double>& positions,
-                                                  const std::vector<uint32_t>& triangles);
-std::vector<std::array<double, 3>> vertex_normals(const std::vector<float>& positions,
-                                                  const std::vector<uint32_t>& triangles);
-
 }  // namespace ultron::tracking

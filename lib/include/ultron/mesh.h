@@ -2,6 +2,7 @@
 // sizes: positions[3*i..3*i+2] is vertex i.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -54,6 +55,15 @@ struct Bounds {
   double max_extent() const;
 };
 Bounds compute_bounds(const Mesh& mesh);
+
+// Area-weighted vertex normals (a sliver's normal is noise, a large
+// triangle's is the surface) of positions over triangles, computed in double
+// for float (a Mesh's) or double positions (a deformed key's); {0, 0, 0} for
+// a vertex on no triangle of non-zero area.
+std::vector<std::array<double, 3>> vertex_normals(const std::vector<float>& positions,
+                                                  const std::vector<uint32_t>& triangles);
+std::vector<std::array<double, 3>> vertex_normals(const std::vector<double>& positions,
+                                                  const std::vector<uint32_t>& triangles);
 
 bool same_connectivity(const Mesh& a, const Mesh& b);
 // The same attributes present (normals, colour channels) and the same UVs:
