@@ -94,14 +94,10 @@ void BM_CodeTrackedSegment(benchmark::State& state) {
   for (const Mesh& m : deformed) seg.push_back(&m);
   // Arg: 0 rounds every coordinate to its cell, 1 codes the tracked frames
   // along the surface as the encoder does (--tracked-lambda).
-  const PositionCoding coding = state.range(0) ? PositionCoding::kOnSurface : PositionCoding::kExact;
-  const SegmentBounds bounds = bounds_of(seg);
+  const std::vector<PositionCoding> coding(seg.size(), state.range(0) ? PositionCoding::kOnSurface : PositionCoding::kExact);
   size_t bytes = 0;
   for (auto _ : state) {
-    auto enc = SegmentEncoder::start(*seg[0], CodecOptions{}, &bounds);
-    if (!enc.ok()) break;
-    for (size_t f = 1; f < seg.size(); ++f) benchmark::DoNotOptimize((*enc)->add(*seg[f], coding));
-    auto e = (*enc)->finish();
+    auto e = encode_segment(seg, CodecOptions{}, coding);
     bytes = e.ok() ? e->payload.size() : 0;
   }
   state.counters["frames/s"] = benchmark::Counter(double(seg.size()), benchmark::Counter::kIsIterationInvariantRate);

@@ -106,15 +106,6 @@ Sequence build(fuzz::Bytes& in) {
   return s;
 }
 
-// encode_segment, with each frame coded as the input says.
-Result<EncodedSegment> encode(const Sequence& s, const std::vector<const Mesh*>& frames) {
-  for (size_t f = 0; f < frames.size(); ++f) ULTRON_RETURN_IF_ERROR(validate_mesh(*frames[f]));
-  const SegmentBounds b = bounds_of(frames);
-  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SegmentEncoder> enc, SegmentEncoder::start(*frames[0], s.options, &b));
-  for (size_t f = 1; f < frames.size(); ++f) ULTRON_RETURN_IF_ERROR(enc->add(*frames[f], s.coding[f]));
-  return enc->finish();
-}
-
 void describe(const Sequence& s) {
   const CodecOptions& o = s.options;
   const Mesh& k = s.frames[0];
@@ -143,7 +134,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   for (const Mesh& m : input) pointers.push_back(&m);
 
   if (std::getenv("FUZZ_VERBOSE")) describe(s);  // for triage: what the input built
-  Result<EncodedSegment> e = encode(s, pointers);
+  Result<EncodedSegment> e = encode_segment(pointers, s.options, s.coding);
   if (!e.ok()) {
     fuzz::check_error(e.status());
     const std::string& msg = e.status().message();

@@ -219,13 +219,17 @@ Result<EncodedSegment> SegmentEncoder::finish() {
   return out;
 }
 
-Result<EncodedSegment> encode_segment(const std::vector<const Mesh*>& frames, const CodecOptions& options) {
+Result<EncodedSegment> encode_segment(const std::vector<const Mesh*>& frames, const CodecOptions& options,
+                                      const std::vector<PositionCoding>& coding) {
   if (frames.empty()) return invalid_argument("a segment needs at least one frame");
+  if (!coding.empty() && coding.size() != frames.size())
+    return invalid_argument("one position coding per frame of the segment, or none");
   for (size_t f = 0; f < frames.size(); ++f)
     ULTRON_RETURN_IF_ERROR(validate_mesh(*frames[f]).with_context(f ? "frame " + std::to_string(f) + " of the segment" : "key frame"));
   const SegmentBounds b = bounds_of(frames);
   ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SegmentEncoder> enc, SegmentEncoder::start(*frames[0], options, &b));
-  for (size_t f = 1; f < frames.size(); ++f) ULTRON_RETURN_IF_ERROR(enc->add(*frames[f]));
+  for (size_t f = 1; f < frames.size(); ++f)
+    ULTRON_RETURN_IF_ERROR(enc->add(*frames[f], coding.empty() ? PositionCoding::kExact : coding[f]));
   return enc->finish();
 }
 

@@ -44,11 +44,7 @@ Coded code(const std::vector<Mesh>& frames, PositionCoding coding, double lambda
   o.surface_lambda = lambda;
   std::vector<const Mesh*> all;
   for (const Mesh& m : frames) all.push_back(&m);
-  const SegmentBounds b = bounds_of(all);
-  auto enc = SegmentEncoder::start(frames[0], o, &b);
-  EXPECT_TRUE(enc.ok()) << enc.status().message();
-  for (size_t f = 1; f < frames.size(); ++f) EXPECT_TRUE((*enc)->add(frames[f], coding).ok());
-  auto e = (*enc)->finish();
+  auto e = encode_segment(all, o, std::vector<PositionCoding>(frames.size(), coding));
   EXPECT_TRUE(e.ok()) << e.status().message();
   auto d = decode_segment(e->payload.data(), e->payload.size(), static_cast<uint32_t>(frames.size()));
   EXPECT_TRUE(d.ok()) << d.status().message();

@@ -120,8 +120,11 @@ class SegmentEncoder {
 };
 
 // frames[0] is the key frame; the others must be accepted by it (see
-// SegmentEncoder::accepts). The grid fits all of them.
-Result<EncodedSegment> encode_segment(const std::vector<const Mesh*>& frames, const CodecOptions& options);
+// SegmentEncoder::accepts). The grid fits all of them. `coding`, when not
+// empty, has one entry per frame (frame 0's is not used): how each frame's
+// positions are coded; else every frame is coded exactly.
+Result<EncodedSegment> encode_segment(const std::vector<const Mesh*>& frames, const CodecOptions& options,
+                                      const std::vector<PositionCoding>& coding = {});
 
 struct SegmentDecodeLimits {
   uint32_t max_frames = 1u << 16;
