@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "surface_transfer.h"
+#include "surface_walk.h"
 #include "two_cores.h"
 
 namespace ultron::tracking {
@@ -25,13 +26,31 @@ struct PlaneRow {
   double offset;  // normal . (frame point - current point)
 };
 
-PlaneRow plane_row(const Target& frame, const std::vector<double>& x, const uint32_t* vs, const double* cs, int count,
-                   uint32_t hint, uint32_t* hit_triangle) {
+// A walk's answer is taken within this share of the mean edge length of the
+// surface walked (surface_walk.h: 0.3% of them farther than the tree's).
+constexpr double kWalkReach = 0.1;
+
+// The frame's surface, walked where a start is known and the answer near.
+struct FrameSearch {
+  const Target& frame;
+  SurfaceWalk walk;
+  double reach2;
+  SurfaceQuery::Hit closest(const double p[3], uint32_t start) const {
+    if (start != UINT32_MAX) {
+      const SurfaceQuery::Hit hit = walk.closest(frame.mesh->positions.data(), p, start);
+      if (hit.squared_distance <= reach2) return hit;
+      return frame.surface->closest(p, hint_on(frame.mesh->positions, frame.mesh->triangles, start));
+    }
+    return frame.surface->closest(p);
+  }
+};
+
+PlaneRow plane_row(const Target& frame, const FrameSearch& search, const std::vector<double>& x, const uint32_t* vs,
+                   const double* cs, int count, uint32_t hint, uint32_t* hit_triangle) {
   double p[3] = {0, 0, 0};
   for (int k = 0; k < count; ++k)
     for (int c = 0; c < 3; ++c) p[c] += cs[k] * x[3 * size_t(vs[k]) + c];
-  const SurfaceQuery::Hit hit =
-      hint != UINT32_MAX ? frame.surface->closest(p, hint_on(frame.mesh->positions, frame.mesh->triangles, hint)) : frame.surface->closest(p);
+  const SurfaceQuery::Hit hit = search.closest(p, hint);
   *hit_triangle = hit.triangle;
   PlaneRow r;
   r.count = count;
@@ -99,12 +118,19 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const std::
 
   std::vector<uint32_t> frame_hint = frame_hint_in;            // per key vertex: frame triangle
   std::vector<uint32_t> key_hint(fm.vertex_count(), UINT32_MAX);  // per frame vertex: key triangle
+  // Every search but a frame vertex with no key vertex landed near it starts
+  // next to its answer (last round's, or the projection's): walks, not trees.
+  const SurfaceWalk key_walk(tri, n);
+  const double key_reach = kWalkReach * mean_edge_length(key.positions, tri);
+  const double frame_reach = kWalkReach * mean_edge_length(fm.positions, fm.triangles);
+  const FrameSearch frame_search{frame, SurfaceWalk(fm.triangles, fm.vertex_count()), frame_reach * frame_reach};
   Mesh deformed;
   deformed.triangles = tri;
   deformed.positions.resize(x.size());
   for (int round = 0; round < o.rounds; ++round) {
     for (size_t i = 0; i < x.size(); ++i) deformed.positions[i] = static_cast<float>(x[i]);
-    ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> key_surface, SurfaceQuery::build(deformed, false));
+    std::unique_ptr<SurfaceQuery> key_surface;  // built on the first search that has no start
+    Status tree_status;
 
     // Frame vertices to the key's surface: sum_k w_k (x_k + d_k) should be q.
     std::vector<PointRow> rows_b;
@@ -112,13 +138,20 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const std::
       for (size_t v = 0; v < fm.vertex_count(); ++v) {
         if (!frame_used[v]) continue;
         const double q[3] = {fm.positions[3 * v], fm.positions[3 * v + 1], fm.positions[3 * v + 2]};
+        uint32_t start = key_hint[v];
+        if (start == UINT32_MAX && key_near[v] != UINT32_MAX) start = vertex_triangle[key_near[v]];
         SurfaceQuery::Hit hit;
-        if (key_hint[v] != UINT32_MAX) {
-          hit = key_surface->closest(q, hint_on(x, tri, key_hint[v]));
-        } else if (key_near[v] != UINT32_MAX && vertex_triangle[key_near[v]] != UINT32_MAX) {
-          hit = key_surface->closest(q, hint_on(x, tri, vertex_triangle[key_near[v]]));
-        } else {
-          hit = key_surface->closest(q);
+        if (start != UINT32_MAX) hit = key_walk.closest(deformed.positions.data(), q, start);
+        if (start == UINT32_MAX || !(hit.squared_distance <= key_reach * key_reach)) {
+          if (!key_surface) {
+            Result<std::unique_ptr<SurfaceQuery>> built = SurfaceQuery::build(deformed, false);
+            if (!built.ok()) {
+              tree_status = built.status();
+              return;
+            }
+            key_surface = std::move(built).value();
+          }
+          hit = start != UINT32_MAX ? key_surface->closest(q, hint_on(x, tri, start)) : key_surface->closest(q);
         }
         key_hint[v] = hit.triangle;
         const uint32_t* f = &tri[3 * size_t(hit.triangle)];
@@ -138,7 +171,7 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const std::
       const double one = 1.0;
       for (uint32_t v = 0; v < n; ++v) {
         if (!key_used[v] || vertex_triangle[v] == UINT32_MAX) continue;
-        rows_f.push_back(plane_row(frame, x, &v, &one, 1, frame_hint[v], &frame_hint[v]));
+        rows_f.push_back(plane_row(frame, frame_search, x, &v, &one, 1, frame_hint[v], &frame_hint[v]));
       }
     };
     auto key_centres = [&](int half) {
@@ -148,7 +181,7 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const std::
       for (size_t t = first; t < last; ++t) {
         const uint32_t* f = &tri[3 * t];
         if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
-        rows_centre[half].push_back(plane_row(frame, x, f, third, 3, frame_hint[f[0]], &unused));
+        rows_centre[half].push_back(plane_row(frame, frame_search, x, f, third, 3, frame_hint[f[0]], &unused));
       }
     };
     // The searches share nothing but read-only trees (CGAL builds its lazy
@@ -156,6 +189,7 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const std::
     // its own rows, joined in a fixed order so the result does not depend on
     // the timing.
     on_two_cores(frame_vertices, key_vertices);
+    if (!tree_status.ok()) return tree_status;
     on_two_cores([&] { key_centres(0); }, [&] { key_centres(1); });
     for (int half = 0; half < 2; ++half) rows_f.insert(rows_f.end(), rows_centre[half].begin(), rows_centre[half].end());
     if (rows_b.empty() || rows_f.empty()) break;

@@ -1,0 +1,52 @@
+// Closest points found by walking a mesh from a triangle known to be near,
+// instead of searching a tree. The surface fit asks for 80k closest points a
+// round on a 20.7k-vertex capture frame, each from last round's answer or a
+// neighbour's: CGAL's AABB tree, even started from that answer, descends from
+// its root and projects onto every triangle whose box the sphere meets.
+//
+// The walk stops where the closest point lies inside a triangle, or on an
+// edge or corner that no triangle around it improves: a local minimum of the
+// distance over the surface. It is the tree's answer unless another part of
+// the surface, not connected through closer points, comes nearer (a thin
+// part's other side, a limb lying against the body, a piece of a capture
+// that no triangle joins to the rest). Its answers near the surface are
+// nearly always the tree's: on tvm-basketball frame 1, of the fit's walks that
+// ended within a tenth of the mean edge length, 0.3% found a farther point
+// than the tree (within a whole edge length, 1.5%; with no limit, 2.5%, some
+// ten times farther). So callers ask the tree again beyond such a limit,
+// use the walk only where a nearby answer is as good (fitting), and never
+// for the distortion that decides key frames.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "fan_search.h"
+#include "ultron/metrics.h"
+
+namespace ultron::tracking {
+
+// The mean length of the triangles' edges (each edge once per triangle that
+// has it; 0 for none): the scale of a walk's trusted reach.
+double mean_edge_length(const std::vector<float>& positions, const std::vector<uint32_t>& triangles);
+
+class SurfaceWalk {
+ public:
+  // The triangles are kept by reference for the walk's lifetime.
+  SurfaceWalk(const std::vector<uint32_t>& triangles, size_t vertex_count);
+
+  // Walks from triangle `start` over `positions` (3 per vertex, the mesh as
+  // it is now). squared_distance is +inf when the start is out of range, has
+  // a repeated corner or no area (the caller then asks the tree).
+  SurfaceQuery::Hit closest(const float* positions, const double query[3], uint32_t start) const;
+  SurfaceQuery::Hit closest(const double* positions, const double query[3], uint32_t start) const;
+
+ private:
+  template <class Real>
+  SurfaceQuery::Hit walk(const Real* positions, const double query[3], uint32_t start) const;
+
+  const std::vector<uint32_t>& triangles_;
+  VertexFans fans_;
+};
+
+}  // namespace ultron::tracking
