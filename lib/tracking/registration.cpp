@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 
 #include "fan_search.h"
+#include "surface_walk.h"
 #include "surface_transfer.h"
 #include "two_cores.h"
 
@@ -14,6 +16,14 @@ namespace ultron::tracking {
 namespace {
 
 constexpr int kParams = 6;  // rotation update (3), then translation (3)
+// Every this many iterations (from the first) the samples of both sides
+// search the whole other surface; in between each walks on from its last
+// answer (surface_walk.h). The global searches find another part that came
+// closer, the walks cost a fraction: on the six varying captures at
+// --tolerance 0.0003, every 3 iterations keeps every key frame and changes
+// bytes by -0.2 to +0.3% against every iteration; every 6 with the key side
+// walking too made one more key frame on tvm-thomas.
+constexpr int kGlobalSearchEvery = 3;
 using Block = Eigen::Matrix<double, kParams, kParams>;
 
 double dot3(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -40,6 +50,7 @@ Target make_target(const Mesh& mesh, const SurfaceQuery& surface) {
   Target t;
   t.mesh = &mesh;
   t.surface = &surface;
+  t.walk = std::make_shared<const SurfaceWalk>(mesh.triangles, mesh.vertex_count());
   t.diagonal = compute_bounds(mesh).diagonal();
   t.triangle_normals.resize(mesh.triangle_count());
   for (size_t i = 0; i < mesh.triangle_count(); ++i) {
@@ -84,14 +95,14 @@ struct Registrar::Impl {
   // Per key vertex (any vertex can carry a frame-to-key pair).
   std::vector<std::array<uint32_t, kNodesPerVertex * kNodesPerVertex>> vertex_blocks;
   std::vector<std::pair<uint32_t, uint32_t>> edges;  // j < k
-  VertexFans fans;  // for the frame's searches on the deformed key
+  SurfaceWalk walk;  // for the frame's searches on the deformed key
 
-  Impl(const Mesh& k, const DeformationGraph& g, RegistrationOptions o) : key(k), graph(g), options(o) {
+  Impl(const Mesh& k, const DeformationGraph& g, RegistrationOptions o)
+      : key(k), graph(g), options(o), walk(key.triangles, key.vertex_count()) {
     const size_t n = key.vertex_count();
     std::vector<char> referenced(n, 0);
     for (uint32_t v : key.triangles) referenced[v] = 1;
     samples = strided_used_vertices(key, options.max_samples);
-    if (options.frame_pairs > 0) fans = vertex_fans(key.triangles, n);
     auto block = [&](uint32_t a, uint32_t b) {
       if (a > b) std::swap(a, b);
       auto it = block_of.find({a, b});
@@ -254,9 +265,17 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
 
     // The closest-point searches of the two directions are independent: one
     // direction per core, then the rows in a fixed order.
+    const bool global = it % kGlobalSearchEvery == 0;
     auto key_searches = [&] {
       for (size_t si = 0; si < s.samples.size(); ++si) {
         const double* x = &deformed[3 * s.samples[si]];
+        if (have_hit[si] && !global) {
+          const SurfaceQuery::Hit walked = target.walk->closest(target.mesh->positions.data(), x, result.hits[si].triangle);
+          if (walked.squared_distance < HUGE_VAL) {
+            result.hits[si] = walked;
+            continue;
+          }
+        }
         result.hits[si] = have_hit[si] ? target.surface->closest(x, result.hits[si]) : target.surface->closest(x);
         have_hit[si] = 1;
       }
@@ -264,14 +283,24 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
     bool frame_searched = false;
     auto frame_searches = [&] {
       if (!(o.frame_pairs > 0) || frame_samples.empty()) return;
-      // The key moves every iteration: a kd-tree over its vertices is
-      // rebuilt for a fraction of a triangle tree's cost (fan_search.h).
-      const FanSearch key_surface(s.fans, s.key.triangles, deformed);
+      // The key moves every iteration: its global search is a kd-tree over
+      // its vertices, rebuilt for a fraction of a triangle tree's cost
+      // (fan_search.h), also when a walk has no usable start.
+      std::unique_ptr<FanSearch> key_surface;
+      if (global) key_surface = std::make_unique<FanSearch>(s.walk.fans(), s.key.triangles, deformed);
       frame_hits.resize(frame_samples.size());
       for (size_t fi = 0; fi < frame_samples.size(); ++fi) {
         const float* fp = &target.mesh->positions[3 * size_t(frame_samples[fi])];
         const double f[3] = {fp[0], fp[1], fp[2]};
-        frame_hits[fi] = key_surface.closest(f);
+        if (!key_surface) {
+          const SurfaceQuery::Hit walked = s.walk.closest(deformed.data(), f, frame_hits[fi].triangle);
+          if (walked.squared_distance < HUGE_VAL) {
+            frame_hits[fi] = walked;
+            continue;
+          }
+          key_surface = std::make_unique<FanSearch>(s.walk.fans(), s.key.triangles, deformed);
+        }
+        frame_hits[fi] = key_surface->closest(f);
       }
       frame_searched = true;
     };

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "deformation_graph.h"
+#include "surface_walk.h"
 #include "ultron/metrics.h"
 
 namespace ultron::tracking {
@@ -29,10 +30,12 @@ struct RegistrationOptions {
   double frame_pairs = 1.0;
 };
 
-// The target frame, prepared once: its surface query and triangle normals.
+// The target frame, prepared once: its surface query, a walk over its
+// triangles (for searches that start next to their answer) and its normals.
 struct Target {
   const Mesh* mesh = nullptr;
   const SurfaceQuery* surface = nullptr;
+  std::shared_ptr<const SurfaceWalk> walk;
   std::vector<std::array<double, 3>> triangle_normals;
   std::vector<std::array<double, 3>> vertex_normals;  // area-weighted
   double diagonal = 0;

@@ -33,11 +33,10 @@ constexpr double kWalkReach = 0.1;
 // The frame's surface, walked where a start is known and the answer near.
 struct FrameSearch {
   const Target& frame;
-  SurfaceWalk walk;
   double reach2;
   SurfaceQuery::Hit closest(const double p[3], uint32_t start) const {
     if (start != UINT32_MAX) {
-      const SurfaceQuery::Hit hit = walk.closest(frame.mesh->positions.data(), p, start);
+      const SurfaceQuery::Hit hit = frame.walk->closest(frame.mesh->positions.data(), p, start);
       if (hit.squared_distance <= reach2) return hit;
       return frame.surface->closest(p, hint_on(frame.mesh->positions, frame.mesh->triangles, start));
     }
@@ -123,7 +122,7 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const std::
   const SurfaceWalk key_walk(tri, n);
   const double key_reach = kWalkReach * mean_edge_length(key.positions, tri);
   const double frame_reach = kWalkReach * mean_edge_length(fm.positions, fm.triangles);
-  const FrameSearch frame_search{frame, SurfaceWalk(fm.triangles, fm.vertex_count()), frame_reach * frame_reach};
+  const FrameSearch frame_search{frame, frame_reach * frame_reach};
   Mesh deformed;
   deformed.triangles = tri;
   deformed.positions.resize(x.size());

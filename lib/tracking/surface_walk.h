@@ -40,6 +40,7 @@ class SurfaceWalk {
   // a repeated corner or no area (the caller then asks the tree).
   SurfaceQuery::Hit closest(const float* positions, const double query[3], uint32_t start) const;
   SurfaceQuery::Hit closest(const double* positions, const double query[3], uint32_t start) const;
+  const VertexFans& fans() const { return fans_; }
 
  private:
   template <class Real>
