@@ -184,6 +184,8 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
   const double unit = g.spacing > 0 ? g.spacing : 1.0;
   const double inv_unit2 = 1.0 / (unit * unit);
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> solver;
+  Eigen::SparseMatrix<double> h(static_cast<Eigen::Index>(unknowns), static_cast<Eigen::Index>(unknowns));
+  std::vector<std::ptrdiff_t> value_index;  // per entry, in each_entry's order: where h keeps it
   bool analysed = false;
 
   // The frame's side of the data term: as many evenly strided vertices as the
@@ -403,23 +405,31 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
     }
 
     // Assemble and solve; Levenberg damping keeps unconstrained nodes put.
-    std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(s.block_nodes.size() * kParams * kParams);
     double trace = 0;
     for (size_t b = 0; b < blocks.size(); ++b)
       if (s.block_nodes[b].first == s.block_nodes[b].second) trace += blocks[b].trace();
     const double damping = 1e-4 * trace / std::max<size_t>(1, unknowns) + 1e-12;
-    for (size_t b = 0; b < blocks.size(); ++b) {
-      const auto [j, k] = s.block_nodes[b];
-      for (int c = 0; c < kParams; ++c) {
-        for (int c2 = (j == k ? c : 0); c2 < kParams; ++c2) {
-          const double val = blocks[b](c, c2) + (j == k && c == c2 ? damping : 0.0);
-          trip.emplace_back(kParams * j + c, kParams * k + c2, val);
-        }
+    auto each_entry = [&](auto&& put) {
+      for (size_t b = 0; b < blocks.size(); ++b) {
+        const auto [j, k] = s.block_nodes[b];
+        for (int c = 0; c < kParams; ++c)
+          for (int c2 = (j == k ? c : 0); c2 < kParams; ++c2)
+            put(kParams * j + c, kParams * k + c2, blocks[b](c, c2) + (j == k && c == c2 ? damping : 0.0));
       }
+    };
+    // The pattern is the same every iteration: set once from triplets, then
+    // the values written in place (each entry once, so nothing is summed).
+    if (value_index.empty()) {
+      std::vector<Eigen::Triplet<double>> trip;
+      trip.reserve(s.block_nodes.size() * kParams * kParams);
+      each_entry([&](size_t r, size_t c, double v) { trip.emplace_back(r, c, v); });
+      h.setFromTriplets(trip.begin(), trip.end());
+      each_entry([&](size_t r, size_t c, double) { value_index.push_back(&h.coeffRef(r, c) - h.valuePtr()); });
+    } else {
+      double* values = h.valuePtr();
+      size_t i = 0;
+      each_entry([&](size_t, size_t, double v) { values[value_index[i++]] = v; });
     }
-    Eigen::SparseMatrix<double> h(static_cast<Eigen::Index>(unknowns), static_cast<Eigen::Index>(unknowns));
-    h.setFromTriplets(trip.begin(), trip.end());
     if (!analysed) {
       solver.analyzePattern(h);
       analysed = true;
