@@ -229,28 +229,31 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
         for (int m = 0; m < 3; ++m) q[k][m] = r[3 * m] * dp[0] + r[3 * m + 1] * dp[1] + r[3 * m + 2] * dp[2];
         w[k] = g.vertex_weights[v][k];
       }
+      // A row's derivatives for node k are A_k n, A_k = w_k [[q_k]x; I]
+      // (6x3), so all the vertex's rows add A_a N A_b^T to a node pair's
+      // block and A_a m to the gradient, with N = sum w n n^T and
+      // m = sum w r n: one 3x3 sum instead of a 6x6 product per row.
+      Eigen::Matrix3d nn = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d m = Eigen::Vector3d::Zero();
       for (int ri = 0; ri < nrows; ++ri) {
-        const Row& row = rows[ri];
-        double jac[kNodesPerVertex][kParams];
-        for (int k = 0; k < kNodesPerVertex; ++k) {
-          double qn[3];
-          cross(q[k], row.n, qn);
-          for (int m = 0; m < 3; ++m) {
-            jac[k][m] = w[k] * qn[m];
-            jac[k][3 + m] = w[k] * row.n[m];
-          }
-        }
-        for (int a = 0; a < kNodesPerVertex; ++a) {
-          const uint32_t ja = g.vertex_nodes[v][a];
-          for (int c = 0; c < kParams; ++c) rhs[kParams * ja + c] -= row.w * jac[a][c] * row.r;
-          for (int b = 0; b < kNodesPerVertex; ++b) {
-            // A vertex's nodes are distinct; unused slots (weight 0) repeat one.
-            const uint32_t jb = g.vertex_nodes[v][b];
-            if (w[a] == 0 || w[b] == 0 || ja > jb || (ja == jb && a != b)) continue;
-            Block& blk = blocks[s.vertex_blocks[v][a * kNodesPerVertex + b]];
-            for (int c = 0; c < kParams; ++c)
-              for (int c2 = 0; c2 < kParams; ++c2) blk(c, c2) += row.w * jac[a][c] * jac[b][c2];
-          }
+        const Eigen::Vector3d n(rows[ri].n[0], rows[ri].n[1], rows[ri].n[2]);
+        nn.noalias() += rows[ri].w * (n * n.transpose());
+        m += (rows[ri].w * rows[ri].r) * n;
+      }
+      Eigen::Matrix<double, kParams, 3> maps[kNodesPerVertex], mapped[kNodesPerVertex];
+      for (int k = 0; k < kNodesPerVertex; ++k) {
+        maps[k] << 0, -q[k][2], q[k][1], q[k][2], 0, -q[k][0], -q[k][1], q[k][0], 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+        maps[k] *= w[k];
+        mapped[k].noalias() = maps[k] * nn;
+      }
+      for (int a = 0; a < kNodesPerVertex; ++a) {
+        const uint32_t ja = g.vertex_nodes[v][a];
+        rhs.segment<kParams>(kParams * ja) -= maps[a] * m;
+        for (int b = 0; b < kNodesPerVertex; ++b) {
+          // A vertex's nodes are distinct; unused slots (weight 0) repeat one.
+          const uint32_t jb = g.vertex_nodes[v][b];
+          if (w[a] == 0 || w[b] == 0 || ja > jb || (ja == jb && a != b)) continue;
+          blocks[s.vertex_blocks[v][a * kNodesPerVertex + b]].noalias() += mapped[a] * maps[b].transpose();
         }
       }
     };
