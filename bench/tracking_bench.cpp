@@ -7,6 +7,7 @@
 #include "deformation_graph.h"
 #include "registration.h"
 #include "surface_transfer.h"
+#include "surface_walk.h"
 #include "ultron/codec.h"
 #include "ultron/metrics.h"
 #include "ultron/tracking.h"
@@ -35,6 +36,32 @@ void BM_Correspondence(benchmark::State& state) {
     }
   }
   state.counters["queries/s"] = benchmark::Counter(double((key.vertex_count() + 9) / 10), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// Closest points started next to their answer, as the surface fit and
+// registration's in-between iterations ask them: each vertex of frame 1,
+// moved a fifth of an edge, from the triangle the tree found for it where it
+// was. Arg 0: the AABB tree given that start; 1: the walk (surface_walk.h).
+void BM_NearbyClosestPoint(benchmark::State& state) {
+  const Mesh& m = frames()[1];
+  auto q = SurfaceQuery::build(m);
+  const tracking::SurfaceWalk walk(m.triangles, m.vertex_count());
+  const double offset = 0.2 * tracking::mean_edge_length(m.positions, m.triangles);
+  std::vector<double> queries;
+  std::vector<SurfaceQuery::Hit> starts;
+  for (size_t v = 0; v < m.vertex_count(); ++v) {
+    const double p[3] = {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]};
+    starts.push_back((*q)->closest(p));
+    queries.insert(queries.end(), {p[0] + offset, p[1] - offset, p[2] + offset});
+  }
+  for (auto _ : state) {
+    for (size_t i = 0; i < starts.size(); ++i) {
+      const double* p = &queries[3 * i];
+      if (state.range(0)) benchmark::DoNotOptimize(walk.closest(m.positions.data(), p, starts[i].triangle));
+      else benchmark::DoNotOptimize((*q)->closest(p, starts[i]));
+    }
+  }
+  state.counters["queries/s"] = benchmark::Counter(double(starts.size()), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 void BM_RegistrationSolve(benchmark::State& state) {
@@ -108,6 +135,7 @@ void BM_CodeTrackedSegment(benchmark::State& state) {
 
 BENCHMARK(BM_AabbBuild)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Correspondence)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NearbyClosestPoint)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RegistrationSolve)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Metric)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrackFrame)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
