@@ -27,7 +27,7 @@ struct PlaneRow {
 };
 
 // A walk's answer is taken within this share of the mean edge length of the
-// surface walked (surface_walk.h: 0.3% of them farther than the tree's).
+// surface walked (surface_walk.h: 0.35% of them farther than the tree's).
 constexpr double kWalkReach = 0.1;
 
 // The frame's surface, walked where a start is known and the answer near.
@@ -128,7 +128,7 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const std::
   deformed.positions.resize(x.size());
   for (int round = 0; round < o.rounds; ++round) {
     for (size_t i = 0; i < x.size(); ++i) deformed.positions[i] = static_cast<float>(x[i]);
-    std::unique_ptr<SurfaceQuery> key_surface;  // built on the first search that has no start
+    std::unique_ptr<SurfaceQuery> key_surface;  // built on the first search a walk cannot answer
     Status tree_status;
 
     // Frame vertices to the key's surface: sum_k w_k (x_k + d_k) should be q.

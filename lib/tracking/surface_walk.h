@@ -4,18 +4,20 @@
 // neighbour's: CGAL's AABB tree, even started from that answer, descends from
 // its root and projects onto every triangle whose box the sphere meets.
 //
-// The walk stops where the closest point lies inside a triangle, or on an
-// edge or corner that no triangle around it improves: a local minimum of the
-// distance over the surface. It is the tree's answer unless another part of
+// Each step moves to a closer triangle among those that share the current
+// closest point's corner or edge (for a point inside the triangle, those
+// across its three edges); the walk stops where none is closer: a local
+// minimum of the distance over the surface. It is the tree's answer unless another part of
 // the surface, not connected through closer points, comes nearer (a thin
 // part's other side, a limb lying against the body, a piece of a capture
 // that no triangle joins to the rest). Its answers near the surface are
 // nearly always the tree's: on tvm-basketball frame 1, of the fit's walks that
-// ended within a tenth of the mean edge length, 0.3% found a farther point
-// than the tree (within a whole edge length, 1.5%; with no limit, 2.5%, some
-// ten times farther). So callers ask the tree again beyond such a limit,
-// use the walk only where a nearby answer is as good (fitting), and never
-// for the distortion that decides key frames.
+// ended within a tenth of the mean edge length, 0.35% found a farther point
+// than the tree (1% when a point inside a triangle ended the walk without a
+// look across its edges; with that and no limit, 2.5%, some ten times
+// farther). So callers ask the tree again beyond such a limit, use the walk
+// only where a nearby answer is as good (fitting, registration's in-between
+// iterations), and never for the distortion that decides key frames.
 #pragma once
 
 #include <cstdint>
