@@ -1,7 +1,8 @@
 // The surface walk (tracking/surface_walk.h) finds closest points by walking
 // from a start triangle: exact on a single triangle in each of its regions,
-// the tree's answer near a smooth surface from a start some edges away, and
-// a local answer (by design) where the closer surface is not connected.
+// across corners and edges to the closest triangle, nearly always the tree's
+// answer near the surface from a start one edge away, and a local answer (by
+// design) where the closer surface is not connected.
 #include <gtest/gtest.h>
 
 #include <cmath>
