@@ -6,17 +6,10 @@
 #include <cmath>
 
 #include "fan_search.h"
-#include "ultron/sample.h"
+#include "near_surface.h"
 
 namespace ultron::tracking {
 namespace {
-
-Mesh creature() {
-  SampleOptions o;
-  o.kind = SampleKind::kConstant;
-  o.detail = 0.3;
-  return make_sample_frame(o, 0);
-}
 
 TEST(VertexFans, ListEveryTriangleAtEachOfItsCornersAndSkipRepeatedCorners) {
   // Two triangles sharing the edge 1-2, and one with a repeated corner.
@@ -37,7 +30,7 @@ TEST(VertexFans, ListEveryTriangleAtEachOfItsCornersAndSkipRepeatedCorners) {
 // fraction of the mesh size): with enough nearest vertices the fan search
 // finds the tree's distance, and each hit lies on the surface.
 TEST(FanSearch, FindsTheExactTreesDistanceForPointsNearTheSurface) {
-  const Mesh mesh = creature();
+  const Mesh mesh = sample_creature();
   ASSERT_GT(mesh.vertex_count(), 500u);
   const std::vector<double> positions(mesh.positions.begin(), mesh.positions.end());
   const VertexFans fans = vertex_fans(mesh.triangles, mesh.vertex_count());
@@ -55,13 +48,7 @@ TEST(FanSearch, FindsTheExactTreesDistanceForPointsNearTheSurface) {
       const SurfaceQuery::Hit exact = (*tree)->closest(q);
       ASSERT_NE(fan.triangle, UINT32_MAX);
       // Never closer than the exact answer, and the point is where it says.
-      EXPECT_GE(fan.squared_distance, exact.squared_distance * (1 - 1e-9));
-      double d2 = 0;
-      for (int c = 0; c < 3; ++c) d2 += (fan.point[c] - q[c]) * (fan.point[c] - q[c]);
-      EXPECT_NEAR(d2, fan.squared_distance, 1e-12 * size * size);
-      auto on_named = (*tree)->closest(fan.point.data());
-      EXPECT_LT(on_named.squared_distance, 1e-18 * size * size);
-      farther += fan.squared_distance > exact.squared_distance * (1 + 1e-9) + 1e-24;
+      farther += expect_hit_on_surface(**tree, q, fan, exact, size);
       fan_sum += fan.squared_distance;
       tree_sum += exact.squared_distance;
       ++queries;

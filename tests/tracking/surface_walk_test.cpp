@@ -7,8 +7,8 @@
 
 #include <cmath>
 
+#include "near_surface.h"
 #include "surface_walk.h"
-#include "ultron/sample.h"
 
 namespace ultron::tracking {
 namespace {
@@ -74,19 +74,12 @@ TEST(SurfaceWalk, CrossesEdgesAndCornersToTheClosestTriangle) {
   EXPECT_GE(hit.triangle, 6u);
 }
 
-Mesh creature() {
-  SampleOptions o;
-  o.kind = SampleKind::kConstant;
-  o.detail = 0.3;
-  return make_sample_frame(o, 0);
-}
-
 // Points near the sample creature's surface (a fifth of an edge off a
 // vertex), each walked from a triangle one edge away from it: the answer is
 // never closer than the tree's, lies where it says, and is the tree's for
 // nearly all of them. float and double positions give the same answers.
 TEST(SurfaceWalk, FindsTheTreesAnswerNearTheSurfaceFromANearbyStart) {
-  const Mesh mesh = creature();
+  const Mesh mesh = sample_creature();
   ASSERT_GT(mesh.vertex_count(), 500u);
   const std::vector<double> positions(mesh.positions.begin(), mesh.positions.end());
   const VertexFans fans = vertex_fans(mesh.triangles, mesh.vertex_count());
@@ -116,12 +109,7 @@ TEST(SurfaceWalk, FindsTheTreesAnswerNearTheSurfaceFromANearbyStart) {
     ASSERT_NE(hit.triangle, UINT32_MAX);
     EXPECT_EQ(in_float.triangle, hit.triangle);
     EXPECT_NEAR(in_float.squared_distance, hit.squared_distance, 1e-12 * size * size);
-    EXPECT_GE(hit.squared_distance, exact.squared_distance * (1 - 1e-9));
-    double d2 = 0;
-    for (int c = 0; c < 3; ++c) d2 += (hit.point[c] - q[c]) * (hit.point[c] - q[c]);
-    EXPECT_NEAR(d2, hit.squared_distance, 1e-12 * size * size);
-    EXPECT_LT((*tree)->closest(hit.point.data()).squared_distance, 1e-18 * size * size);
-    farther += hit.squared_distance > exact.squared_distance * (1 + 1e-9) + 1e-24;
+    farther += expect_hit_on_surface(**tree, q, hit, exact, size);
     ++queries;
   }
   ASSERT_GT(queries, 100u);
