@@ -91,15 +91,18 @@ SurfaceQuery::Hit SurfaceWalk::walk(const Real* positions, const double query[3]
   hit.point = {0, 0, 0};
   hit.triangle = UINT32_MAX;
   hit.squared_distance = std::numeric_limits<double>::infinity();
+  // The fans hold only triangles with distinct corners in range
+  // (vertex_fans): only the start needs that check.
+  if (size_t(start) >= triangles_.size() / 3) return hit;
+  const uint32_t* s = &triangles_[3 * size_t(start)];
   const size_t vertex_count = fans_.first.size() - 1;
+  if (s[0] == s[1] || s[1] == s[2] || s[0] == s[2]) return hit;
+  if (s[0] >= vertex_count || s[1] >= vertex_count || s[2] >= vertex_count) return hit;
   auto on = [&](uint32_t t, OnTriangle* out) {
     const uint32_t* f = &triangles_[3 * size_t(t)];
-    if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) return false;
-    if (f[0] >= vertex_count || f[1] >= vertex_count || f[2] >= vertex_count) return false;
     return closest_on_triangle(query, positions + 3 * size_t(f[0]), positions + 3 * size_t(f[1]),
                                positions + 3 * size_t(f[2]), out);
   };
-  if (size_t(start) >= triangles_.size() / 3) return hit;
   OnTriangle best;
   if (!on(start, &best)) return hit;
   uint32_t current = start;
