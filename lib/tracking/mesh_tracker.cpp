@@ -123,8 +123,9 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
     tracking::FitOptions fit;
     fit.rounds = s.options.fit_rounds;
     fit.smoothness = s.options.fit_smoothness;
-    ULTRON_ASSIGN_OR_RETURN(tracking::FitResult fitted, tracking::fit_to_frame(t, s.key, turned, s.vertex_triangle,
-                                                                               key_near, landed, fit, &positions));
+    ULTRON_ASSIGN_OR_RETURN(tracking::FitResult fitted, tracking::fit_to_frame(
+                                                    t, s.key, s.registrar->key_walk(), turned, s.vertex_triangle,
+                                                    key_near, landed, fit, &positions));
     s.report.fit_reverted = fitted.reverted;
     // The fit moves vertices off the frame's surface on purpose: measure
     // again what the metric takes.

@@ -132,6 +132,7 @@ Registrar::Registrar(const Mesh& key, const DeformationGraph& graph, Registratio
     : impl_(std::make_unique<Impl>(key, graph, options)) {}
 Registrar::~Registrar() = default;
 const std::vector<uint32_t>& Registrar::samples() const { return impl_->samples; }
+const SurfaceWalk& Registrar::key_walk() const { return impl_->walk; }
 
 namespace {
 

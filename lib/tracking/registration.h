@@ -79,6 +79,8 @@ class Registrar {
                            const std::vector<double>* prior) const;
   // The key vertices of the data term (RegistrationResult::hits follow this order).
   const std::vector<uint32_t>& samples() const;
+  // A walk over the key's triangles (for searches on the key as deformed).
+  const SurfaceWalk& key_walk() const;
 
  private:
   struct Impl;

@@ -92,7 +92,8 @@ std::vector<double> conjugate_gradients(Apply&& apply, const std::vector<double>
 
 }  // namespace
 
-Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const std::vector<std::array<double, 3>>& turned,
+Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const SurfaceWalk& key_walk,
+                               const std::vector<std::array<double, 3>>& turned,
                                const std::vector<uint32_t>& vertex_triangle, const std::vector<uint32_t>& key_near,
                                const std::vector<uint32_t>& frame_hint_in, const FitOptions& o,
                                std::vector<double>* positions) {
@@ -119,7 +120,6 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const std::
   std::vector<uint32_t> key_hint(fm.vertex_count(), UINT32_MAX);  // per frame vertex: key triangle
   // Every search but a frame vertex with no key vertex landed near it starts
   // next to its answer (last round's, or the projection's): walks, not trees.
-  const SurfaceWalk key_walk(tri, n);
   const double key_reach = kWalkReach * mean_edge_length(key.positions, tri);
   const double frame_reach = kWalkReach * mean_edge_length(fm.positions, fm.triangles);
   const FrameSearch frame_search{frame, frame_reach * frame_reach};

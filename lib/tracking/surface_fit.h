@@ -28,6 +28,7 @@ struct FitResult {
   size_t reverted = 0;  // vertices put back because their move spoilt a triangle
 };
 
+// `key_walk`: a walk over the key's triangles (the segment's, built once);
 // `key_near[v]`: a key vertex near frame vertex v (or UINT32_MAX);
 // `vertex_triangle[k]`: a non-degenerate key triangle around key vertex k (or
 // UINT32_MAX); `frame_hint[k]`: the frame triangle closest to key vertex k (or
@@ -35,7 +36,8 @@ struct FitResult {
 // registration (deformation_graph.h). Moves `positions` (the deformed `key`,
 // 3 per vertex); no move that flips a triangle, or makes it face away from its
 // turned normal or collapse, is kept.
-Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const std::vector<std::array<double, 3>>& turned,
+Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const SurfaceWalk& key_walk,
+                               const std::vector<std::array<double, 3>>& turned,
                                const std::vector<uint32_t>& vertex_triangle, const std::vector<uint32_t>& key_near,
                                const std::vector<uint32_t>& frame_hint, const FitOptions& options,
                                std::vector<double>* positions);
