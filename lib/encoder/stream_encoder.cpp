@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <future>
 
 namespace ultron {
 namespace {
@@ -25,6 +26,13 @@ struct StreamEncoder::Impl {
   // The open segment: its key (what later frames are compared with) and the
   // encoder that has already coded every frame it took.
   std::unique_ptr<SegmentEncoder> segment;
+  // A new key's Draco coding, the longest step of starting a segment (about
+  // 60 ms for 20k vertices), runs on the other core while the tracker starts
+  // its own segment and tracks the next frame; it is waited for when a frame
+  // is coded into the segment or the segment closes. Its errors surface then,
+  // named by the key's frame.
+  std::future<Result<std::unique_ptr<SegmentEncoder>>> starting;
+  uint64_t starting_frame = 0;
   Mesh key;
   std::vector<int64_t> open_ticks;
   uint64_t open_first_frame = 0;
@@ -48,7 +56,18 @@ struct StreamEncoder::Impl {
     return !machine.has_room(time_seconds + *interval * (1 + 1e-6));
   }
 
+  bool segment_open() const { return segment || starting.valid(); }
+
+  Status wait_for_segment() {
+    if (!starting.valid()) return ok_status();
+    Result<std::unique_ptr<SegmentEncoder>> started = starting.get();
+    if (!started.ok()) return started.status().with_context("frame " + std::to_string(starting_frame));
+    segment = std::move(*started);
+    return ok_status();
+  }
+
   Status close_segment() {
+    ULTRON_RETURN_IF_ERROR(wait_for_segment());
     if (!segment) return ok_status();
     const auto t0 = std::chrono::steady_clock::now();
     const uint32_t frames = segment->frames();
@@ -112,15 +131,19 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   DecisionRecord record;
   record.frame = s.totals.frames;
   std::optional<FrameTracker::Tracked> tracked;
-  if (s.segment) {
+  if (s.segment_open()) {
     facts.same_connectivity = same_connectivity(s.key, mesh);
     facts.compatible = same_attribute_layout(s.key, mesh);
-    if (facts.same_connectivity) facts.on_grid = s.segment->accepts(mesh).ok();
+    if (facts.same_connectivity) {
+      ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
+      facts.on_grid = s.segment->accepts(mesh).ok();
+    }
     if (!facts.same_connectivity && facts.compatible && s.tracker && s.options.machine.tolerance &&
         s.machine.has_room(time_seconds)) {
       auto t = s.tracker->track(mesh);
       if (!t.ok()) return t.status().with_context("frame " + std::to_string(s.totals.frames) + ": tracking");
       facts.distortion = t->distortion;
+      ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
       facts.on_grid = s.segment->accepts(t->deformed).ok();
       record.distortion = t->distortion;
       record.registration_iterations = t->iterations;
@@ -137,18 +160,21 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   const std::string where = "frame " + std::to_string(s.totals.frames);
   switch (d.role) {
     case FrameRole::kKey: {
-      auto started = SegmentEncoder::start(mesh, s.options.codec);
-      if (!started.ok()) return started.status().with_context(where);
-      s.segment = std::move(*started);
       s.key = mesh;
+      s.starting_frame = s.totals.frames;
+      s.starting = std::async(std::launch::async, [key = s.key, codec = s.options.codec] {
+        return SegmentEncoder::start(key, codec);
+      });
       if (s.tracker) s.tracker->start_segment(mesh);
       ++s.totals.key_frames;
       break;
     }
     case FrameRole::kSameConnectivity:
+      ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
       ULTRON_RETURN_IF_ERROR(s.segment->add(mesh).with_context(where));
       break;
     case FrameRole::kTracked:
+      ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
       ULTRON_RETURN_IF_ERROR(s.segment->add(tracked->deformed, PositionCoding::kOnSurface).with_context(where));
       ++s.totals.tracked_frames;
       break;
@@ -181,7 +207,11 @@ Status StreamEncoder::close_segment() {
   return s.close_segment();
 }
 
-size_t StreamEncoder::open_frames() const { return impl_->segment ? impl_->segment->frames() : 0; }
+size_t StreamEncoder::open_frames() const {
+  // A segment still starting holds its key frame only.
+  if (impl_->starting.valid()) return 1;
+  return impl_->segment ? impl_->segment->frames() : 0;
+}
 
 Status StreamEncoder::finish() {
   Impl& s = *impl_;

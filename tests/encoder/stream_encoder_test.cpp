@@ -234,6 +234,27 @@ TEST(StreamEncoder, BadFrameIsRefusedAndEverythingBeforeItStays) {
   EXPECT_EQ(decoded.size(), 2u);
 }
 
+// A key frame's Draco coding runs while the next frame is tracked, so a key
+// that cannot start its segment is reported by the next call at the latest,
+// named by its own frame, and the stream still closes readable.
+TEST(StreamEncoder, KeyThatCannotStartIsReportedWithItsFrame) {
+  std::vector<Mesh> frames = sample(SampleKind::kConstant, 2, 0.05);
+  MemoryByteSink sink;
+  StreamEncoderOptions o;
+  o.codec.uv_bits = 0;
+  auto enc = StreamEncoder::create(sink, o);
+  ASSERT_TRUE(enc.ok());
+  Status s = (*enc)->add_frame(frames[0], 0);
+  if (s.ok()) s = (*enc)->add_frame(frames[1], 0.1);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.message().rfind("frame 0: ", 0), 0u) << s.message();
+  EXPECT_NE(s.message().find("--qt must be in 1.."), std::string::npos) << s.message();
+  ASSERT_TRUE((*enc)->finish().ok());
+  auto reader = UltReader::open_bytes(sink.bytes);
+  ASSERT_TRUE(reader.ok()) << reader.status().message();
+  EXPECT_TRUE((*reader)->segments().empty());
+}
+
 TEST(StreamEncoder, FrameLeavingTheKeysGridStartsASegment) {
   std::vector<Mesh> frames = sample(SampleKind::kConstant, 3, 0.05);
   // Frame 2 jumps far away (same connectivity): outside the grid the key

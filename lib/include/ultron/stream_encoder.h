@@ -47,7 +47,10 @@ struct DecisionRecord {
   std::string reason;
   std::optional<double> distortion;
   int registration_iterations = 0;
-  double milliseconds = 0;  // spent on this frame (tracking; coding is counted on the frame that closes)
+  // Spent in add_frame for this frame: tracking and coding (a segment's
+  // flush counts on the frame that closes it; a key's Draco coding runs beside
+  // the next frame's tracking and counts on the frame that waits for it).
+  double milliseconds = 0;
 };
 
 // Reported when a segment's bytes have been written and flushed.
