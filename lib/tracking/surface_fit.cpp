@@ -60,6 +60,13 @@ PlaneRow plane_row(const Target& frame, const FrameSearch& search, const std::ve
   return r;
 }
 
+// Conjugate gradients stop once the squared residual is this share of the
+// first. The fit needs no more: on the six varying captures at --tolerance
+// 0.0003 and 0.00025, 1e-8 (about 30 iterations a round on tvm-basketball),
+// 1e-5 (10) and 1e-4 (8) make the same key frames, bytes within 0.6% and
+// mean PSNR within 0.1 dB of each other.
+constexpr double kCgResidualShare = 1e-5;
+
 // Solves A d = g from d = 0 by conjugate gradients with a Jacobi
 // preconditioner; `apply(in, out)` computes out = A in.
 template <class Apply>
@@ -79,7 +86,7 @@ std::vector<double> conjugate_gradients(Apply&& apply, const std::vector<double>
     const double alpha = rz / pq;
     double rr = 0;
     for (size_t i = 0; i < m; ++i) d[i] += alpha * p[i], r[i] -= alpha * q[i], rr += r[i] * r[i];
-    if (rr <= 1e-8 * r0) break;
+    if (rr <= kCgResidualShare * r0) break;
     for (size_t i = 0; i < m; ++i) z[i] = r[i] / diag[i];
     double rz_new = 0;
     for (size_t i = 0; i < m; ++i) rz_new += r[i] * z[i];
