@@ -52,6 +52,7 @@ Target make_target(const Mesh& mesh, const SurfaceQuery& surface) {
   t.surface = &surface;
   t.walk = std::make_shared<const SurfaceWalk>(mesh.triangles, mesh.vertex_count());
   t.diagonal = compute_bounds(mesh).diagonal();
+  t.mean_edge_length = tracking::mean_edge_length(mesh.positions, mesh.triangles);
   t.triangle_normals.resize(mesh.triangle_count());
   for (size_t i = 0; i < mesh.triangle_count(); ++i) {
     const float* a = &mesh.positions[3 * mesh.triangles[3 * i]];

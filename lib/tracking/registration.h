@@ -39,6 +39,7 @@ struct Target {
   std::vector<std::array<double, 3>> triangle_normals;
   std::vector<std::array<double, 3>> vertex_normals;  // area-weighted
   double diagonal = 0;
+  double mean_edge_length = 0;  // of its triangles (surface_walk.h: a walk's reach)
 };
 Target make_target(const Mesh& mesh, const SurfaceQuery& surface);
 

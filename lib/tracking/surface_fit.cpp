@@ -26,10 +26,6 @@ struct PlaneRow {
   double offset;  // normal . (frame point - current point)
 };
 
-// A walk's answer is taken within this share of the mean edge length of the
-// surface walked (surface_walk.h: 0.35% of them farther than the tree's).
-constexpr double kWalkReach = 0.1;
-
 // The frame's surface, walked where a start is known and the answer near.
 struct FrameSearch {
   const Target& frame;
@@ -128,7 +124,7 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const Surfa
   // Every search but a frame vertex with no key vertex landed near it starts
   // next to its answer (last round's, or the projection's): walks, not trees.
   const double key_reach = kWalkReach * mean_edge_length(key.positions, tri);
-  const double frame_reach = kWalkReach * mean_edge_length(fm.positions, fm.triangles);
+  const double frame_reach = kWalkReach * frame.mean_edge_length;
   const FrameSearch frame_search{frame, frame_reach * frame_reach};
   Mesh deformed;
   deformed.triangles = tri;

@@ -32,6 +32,11 @@ namespace ultron::tracking {
 // has it; 0 for none): the scale of a walk's trusted reach.
 double mean_edge_length(const std::vector<float>& positions, const std::vector<uint32_t>& triangles);
 
+// A walk's answer is taken within this share of the mean edge length of the
+// surface walked, a tree asked beyond (0.35% of the fit's walks were farther
+// than the tree's).
+constexpr double kWalkReach = 0.1;
+
 class SurfaceWalk {
  public:
   // The triangles are kept by reference for the walk's lifetime.
