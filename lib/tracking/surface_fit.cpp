@@ -1,7 +1,9 @@
 #include "surface_fit.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <future>
 #include <utility>
 
 #include "surface_transfer.h"
@@ -55,6 +57,9 @@ PlaneRow plane_row(const Target& frame, const FrameSearch& search, const std::ve
   for (int c = 0; c < 3; ++c) r.normal[c] = nrm[c], r.offset += nrm[c] * (hit.point[c] - p[c]);
   return r;
 }
+
+// Triangles whose centres one core takes at a time (rows_centre).
+constexpr size_t kCentreChunk = 2048;
 
 // Conjugate gradients stop once the squared residual is this share of the
 // first. The fit needs no more: on the six varying captures at --tolerance
@@ -168,7 +173,7 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const Surfa
       }
     };
     // Key vertices and triangle centres to the frame, along its normal.
-    std::vector<PlaneRow> rows_f, rows_centre[2];
+    std::vector<PlaneRow> rows_f;
     auto key_vertices = [&] {
       const double one = 1.0;
       for (uint32_t v = 0; v < n; ++v) {
@@ -176,24 +181,44 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const Surfa
         rows_f.push_back(plane_row(frame, frame_search, x, &v, &one, 1, frame_hint[v], &frame_hint[v]));
       }
     };
-    auto key_centres = [&](int half) {
+    // The centres go in chunks of triangles to whichever core is free (on a
+    // capture the frame vertices take three times the key vertices: their
+    // walks miss more often and the key's tree is built for them), each
+    // chunk's rows kept apart and joined in chunk order.
+    const size_t triangle_count = tri.size() / 3;
+    std::vector<std::vector<PlaneRow>> rows_centre((triangle_count + kCentreChunk - 1) / kCentreChunk);
+    std::atomic<size_t> next_chunk{0};
+    auto key_centres = [&] {
       const double third[3] = {1.0 / 3, 1.0 / 3, 1.0 / 3};
-      const size_t count = tri.size() / 3, first = half ? count / 2 : 0, last = half ? count : count / 2;
       uint32_t unused;
-      for (size_t t = first; t < last; ++t) {
-        const uint32_t* f = &tri[3 * t];
-        if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
-        rows_centre[half].push_back(plane_row(frame, frame_search, x, f, third, 3, frame_hint[f[0]], &unused));
+      for (size_t chunk; (chunk = next_chunk++) < rows_centre.size();) {
+        const size_t last = std::min(triangle_count, (chunk + 1) * kCentreChunk);
+        for (size_t t = chunk * kCentreChunk; t < last; ++t) {
+          const uint32_t* f = &tri[3 * t];
+          if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
+          rows_centre[chunk].push_back(plane_row(frame, frame_search, x, f, third, 3, frame_hint[f[0]], &unused));
+        }
       }
     };
     // The searches share nothing but read-only trees (CGAL builds its lazy
-    // parts under a lock): each half of the work on one core, each writing
-    // its own rows, joined in a fixed order so the result does not depend on
-    // the timing.
-    on_two_cores(frame_vertices, key_vertices);
+    // parts under a lock) and each writes its own rows, joined in a fixed
+    // order, so the result does not depend on the timing. The centres start
+    // from the frame triangles the key vertices found this round.
+    std::promise<void> key_vertices_done;
+    std::shared_future<void> key_hints_ready = key_vertices_done.get_future().share();
+    on_two_cores(
+        [&] {
+          key_vertices();
+          key_vertices_done.set_value();
+          key_centres();
+        },
+        [&] {
+          frame_vertices();
+          key_hints_ready.wait();
+          key_centres();
+        });
     if (!tree_status.ok()) return tree_status;
-    on_two_cores([&] { key_centres(0); }, [&] { key_centres(1); });
-    for (int half = 0; half < 2; ++half) rows_f.insert(rows_f.end(), rows_centre[half].begin(), rows_centre[half].end());
+    for (const std::vector<PlaneRow>& chunk : rows_centre) rows_f.insert(rows_f.end(), chunk.begin(), chunk.end());
     if (rows_b.empty() || rows_f.empty()) break;
 
     // Normal equations, each direction weighted as the mean the metric takes,
