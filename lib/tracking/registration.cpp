@@ -288,30 +288,48 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
       }
     };
     bool frame_searched = false;
-    auto frame_searches = [&] {
-      if (!(o.frame_pairs > 0) || frame_samples.empty()) return;
-      // The key moves every iteration: its global search is a kd-tree over
-      // its vertices, rebuilt for a fraction of a triangle tree's cost
-      // (fan_search.h), also when a walk has no usable start.
-      std::unique_ptr<FanSearch> key_surface;
-      if (global) key_surface = std::make_unique<FanSearch>(s.walk.fans(), s.key.triangles, deformed);
-      frame_hits.resize(frame_samples.size());
-      for (size_t fi = 0; fi < frame_samples.size(); ++fi) {
-        const float* fp = &target.mesh->positions[3 * size_t(frame_samples[fi])];
-        const double f[3] = {fp[0], fp[1], fp[2]};
-        if (!key_surface) {
-          const SurfaceQuery::Hit walked = s.walk.closest(deformed.data(), f, frame_hits[fi].triangle);
-          if (walked.squared_distance < HUGE_VAL) {
-            frame_hits[fi] = walked;
-            continue;
-          }
-          key_surface = std::make_unique<FanSearch>(s.walk.fans(), s.key.triangles, deformed);
-        }
-        frame_hits[fi] = key_surface->closest(f);
-      }
-      frame_searched = true;
+    const bool frame_side = o.frame_pairs > 0 && !frame_samples.empty();
+    frame_hits.resize(frame_samples.size());
+    auto frame_point = [&](size_t fi) {
+      const float* fp = &target.mesh->positions[3 * size_t(frame_samples[fi])];
+      return std::array<double, 3>{fp[0], fp[1], fp[2]};
     };
-    on_two_cores(key_searches, frame_searches);
+    // The key moves every iteration: its global search is a kd-tree over
+    // its vertices, rebuilt for a fraction of a triangle tree's cost
+    // (fan_search.h), also when a walk has no usable start.
+    auto key_tree = [&] { return std::make_unique<FanSearch>(s.walk.fans(), s.key.triangles, deformed); };
+    if (global) {
+      // The kd-tree is built beside the key samples' searches (each about
+      // half of the frame side's work), then both cores search it.
+      std::unique_ptr<FanSearch> key_surface;
+      on_two_cores(key_searches, [&] {
+        if (frame_side) key_surface = key_tree();
+      });
+      if (frame_side) {
+        split_on_two_cores(frame_samples.size(), [&](size_t first, size_t last) {
+          for (size_t fi = first; fi < last; ++fi) frame_hits[fi] = key_surface->closest(frame_point(fi).data());
+        });
+        frame_searched = true;
+      }
+    } else {
+      on_two_cores(key_searches, [&] {
+        if (!frame_side) return;
+        std::unique_ptr<FanSearch> key_surface;
+        for (size_t fi = 0; fi < frame_samples.size(); ++fi) {
+          const std::array<double, 3> f = frame_point(fi);
+          if (!key_surface) {
+            const SurfaceQuery::Hit walked = s.walk.closest(deformed.data(), f.data(), frame_hits[fi].triangle);
+            if (walked.squared_distance < HUGE_VAL) {
+              frame_hits[fi] = walked;
+              continue;
+            }
+            key_surface = key_tree();
+          }
+          frame_hits[fi] = key_surface->closest(f.data());
+        }
+        frame_searched = true;
+      });
+    }
 
     // Key to frame: each sample vertex towards its closest point on the frame.
     for (size_t si = 0; si < s.samples.size(); ++si) {
