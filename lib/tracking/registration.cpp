@@ -96,6 +96,7 @@ struct Registrar::Impl {
   // Per key vertex (any vertex can carry a frame-to-key pair).
   std::vector<std::array<uint32_t, kNodesPerVertex * kNodesPerVertex>> vertex_blocks;
   std::vector<std::pair<uint32_t, uint32_t>> edges;  // j < k
+  std::vector<std::array<uint32_t, 3>> edge_blocks;  // per edge: the blocks (j, j), (k, k), (j, k)
   SurfaceWalk walk;  // for the frame's searches on the deformed key
 
   Impl(const Mesh& k, const DeformationGraph& g, RegistrationOptions o)
@@ -119,6 +120,7 @@ struct Registrar::Impl {
         block(j, k2);
         if (j < k2) edges.push_back({j, k2});
       }
+    for (const auto& [j, k2] : edges) edge_blocks.push_back({block(j, j), block(k2, k2), block(j, k2)});
     vertex_blocks.resize(n);
     for (uint32_t v = 0; v < n; ++v) {
       if (!referenced[v]) continue;
@@ -395,7 +397,9 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
     // directions of every edge; derivatives (q x e_m) for node j's rotation,
     // e_m for t_j and -e_m for t_k.
     const double smooth_weight = w_smooth * inv_unit2 / std::max<size_t>(1, s.edges.size());
-    for (const auto& [j0, k0] : s.edges) {
+    for (size_t ei = 0; ei < s.edges.size(); ++ei) {
+      const auto [j0, k0] = s.edges[ei];
+      const auto& eb = s.edge_blocks[ei];
       for (int dir = 0; dir < 2; ++dir) {
         const uint32_t j = dir ? k0 : j0, k = dir ? j0 : k0;
         const auto& gj = g.nodes[j];
@@ -404,8 +408,7 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
         const auto& r = tr[j].a;
         double q[3];
         for (int m = 0; m < 3; ++m) q[m] = r[3 * m] * e[0] + r[3 * m + 1] * e[1] + r[3 * m + 2] * e[2];
-        const uint32_t bjj = s.block_of.at({j, j}), bkk = s.block_of.at({k, k});
-        const uint32_t bjk = s.block_of.at({std::min(j, k), std::max(j, k)});
+        const uint32_t bjj = eb[dir], bkk = eb[1 - dir], bjk = eb[2];
         for (int m = 0; m < 3; ++m) {
           const double res = q[m] + gj[m] + tr[j].t[m] - gk[m] - tr[k].t[m];
           const double unit_m[3] = {m == 0 ? 1.0 : 0.0, m == 1 ? 1.0 : 0.0, m == 2 ? 1.0 : 0.0};
