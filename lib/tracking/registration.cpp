@@ -236,7 +236,10 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
       // A row's derivatives for node k are A_k n, A_k = w_k [[q_k]x; I]
       // (6x3), so all the vertex's rows add A_a N A_b^T to a node pair's
       // block and A_a m to the gradient, with N = sum w n n^T and
-      // m = sum w r n: one 3x3 sum instead of a 6x6 product per row.
+      // m = sum w r n: one 3x3 sum instead of a 6x6 product per row. With
+      // P_k = [q_k]x N (N is symmetric) the block is
+      // w_a w_b [[P_a [q_b]x^T, P_a], [P_b^T, N]]: cross products, not
+      // 6x3 matrix products.
       Eigen::Matrix3d nn = Eigen::Matrix3d::Zero();
       Eigen::Vector3d m = Eigen::Vector3d::Zero();
       for (int ri = 0; ri < nrows; ++ri) {
@@ -244,20 +247,39 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
         nn.noalias() += rows[ri].w * (n * n.transpose());
         m += (rows[ri].w * rows[ri].r) * n;
       }
-      Eigen::Matrix<double, kParams, 3> maps[kNodesPerVertex], mapped[kNodesPerVertex];
-      for (int k = 0; k < kNodesPerVertex; ++k) {
-        maps[k] << 0, -q[k][2], q[k][1], q[k][2], 0, -q[k][0], -q[k][1], q[k][0], 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
-        maps[k] *= w[k];
-        mapped[k].noalias() = maps[k] * nn;
-      }
+      double pn[kNodesPerVertex][3][3];  // P_k by row and column
+      for (int k = 0; k < kNodesPerVertex; ++k)
+        for (int c = 0; c < 3; ++c) {
+          const double column[3] = {nn(0, c), nn(1, c), nn(2, c)};
+          double x[3];
+          cross(q[k], column, x);
+          for (int r = 0; r < 3; ++r) pn[k][r][c] = x[r];
+        }
+      const double mv[3] = {m[0], m[1], m[2]};
       for (int a = 0; a < kNodesPerVertex; ++a) {
         const uint32_t ja = g.vertex_nodes[v][a];
-        rhs.segment<kParams>(kParams * ja) -= maps[a] * m;
+        double qm[3];
+        cross(q[a], mv, qm);
+        for (int c = 0; c < 3; ++c) {
+          rhs[kParams * ja + c] -= w[a] * qm[c];
+          rhs[kParams * ja + 3 + c] -= w[a] * mv[c];
+        }
         for (int b = 0; b < kNodesPerVertex; ++b) {
           // A vertex's nodes are distinct; unused slots (weight 0) repeat one.
           const uint32_t jb = g.vertex_nodes[v][b];
           if (w[a] == 0 || w[b] == 0 || ja > jb || (ja == jb && a != b)) continue;
-          blocks[s.vertex_blocks[v][a * kNodesPerVertex + b]].noalias() += mapped[a] * maps[b].transpose();
+          Block& block = blocks[s.vertex_blocks[v][a * kNodesPerVertex + b]];
+          const double wab = w[a] * w[b];
+          for (int r = 0; r < 3; ++r) {
+            double x[3];
+            cross(q[b], pn[a][r], x);  // row r of P_a [q_b]x^T
+            for (int c = 0; c < 3; ++c) {
+              block(r, c) += wab * x[c];
+              block(r, 3 + c) += wab * pn[a][r][c];
+              block(3 + r, c) += wab * pn[b][c][r];
+              block(3 + r, 3 + c) += wab * nn(r, c);
+            }
+          }
         }
       }
     };
