@@ -98,6 +98,13 @@ struct Registrar::Impl {
   std::vector<std::pair<uint32_t, uint32_t>> edges;  // j < k
   std::vector<std::array<uint32_t, 3>> edge_blocks;  // per edge: the blocks (j, j), (k, k), (j, k)
   SurfaceWalk walk;  // for the frame's searches on the deformed key
+  // The normal matrix's pattern is the graph's, the same in every
+  // iteration of every frame of the segment: set from triplets and analysed
+  // on the first solve, its values written in place after (each entry once,
+  // so nothing is summed).
+  Eigen::SparseMatrix<double> normal_matrix;
+  std::vector<std::ptrdiff_t> value_index;  // per entry, in each_entry's order: where the matrix keeps it
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> solver;
 
   Impl(const Mesh& k, const DeformationGraph& g, RegistrationOptions o)
       : key(k), graph(g), options(o), walk(key.triangles, key.vertex_count()) {
@@ -171,8 +178,8 @@ void cross(const double a[3], const double b[3], double out[3]) {
 }  // namespace
 
 RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransform>& tr,
-                                    const std::vector<double>* prior) const {
-  const Impl& s = *impl_;
+                                    const std::vector<double>* prior) {
+  Impl& s = *impl_;
   const DeformationGraph& g = s.graph;
   const RegistrationOptions& o = s.options;
   const size_t nodes = g.size();
@@ -187,10 +194,9 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
   // Work in units of the node spacing so the weights mean the same at any scale.
   const double unit = g.spacing > 0 ? g.spacing : 1.0;
   const double inv_unit2 = 1.0 / (unit * unit);
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> solver;
-  Eigen::SparseMatrix<double> h(static_cast<Eigen::Index>(unknowns), static_cast<Eigen::Index>(unknowns));
-  std::vector<std::ptrdiff_t> value_index;  // per entry, in each_entry's order: where h keeps it
-  bool analysed = false;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper>& solver = s.solver;
+  Eigen::SparseMatrix<double>& h = s.normal_matrix;
+  std::vector<std::ptrdiff_t>& value_index = s.value_index;
 
   // The frame's side of the data term: as many evenly strided vertices as the
   // key has samples (the target's vertex normals for the rejection test).
@@ -465,22 +471,18 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
             put(kParams * j + c, kParams * k + c2, blocks[b](c, c2) + (j == k && c == c2 ? damping : 0.0));
       }
     };
-    // The pattern is the same every iteration: set once from triplets, then
-    // the values written in place (each entry once, so nothing is summed).
     if (value_index.empty()) {
+      h.resize(static_cast<Eigen::Index>(unknowns), static_cast<Eigen::Index>(unknowns));
       std::vector<Eigen::Triplet<double>> trip;
       trip.reserve(s.block_nodes.size() * kParams * kParams);
       each_entry([&](size_t r, size_t c, double v) { trip.emplace_back(r, c, v); });
       h.setFromTriplets(trip.begin(), trip.end());
       each_entry([&](size_t r, size_t c, double) { value_index.push_back(&h.coeffRef(r, c) - h.valuePtr()); });
+      solver.analyzePattern(h);
     } else {
       double* values = h.valuePtr();
       size_t i = 0;
       each_entry([&](size_t, size_t, double v) { values[value_index[i++]] = v; });
-    }
-    if (!analysed) {
-      solver.analyzePattern(h);
-      analysed = true;
     }
     solver.factorize(h);
     if (solver.info() != Eigen::Success) break;

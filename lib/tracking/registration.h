@@ -75,9 +75,10 @@ class Registrar {
   Registrar(const Mesh& key, const DeformationGraph& graph, RegistrationOptions options);
   ~Registrar();
   // transforms: in = warm start (e.g. the previous frame's), out = solution.
-  // prior: predicted vertex positions (3 per vertex) or null.
+  // prior: predicted vertex positions (3 per vertex) or null. Not const: the
+  // normal matrix's pattern and its analysis are kept for the next solve.
   RegistrationResult solve(const Target& target, std::vector<NodeTransform>& transforms,
-                           const std::vector<double>* prior) const;
+                           const std::vector<double>* prior);
   // The key vertices of the data term (RegistrationResult::hits follow this order).
   const std::vector<uint32_t>& samples() const;
   // A walk over the key's triangles (for searches on the key as deformed).
