@@ -15,9 +15,12 @@
 // ended within a tenth of the mean edge length, 0.35% found a farther point
 // than the tree (1% when a point inside a triangle ended the walk without a
 // look across its edges; with that and no limit, 2.5%, some ten times
-// farther). So callers ask the tree again beyond such a limit, use the walk
-// only where a nearby answer is as good (fitting, registration's in-between
-// iterations), and never for the distortion that decides key frames.
+// farther). So callers ask the tree again beyond such a limit and use the
+// walk where a nearby answer is as good (fitting, projection, registration's
+// in-between iterations) or errs on the safe side: a walk's point is on the
+// surface, never nearer than the closest point, so the re-measure of the
+// key's distance to the frame that decides key frames can only come out
+// higher (by up to 1% a frame on the six varying captures), never lower.
 #pragma once
 
 #include <cstdint>
