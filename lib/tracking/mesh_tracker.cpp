@@ -27,7 +27,6 @@ struct MeshTracker::Impl {
   int frames_tracked = 0;
   std::vector<uint32_t> nearest_sample;  // per vertex, the registration sample fewest edges away
   std::vector<uint32_t> vertex_triangle;  // per key vertex, one non-degenerate triangle using it
-  double key_mean_edge_length = 0;  // the scale of a walk's reach on the key (surface_walk.h)
   TrackingReport report;
 };
 
@@ -57,7 +56,6 @@ void MeshTracker::start_segment(const Mesh& key) {
     for (int k = 0; k < 3; ++k)
       if (s.vertex_triangle[f[k]] == UINT32_MAX) s.vertex_triangle[f[k]] = tri;
   }
-  s.key_mean_edge_length = tracking::mean_edge_length(s.key.positions, s.key.triangles);
   s.transforms.assign(s.graph.size(), NodeTransform{});
   s.last.assign(s.key.positions.begin(), s.key.positions.end());
   s.before_last = s.last;
@@ -111,11 +109,8 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
       if (slot == UINT32_MAX) slot = key_on_triangle[tri];
     }
   }
-  auto sync_deformed = [&]() {
-    for (size_t i = 0; i < positions.size(); ++i) deformed.positions[i] = static_cast<float>(positions[i]);
-  };
   auto key_surface = [&]() {
-    sync_deformed();
+    for (size_t i = 0; i < positions.size(); ++i) deformed.positions[i] = static_cast<float>(positions[i]);
     return SurfaceQuery::build(deformed, false);
   };
 
@@ -177,12 +172,11 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
     }
   }
   s.report.bad_triangles = tracking::count_bad_triangles(s.key, turned, positions);
-  sync_deformed();
+  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> deformed_surface, key_surface());
   tracking::transfer_attributes(t, &deformed);
 
   // Distortion: ultron eval's symmetric metric on vertex samples: every key
-  // vertex to the frame, a strided subset of the frame's vertices to the key
-  // (walked on the key, its tree never built: never below the exact value).
+  // vertex to the frame, a strided subset of the frame's vertices to the key.
   const bool ill_behaved = s.report.bad_triangles > s.options.max_bad_triangles * double(s.key.triangle_count());
   double forward = 0;
   size_t forward_n = 0;
@@ -192,9 +186,8 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
     ++forward_n;
   }
   const size_t stride = std::max<size_t>(1, target.vertex_count() / std::max<size_t>(1, s.options.max_metric_samples));
-  const double backward_mse =
-      tracking::frame_to_key_mse(target, s.registrar->key_walk(), positions, s.key.triangles, key_near, s.vertex_triangle,
-                                 tracking::kWalkReach * s.key_mean_edge_length, stride);
+  const double backward_mse = tracking::frame_to_key(target, *deformed_surface, positions, s.key.triangles, key_near,
+                                                     s.vertex_triangle, stride, nullptr, nullptr);
   const double forward_mse = forward_n ? forward / double(forward_n) : 0.0;
   const double mse = std::max(forward_mse, backward_mse);
   s.report.rms = std::sqrt(mse);

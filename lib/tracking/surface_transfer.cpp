@@ -131,6 +131,42 @@ double frame_to_key(const Mesh& frame, const SurfaceQuery& key_surface, const st
                     std::vector<double>* pull_weight) {
   std::vector<char> used(frame.vertex_count(), 0);
   for (uint32_t v : frame.triangles) used[v] = 1;
+  if (!pull) {
+    // Only the distances: half the vertices on each core (a hint only speeds
+    // a search up), summed in order afterwards.
+    std::vector<size_t> measured;
+    for (size_t v = 0; v < frame.vertex_count(); v += stride)
+      if (used[v]) measured.push_back(v);
+    std::vector<double> squared(measured.size());
+    auto hint_of = [&](size_t v, SurfaceQuery::Hit* hint) {
+      const uint32_t near = hint_vertex[v];
+      if (near == UINT32_MAX || vertex_triangle[near] == UINT32_MAX) return false;
+      hint->point = {key[3 * near], key[3 * near + 1], key[3 * near + 2]};
+      hint->triangle = vertex_triangle[near];
+      return true;
+    };
+    split_on_two_cores(measured.size(), [&](size_t first, size_t last) {
+      // Without a key vertex landed around it, a frame vertex starts from the
+      // previous one's answer (meshes number nearby vertices close together)
+      // or, first in its half, from any hint there: an unhinted query would
+      // build the key tree's search tree.
+      SurfaceQuery::Hit last_hit;
+      bool have_last = false;
+      for (size_t i = first; i < last && !have_last; ++i) have_last = hint_of(measured[i], &last_hit);
+      for (size_t i = first; i < last; ++i) {
+        const size_t v = measured[i];
+        const double q[3] = {frame.positions[3 * v], frame.positions[3 * v + 1], frame.positions[3 * v + 2]};
+        SurfaceQuery::Hit hint;
+        if (hint_of(v, &hint)) last_hit = key_surface.closest(q, hint);
+        else last_hit = have_last ? key_surface.closest(q, last_hit) : key_surface.closest(q);
+        have_last = true;
+        squared[i] = last_hit.squared_distance;
+      }
+    });
+    double sum = 0;
+    for (double d2 : squared) sum += d2;
+    return measured.empty() ? 0.0 : sum / double(measured.size());
+  }
   double sum = 0;
   size_t count = 0;
   SurfaceQuery::Hit last;
@@ -168,40 +204,6 @@ double frame_to_key(const Mesh& frame, const SurfaceQuery& key_surface, const st
     }
   }
   return count ? sum / double(count) : 0.0;
-}
-
-double frame_to_key_mse(const Mesh& frame, const SurfaceWalk& key_walk, const std::vector<double>& key,
-                        const std::vector<uint32_t>& key_triangles, const std::vector<uint32_t>& hint_vertex,
-                        const std::vector<uint32_t>& vertex_triangle, double reach, size_t stride) {
-  std::vector<char> used(frame.vertex_count(), 0);
-  for (uint32_t v : frame.triangles) used[v] = 1;
-  std::vector<size_t> measured;
-  for (size_t v = 0; v < frame.vertex_count(); v += stride)
-    if (used[v]) measured.push_back(v);
-  auto point = [&](size_t v) {
-    return std::array<double, 3>{frame.positions[3 * v], frame.positions[3 * v + 1], frame.positions[3 * v + 2]};
-  };
-  std::vector<double> squared(measured.size(), HUGE_VAL);
-  split_on_two_cores(measured.size(), [&](size_t first, size_t last) {
-    for (size_t i = first; i < last; ++i) {
-      const uint32_t near = hint_vertex[measured[i]];
-      if (near == UINT32_MAX || vertex_triangle[near] == UINT32_MAX) continue;
-      const double d2 = key_walk.closest(key.data(), point(measured[i]).data(), vertex_triangle[near]).squared_distance;
-      if (d2 <= reach * reach) squared[i] = d2;
-    }
-  });
-  std::vector<size_t> rest;
-  for (size_t i = 0; i < measured.size(); ++i)
-    if (squared[i] == HUGE_VAL) rest.push_back(i);
-  if (!rest.empty()) {
-    const FanSearch search(key_walk.fans(), key_triangles, key);
-    split_on_two_cores(rest.size(), [&](size_t first, size_t last) {
-      for (size_t r = first; r < last; ++r) squared[rest[r]] = search.closest(point(measured[rest[r]]).data()).squared_distance;
-    });
-  }
-  double sum = 0;
-  for (double d2 : squared) sum += d2;
-  return measured.empty() ? 0.0 : sum / double(measured.size());
 }
 
 std::vector<uint32_t> nearest_along_edges(const Mesh& mesh, const std::vector<uint32_t>& sources) {

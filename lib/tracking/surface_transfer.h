@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "registration.h"
-#include "surface_walk.h"
 
 namespace ultron::tracking {
 
@@ -40,16 +39,6 @@ double frame_to_key(const Mesh& frame, const SurfaceQuery& key_surface, const st
                     const std::vector<uint32_t>& key_triangles, const std::vector<uint32_t>& hint_vertex,
                     const std::vector<uint32_t>& vertex_triangle, size_t stride, std::vector<double>* pull,
                     std::vector<double>* pull_weight);
-
-// The same mean squared distance without a tree over the deformed key: each
-// measured frame vertex walks the key (`key_walk`, positions `key`) from the
-// triangle of its hint vertex and takes the answer within `reach`; the rest
-// ask a kd-tree fan search (fan_search.h). Both answer points on the key's
-// surface, never nearer than its closest point: the mean never comes out
-// below the exact one.
-double frame_to_key_mse(const Mesh& frame, const SurfaceWalk& key_walk, const std::vector<double>& key,
-                        const std::vector<uint32_t>& key_triangles, const std::vector<uint32_t>& hint_vertex,
-                        const std::vector<uint32_t>& vertex_triangle, double reach, size_t stride);
 
 // Barycentric coordinates of p in triangle (a, b, c) (p is on the triangle;
 // a degenerate triangle gives (1, 0, 0)).
