@@ -20,7 +20,8 @@
 // in-between iterations) or errs on the safe side: a walk's point is on the
 // surface, never nearer than the closest point, so the re-measure of the
 // key's distance to the frame that decides key frames can only come out
-// higher (by up to 1% a frame on the six varying captures), never lower.
+// higher (up to 1% a frame on tvm-basketball, tvm-collision and
+// vlasic-samba-remeshed at --tolerance 0.0003), never lower.
 #pragma once
 
 #include <cstdint>
