@@ -6,7 +6,6 @@
 #include "registration.h"
 #include "surface_fit.h"
 #include "surface_transfer.h"
-#include "surface_walk.h"
 #include "two_cores.h"
 #include "ultron/tracking.h"
 
@@ -133,18 +132,11 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
     // landed on answers where it ends near; a walk's point is on the
     // surface, so it is never nearer than the closest point and the
     // distortion never comes out lower than the tree's.
-    const double reach2 = (tracking::kWalkReach * t.mean_edge_length) * (tracking::kWalkReach * t.mean_edge_length);
     tracking::split_on_two_cores(distance.size(), [&](size_t first, size_t last) {
       for (size_t v = first; v < last; ++v) {
         if (s.vertex_triangle[v] == UINT32_MAX) continue;
         const double* p = &positions[3 * v];
-        double d2 = HUGE_VAL;
-        if (landed[v] != UINT32_MAX) d2 = t.walk->closest(target.positions.data(), p, landed[v]).squared_distance;
-        if (!(d2 <= reach2))
-          d2 = landed[v] != UINT32_MAX
-                   ? surface->closest(p, tracking::hint_on(target.positions, target.triangles, landed[v])).squared_distance
-                   : surface->squared_distance(p);
-        distance[v] = std::sqrt(d2);
+        distance[v] = std::sqrt(tracking::closest_near(t, p, landed[v]).squared_distance);
       }
     });
   }

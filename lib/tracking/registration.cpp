@@ -69,6 +69,14 @@ Target make_target(const Mesh& mesh, const SurfaceQuery& surface) {
   return t;
 }
 
+SurfaceQuery::Hit closest_near(const Target& target, const double p[3], uint32_t start, const SurfaceQuery::Hit* hint) {
+  if (start == UINT32_MAX) return target.surface->closest(p);
+  const double reach = kWalkReach * target.mean_edge_length;
+  const SurfaceQuery::Hit walked = target.walk->closest(target.mesh->positions.data(), p, start);
+  if (walked.squared_distance <= reach * reach) return walked;
+  return target.surface->closest(p, hint ? *hint : hint_on(target.mesh->positions, target.mesh->triangles, start));
+}
+
 std::array<double, 3> normal_at(const Target& target, const SurfaceQuery::Hit& hit) {
   const Mesh& m = *target.mesh;
   const uint32_t* f = &m.triangles[3 * size_t(hit.triangle)];

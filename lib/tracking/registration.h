@@ -61,6 +61,13 @@ SurfaceQuery::Hit hint_on(const Positions& positions, const std::vector<uint32_t
   return h;
 }
 
+// The closest point on the target to p, for a search that starts next to
+// its answer: walked from triangle `start` and taken within kWalkReach of the
+// target's mean edge length; else the tree's, started from `hint` or, without
+// one, from `start`'s first corner (no start: the tree alone).
+SurfaceQuery::Hit closest_near(const Target& target, const double p[3], uint32_t start,
+                               const SurfaceQuery::Hit* hint = nullptr);
+
 struct RegistrationResult {
   std::vector<double> positions;  // deformed key vertices (3 per vertex)
   int iterations = 0;

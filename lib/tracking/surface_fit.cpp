@@ -28,26 +28,12 @@ struct PlaneRow {
   double offset;  // normal . (frame point - current point)
 };
 
-// The frame's surface, walked where a start is known and the answer near.
-struct FrameSearch {
-  const Target& frame;
-  double reach2;
-  SurfaceQuery::Hit closest(const double p[3], uint32_t start) const {
-    if (start != UINT32_MAX) {
-      const SurfaceQuery::Hit hit = frame.walk->closest(frame.mesh->positions.data(), p, start);
-      if (hit.squared_distance <= reach2) return hit;
-      return frame.surface->closest(p, hint_on(frame.mesh->positions, frame.mesh->triangles, start));
-    }
-    return frame.surface->closest(p);
-  }
-};
-
-PlaneRow plane_row(const Target& frame, const FrameSearch& search, const std::vector<double>& x, const uint32_t* vs,
+PlaneRow plane_row(const Target& frame, const std::vector<double>& x, const uint32_t* vs,
                    const double* cs, int count, uint32_t hint, uint32_t* hit_triangle) {
   double p[3] = {0, 0, 0};
   for (int k = 0; k < count; ++k)
     for (int c = 0; c < 3; ++c) p[c] += cs[k] * x[3 * size_t(vs[k]) + c];
-  const SurfaceQuery::Hit hit = search.closest(p, hint);
+  const SurfaceQuery::Hit hit = closest_near(frame, p, hint);
   *hit_triangle = hit.triangle;
   PlaneRow r;
   r.count = count;
@@ -129,8 +115,6 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const Surfa
   // Every search but a frame vertex with no key vertex landed near it starts
   // next to its answer (last round's, or the projection's): walks, not trees.
   const double key_reach = kWalkReach * mean_edge_length(key.positions, tri);
-  const double frame_reach = kWalkReach * frame.mean_edge_length;
-  const FrameSearch frame_search{frame, frame_reach * frame_reach};
   Mesh deformed;
   deformed.triangles = tri;
   deformed.positions.resize(x.size());
@@ -178,7 +162,7 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const Surfa
       const double one = 1.0;
       for (uint32_t v = 0; v < n; ++v) {
         if (!key_used[v] || vertex_triangle[v] == UINT32_MAX) continue;
-        rows_f.push_back(plane_row(frame, frame_search, x, &v, &one, 1, frame_hint[v], &frame_hint[v]));
+        rows_f.push_back(plane_row(frame, x, &v, &one, 1, frame_hint[v], &frame_hint[v]));
       }
     };
     // The centres go in chunks of triangles to whichever core is free (on a
@@ -196,7 +180,7 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const Surfa
         for (size_t t = chunk * kCentreChunk; t < last; ++t) {
           const uint32_t* f = &tri[3 * t];
           if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;
-          rows_centre[chunk].push_back(plane_row(frame, frame_search, x, f, third, 3, frame_hint[f[0]], &unused));
+          rows_centre[chunk].push_back(plane_row(frame, x, f, third, 3, frame_hint[f[0]], &unused));
         }
       }
     };

@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 
-#include "surface_walk.h"
 #include "two_cores.h"
 
 namespace ultron::tracking {
@@ -77,7 +76,6 @@ ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>&
   distances->assign(n, 0.0);
   hit_triangles->assign(n, UINT32_MAX);
   const double limit2 = 0.25 * spacing * spacing;
-  const double walk_reach2 = (kWalkReach * target.mean_edge_length) * (kWalkReach * target.mean_edge_length);
   // The vertices are independent (each reads the positions as they were
   // and writes its own): half on each core.
   split_on_two_cores(n, [&](size_t first, size_t last) {
@@ -86,11 +84,8 @@ ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>&
       const double* from = &before[3 * v];
       // Walked from the hint's triangle, a few edges away, where the answer
       // is near; else the tree.
-      SurfaceQuery::Hit hit;
       const bool hinted = v < hints.size() && hints[v];
-      if (hinted) hit = target.walk->closest(target.mesh->positions.data(), from, hints[v]->triangle);
-      if (!hinted || !(hit.squared_distance <= walk_reach2))
-        hit = hinted ? target.surface->closest(from, *hints[v]) : target.surface->closest(from);
+      const SurfaceQuery::Hit hit = closest_near(target, from, hinted ? hints[v]->triangle : UINT32_MAX, hinted ? hints[v] : nullptr);
       unmoved_distance[v] = (*distances)[v] = std::sqrt(hit.squared_distance);
       (*hit_triangles)[v] = hit.triangle;
       if (!(spacing > 0) || hit.squared_distance > limit2) continue;
