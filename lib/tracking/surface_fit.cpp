@@ -14,8 +14,11 @@ namespace ultron::tracking {
 namespace {
 
 struct PointRow {
-  uint32_t triangle;  // key triangle closest to the frame vertex
-  double w[3];        // its barycentric weights there
+  // The corners of the key triangle closest to the frame vertex, kept here
+  // rather than looked up in every conjugate-gradient step: that look-up
+  // was the fit's costliest cache miss.
+  uint32_t v[3];
+  double w[3];        // the corners' barycentric weights there
   double q[3];        // the frame vertex
 };
 
@@ -153,7 +156,7 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const Surfa
         for (double& wk : w) total += (wk = std::max(0.0, wk));
         if (!(total > 0)) continue;
         for (double& wk : w) wk /= total;
-        rows_b.push_back({hit.triangle, {w[0], w[1], w[2]}, {q[0], q[1], q[2]}});
+        rows_b.push_back({{f[0], f[1], f[2]}, {w[0], w[1], w[2]}, {q[0], q[1], q[2]}});
       }
     };
     // Key vertices and triangle centres to the frame, along its normal.
@@ -213,7 +216,7 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const Surfa
     const double wa = o.anchor / double(n);
     std::vector<double> g(3 * n, 0.0), diag(3 * n, wa);
     for (const PointRow& r : rows_b) {
-      const uint32_t* f = &tri[3 * size_t(r.triangle)];
+      const uint32_t* f = r.v;
       for (int c = 0; c < 3; ++c) {
         double res = r.q[c];
         for (int k = 0; k < 3; ++k) res -= r.w[k] * x[3 * size_t(f[k]) + c];
@@ -234,7 +237,7 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const Surfa
     auto apply = [&](const std::vector<double>& in, std::vector<double>& res) {
       for (size_t i = 0; i < 3 * n; ++i) res[i] = wa * in[i];
       for (const PointRow& r : rows_b) {
-        const uint32_t* f = &tri[3 * size_t(r.triangle)];
+        const uint32_t* f = r.v;
         for (int c = 0; c < 3; ++c) {
           double sum = 0;
           for (int k = 0; k < 3; ++k) sum += r.w[k] * in[3 * size_t(f[k]) + c];
