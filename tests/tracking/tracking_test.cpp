@@ -119,8 +119,10 @@ TEST(Tracking, FramePairsFollowTheSwingingSkirtOfVlasicSamba) {
     ASSERT_TRUE(t.ok()) << t.status().message();
     distortion[pairs] = t->distortion;
   }
-  // Measured: 0.000289 without, 0.000219 with.
-  EXPECT_LT(distortion[1], 0.85 * distortion[0]) << "without " << distortion[0] << ", with " << distortion[1];
+  // Measured: 0.000224 without, 0.000197 with (with 2000 key samples, before
+  // max_samples became 4000: 0.000289 and 0.000219; the denser key samples
+  // find more of the hem themselves).
+  EXPECT_LT(distortion[1], 0.92 * distortion[0]) << "without " << distortion[0] << ", with " << distortion[1];
   EXPECT_LT(distortion[1], 0.00025);
 }
 

@@ -24,7 +24,15 @@ struct TrackerOptions {
   // limbs need the longer, softer schedule.
   int iterations = 12;
   double stiffness_start = 20, stiffness_end = 0.05;
-  size_t max_samples = 2000;    // key vertices (and as many frame vertices) in the data term
+  // Key vertices (and as many frame vertices) in the data term, evenly
+  // strided. Measured on the six varying captures at --tolerance 0.0003 and
+  // 0.00025 (bench/compare.sh's sequences): 2000 -> 4000 made no sequence
+  // worse at either and took key frames off at 0.0003 (tvm-basketball 6 ->
+  // 5, vlasic-samba-remeshed 10 -> 7) and 0.00025 (tvm-dancer 6 -> 5), for
+  // about 12-16% more tracking time; 1400, 2500, 3000 and 5000 each made a
+  // sequence worse at one of the two (a key frame more, or moved later at
+  // 0.7-0.8 dB less), and so did 10 Gauss-Newton iterations with 4000.
+  size_t max_samples = 4000;
   size_t max_metric_samples = 4000;  // frame vertices measured against the deformed key
   double reject_spacings = 3;   // pairs farther than this many node spacings are dropped (first iteration)
   // Weight of the frame-to-key pairs in registration (0: key-to-frame only).
