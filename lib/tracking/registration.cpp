@@ -28,6 +28,12 @@ using Block = Eigen::Matrix<double, kParams, kParams>;
 
 double dot3(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
+// The data term never takes two neighbouring vertices in a row: on
+// tvm-collision (3k vertices) every vertex instead of every other made the
+// same key frames at --tolerance 0.0003 and 0.00025 for 0.7-0.8% fewer bytes
+// and a quarter more encoding time.
+constexpr size_t kMinSampleStride = 2;
+
 // Every stride-th vertex that a triangle uses, the stride chosen so that at
 // most `max` are taken: an even spread over the surface (the data term's
 // samples, on the key and on the frame alike).
@@ -36,7 +42,7 @@ std::vector<uint32_t> strided_used_vertices(const Mesh& m, size_t max) {
   for (uint32_t v : m.triangles) used[v] = 1;
   size_t count = 0;
   for (char u : used) count += u;
-  const size_t stride = std::max<size_t>(1, (count + max - 1) / std::max<size_t>(1, max));
+  const size_t stride = std::max(kMinSampleStride, (count + max - 1) / std::max<size_t>(1, max));
   std::vector<uint32_t> out;
   size_t k = 0;
   for (uint32_t v = 0; v < m.vertex_count(); ++v)
