@@ -75,7 +75,7 @@ Result<std::vector<uint32_t>> match_decoded_points(const std::vector<int32_t>& s
   // Candidates: the source vertices in the point's cell; Draco's float
   // rounding can put a point one cell away, so look around when the cell is
   // empty. Per-point lists live in one array (an offset and a live count
-  // each): a vector per point cost more in allocations than the matching.
+  // each), not in a vector per point.
   std::vector<uint32_t> candidate_start(points + 1, 0), candidate_count(points, 0), candidate;
   candidate.reserve(points);
   for (size_t p = 0; p < points; ++p) {
