@@ -126,6 +126,14 @@ double frame_to_key(const Mesh& frame, const SurfaceQuery& key_surface, const st
                     std::vector<double>* pull_weight) {
   std::vector<char> used(frame.vertex_count(), 0);
   for (uint32_t v : frame.triangles) used[v] = 1;
+  // The key vertex landed around frame vertex v, as a search start.
+  auto hint_of = [&](size_t v, SurfaceQuery::Hit* hint) {
+    const uint32_t near = hint_vertex[v];
+    if (near == UINT32_MAX || vertex_triangle[near] == UINT32_MAX) return false;
+    hint->point = {key[3 * near], key[3 * near + 1], key[3 * near + 2]};
+    hint->triangle = vertex_triangle[near];
+    return true;
+  };
   if (!pull) {
     // Only the distances: half the vertices on each core (a hint only speeds
     // a search up), summed in order afterwards.
@@ -133,13 +141,6 @@ double frame_to_key(const Mesh& frame, const SurfaceQuery& key_surface, const st
     for (size_t v = 0; v < frame.vertex_count(); v += stride)
       if (used[v]) measured.push_back(v);
     std::vector<double> squared(measured.size());
-    auto hint_of = [&](size_t v, SurfaceQuery::Hit* hint) {
-      const uint32_t near = hint_vertex[v];
-      if (near == UINT32_MAX || vertex_triangle[near] == UINT32_MAX) return false;
-      hint->point = {key[3 * near], key[3 * near + 1], key[3 * near + 2]};
-      hint->triangle = vertex_triangle[near];
-      return true;
-    };
     split_on_two_cores(measured.size(), [&](size_t first, size_t last) {
       // Without a key vertex landed around it, a frame vertex starts from the
       // previous one's answer (meshes number nearby vertices close together)
@@ -168,12 +169,8 @@ double frame_to_key(const Mesh& frame, const SurfaceQuery& key_surface, const st
   for (size_t v = 0; v < frame.vertex_count(); v += stride) {
     if (!used[v]) continue;
     const double q[3] = {frame.positions[3 * v], frame.positions[3 * v + 1], frame.positions[3 * v + 2]};
-    const uint32_t near = hint_vertex[v];
-    SurfaceQuery::Hit hit;
-    if (near != UINT32_MAX && vertex_triangle[near] != UINT32_MAX) {
-      SurfaceQuery::Hit hint;
-      hint.point = {key[3 * near], key[3 * near + 1], key[3 * near + 2]};
-      hint.triangle = vertex_triangle[near];
+    SurfaceQuery::Hit hit, hint;
+    if (hint_of(v, &hint)) {
       hit = key_surface.closest(q, hint);
     } else if (count > 0) {
       // No key vertex landed around it: the previous frame vertex's answer
@@ -185,7 +182,6 @@ double frame_to_key(const Mesh& frame, const SurfaceQuery& key_surface, const st
     last = hit;
     sum += hit.squared_distance;
     ++count;
-    if (!pull) continue;
     const uint32_t* f = &key_triangles[3 * hit.triangle];
     float corner[3][3];
     for (int k = 0; k < 3; ++k)
