@@ -125,6 +125,18 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   ULTRON_RETURN_IF_ERROR(validate_mesh(mesh).with_context("frame " + std::to_string(s.totals.frames)));
   if (!std::isfinite(time_seconds)) return invalid_argument("frame " + std::to_string(s.totals.frames) + ": time is not finite");
   const auto t0 = std::chrono::steady_clock::now();
+  // Tracking follows the surface, so a frame's coincident copies of a vertex
+  // (a capture's texture seams) become one vertex: the key frame is that many
+  // points smaller in Draco, and the tracker's walks and smoothness cross the
+  // seams instead of letting the pieces drift apart. Without tracking every
+  // vertex stays, coincident or not: a later frame may move the copies apart.
+  const bool tracking = s.tracker && s.options.machine.tolerance;
+  Mesh welded;
+  if (tracking) {
+    welded = weld_coincident_vertices(mesh);
+    ULTRON_RETURN_IF_ERROR(validate_mesh(welded).with_context("frame " + std::to_string(s.totals.frames) + " (coincident vertices merged)"));
+  }
+  const Mesh& frame = tracking ? welded : mesh;
 
   FrameFacts facts;
   facts.time_seconds = time_seconds;
@@ -132,15 +144,15 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   record.frame = s.totals.frames;
   std::optional<FrameTracker::Tracked> tracked;
   if (s.segment_open()) {
-    facts.same_connectivity = same_connectivity(s.key, mesh);
-    facts.compatible = same_attribute_layout(s.key, mesh);
+    facts.same_connectivity = same_connectivity(s.key, frame);
+    facts.compatible = same_attribute_layout(s.key, frame);
     if (facts.same_connectivity) {
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
-      facts.on_grid = s.segment->accepts(mesh).ok();
+      facts.on_grid = s.segment->accepts(frame).ok();
     }
-    if (!facts.same_connectivity && facts.compatible && s.tracker && s.options.machine.tolerance &&
+    if (!facts.same_connectivity && facts.compatible && tracking &&
         s.machine.has_room(time_seconds)) {
-      auto t = s.tracker->track(mesh);
+      auto t = s.tracker->track(frame);
       if (!t.ok()) return t.status().with_context("frame " + std::to_string(s.totals.frames) + ": tracking");
       facts.distortion = t->distortion;
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
@@ -160,18 +172,18 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   const std::string where = "frame " + std::to_string(s.totals.frames);
   switch (d.role) {
     case FrameRole::kKey: {
-      s.key = mesh;
+      s.key = frame;
       s.starting_frame = s.totals.frames;
       s.starting = std::async(std::launch::async, [key = s.key, codec = s.options.codec] {
         return SegmentEncoder::start(key, codec);
       });
-      if (s.tracker) s.tracker->start_segment(mesh);
+      if (s.tracker) s.tracker->start_segment(frame);
       ++s.totals.key_frames;
       break;
     }
     case FrameRole::kSameConnectivity:
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
-      ULTRON_RETURN_IF_ERROR(s.segment->add(mesh).with_context(where));
+      ULTRON_RETURN_IF_ERROR(s.segment->add(frame).with_context(where));
       break;
     case FrameRole::kTracked:
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());

@@ -255,6 +255,70 @@ TEST(Tracking, TrackedFramesAreCodedAlongTheSurface) {
   }
 }
 
+// `m` with the triangles right of its middle (x) on copies of the vertices
+// they share with the left ones: a seam, as a capture's texture atlas leaves.
+Mesh split_along_a_seam(const Mesh& m) {
+  const Bounds b = compute_bounds(m);
+  const double mid = 0.5 * (b.min[0] + b.max[0]);
+  auto right = [&](size_t t) {
+    double x = 0;
+    for (int k = 0; k < 3; ++k) x += m.positions[3 * size_t(m.triangles[3 * t + k])];
+    return x / 3 > mid;
+  };
+  std::vector<char> left_uses(m.vertex_count(), 0);
+  for (size_t t = 0; t < m.triangle_count(); ++t)
+    if (!right(t))
+      for (int k = 0; k < 3; ++k) left_uses[m.triangles[3 * t + k]] = 1;
+  Mesh out = m;
+  std::vector<uint32_t> copy(m.vertex_count(), UINT32_MAX);
+  for (size_t t = 0; t < m.triangle_count(); ++t) {
+    if (!right(t)) continue;
+    for (int k = 0; k < 3; ++k) {
+      uint32_t& v = out.triangles[3 * t + k];
+      if (!left_uses[v]) continue;
+      if (copy[v] == UINT32_MAX) {
+        copy[v] = static_cast<uint32_t>(out.vertex_count());
+        out.positions.insert(out.positions.end(), m.positions.begin() + 3 * v, m.positions.begin() + 3 * v + 3);
+      }
+      v = copy[v];
+    }
+  }
+  return out;
+}
+
+TEST(Tracking, SeamCopiesAreOneVertexWhileTracking) {
+  // With a tolerance the encoder works on the surface: the seam's copies are
+  // merged before anything else, so the split frames give the bytes of the
+  // whole ones. Without, every vertex is kept (a later frame could move the
+  // copies apart).
+  std::vector<Mesh> whole, split;
+  for (size_t i = 0; i < 2; ++i) {
+    whole.push_back(sample(SampleKind::kVarying, i, 0.3));
+    split.push_back(split_along_a_seam(whole.back()));
+    ASSERT_GT(split.back().vertex_count(), whole.back().vertex_count() + 10);
+  }
+  auto encode = [](const std::vector<Mesh>& frames, bool track, std::vector<DecisionRecord>* log) {
+    StreamEncoderOptions o;
+    if (track) o.machine.tolerance = 3e-3;
+    MeshTracker tracker;
+    auto bytes = test::encode_logged(frames, o, track ? &tracker : nullptr, log);
+    EXPECT_TRUE(bytes.ok()) << bytes.status().message();
+    return bytes.ok() ? *bytes : std::vector<uint8_t>();
+  };
+  std::vector<DecisionRecord> log, unused;
+  const std::vector<uint8_t> tracked_split = encode(split, true, &log);
+  EXPECT_EQ(tracked_split, encode(whole, true, &unused));
+  ASSERT_EQ(log.size(), 2u);
+  EXPECT_EQ(log[1].role, FrameRole::kTracked) << log[1].reason;
+  const std::vector<Mesh> decoded = decode_all(tracked_split);
+  ASSERT_EQ(decoded.size(), 2u);
+  for (const Mesh& d : decoded) EXPECT_EQ(d.vertex_count(), whole[0].vertex_count());
+
+  const std::vector<Mesh> kept = decode_all(encode(split, false, &unused));
+  ASSERT_EQ(kept.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) EXPECT_EQ(kept[i].vertex_count(), split[i].vertex_count());
+}
+
 TEST(Tracking, TightToleranceMakesEveryFrameAKey) {
   std::vector<DecisionRecord> log;
   encode_varying(1e-7, &log);
