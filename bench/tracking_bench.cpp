@@ -16,9 +16,14 @@ namespace {
 
 using namespace ultron;
 
+// Merged as the encoder merges them before it tracks (StreamEncoder with a
+// tolerance): a capture's seam copies would split the deformation graph.
 const std::vector<Mesh>& frames() {
-  static const std::vector<Mesh> frames =
-      bench::load_frames("ULTRON_BENCH_VARYING", "tvm-basketball", 10, SampleKind::kVarying);
+  static const std::vector<Mesh> frames = [] {
+    std::vector<Mesh> loaded = bench::load_frames("ULTRON_BENCH_VARYING", "tvm-basketball", 10, SampleKind::kVarying);
+    for (Mesh& m : loaded) m = weld_coincident_vertices(m);
+    return loaded;
+  }();
   return frames;
 }
 
