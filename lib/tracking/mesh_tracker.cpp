@@ -123,6 +123,7 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
     tracking::FitOptions fit;
     fit.rounds = s.options.fit_rounds;
     fit.smoothness = s.options.fit_smoothness;
+    fit.max_bad_triangles = static_cast<size_t>(s.options.max_bad_triangles * double(s.key.triangle_count()));
     ULTRON_ASSIGN_OR_RETURN(tracking::FitResult fitted, tracking::fit_to_frame(
                                                     t, s.key, s.registrar->key_walk(), turned, s.vertex_triangle,
                                                     key_near, landed, fit, &positions));

@@ -269,8 +269,10 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const Surfa
       for (int c = 0; c < 3; ++c) x[3 * v + c] += d[3 * v + c];
       moved[v] = 1;
     }
-    out.reverted += undo_flips(before, tri, &moved, &x);
-    out.reverted += undo_new_bad_triangles(key, turned, before, &moved, &x);
+    if (count_bad_triangles(key, turned, x) > o.max_bad_triangles) {
+      out.reverted += undo_flips(before, tri, &moved, &x);
+      out.reverted += undo_new_bad_triangles(key, turned, before, &moved, &x);
+    }
   }
   return out;
 }

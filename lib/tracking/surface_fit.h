@@ -22,6 +22,12 @@ struct FitOptions {
   double smoothness = 1.0;   // membrane weight against the mean data term
   double anchor = 0.01;      // pull of each displacement towards zero (tangential drift)
   int max_cg_iterations = 100;
+  // A round's moves are kept as solved while at most this many triangles are
+  // bad in count_bad_triangles' sense (the tracker's own limit); beyond it,
+  // every move that flips or spoils a triangle is undone. A flap of the key
+  // that the frame does not have (a finger or cloth edge the frame merged)
+  // can only be laid onto the frame's surface by folding its triangles.
+  size_t max_bad_triangles = 0;
 };
 
 struct FitResult {
@@ -34,8 +40,9 @@ struct FitResult {
 // UINT32_MAX); `frame_hint[k]`: the frame triangle closest to key vertex k (or
 // UINT32_MAX); `turned`: the key's triangle normals turned with the
 // registration (deformation_graph.h). Moves `positions` (the deformed `key`,
-// 3 per vertex); no move that flips a triangle, or makes it face away from its
-// turned normal or collapse, is kept.
+// 3 per vertex); where a round leaves more than options.max_bad_triangles
+// bad triangles, no move of it that flips a triangle, or makes it face away
+// from its turned normal or collapse, is kept.
 Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const SurfaceWalk& key_walk,
                                const std::vector<std::array<double, 3>>& turned,
                                const std::vector<uint32_t>& vertex_triangle, const std::vector<uint32_t>& key_near,

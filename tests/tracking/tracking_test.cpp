@@ -126,6 +126,46 @@ TEST(Tracking, FramePairsFollowTheSwingingSkirtOfVlasicSamba) {
   EXPECT_LT(distortion[1], 0.00025);
 }
 
+TEST(Tracking, FlapsTheFrameLacksAreLaidOntoItWithinTheFoldBudget) {
+  // tvm-basketball frame 0 to 4 (merged, as the encoder tracks them): a
+  // hand's fingers and the cloth stand off the frame, which merged them. The
+  // fit can lay them onto the frame only by folding their triangles; within
+  // the tracker's budget of bad triangles it keeps those moves, with none
+  // allowed it undoes them and the flaps stand.
+  const std::string dir = std::string(ULTRON_SHARED_DATA) + "/tvm-basketball/";
+  struct stat st;
+  if (::stat((dir + "frame_00004.ply").c_str(), &st) != 0) GTEST_SKIP() << "no " << dir;
+  auto frames = open_frame_source({dir + "frame_00000.ply", dir + "frame_00004.ply"});
+  ASSERT_TRUE(frames.ok()) << frames.status().message();
+  Mesh meshes[2];
+  for (Mesh& m : meshes) {
+    auto f = (*frames)->next();
+    ASSERT_TRUE(f.ok() && *f) << (f.ok() ? "no frame" : f.status().message());
+    m = weld_coincident_vertices((*f)->mesh);
+  }
+  double distortion[2];
+  TrackingReport report[2];
+  for (int folding = 0; folding < 2; ++folding) {
+    TrackerOptions options;
+    if (!folding) options.max_bad_triangles = 0;
+    MeshTracker tracker(options);
+    tracker.start_segment(meshes[0]);
+    auto t = tracker.track(meshes[1]);
+    ASSERT_TRUE(t.ok()) << t.status().message();
+    distortion[folding] = t->distortion;
+    report[folding] = tracker.last_report();
+  }
+  // Measured: distortion 0.000322 -> 0.000220, the key's vertices to the
+  // frame 0.00673 -> 0.00454 (RMS), with 51 bad triangles of 39419.
+  EXPECT_EQ(report[0].bad_triangles, 0u);
+  EXPECT_GT(report[1].bad_triangles, 0u);
+  EXPECT_LE(double(report[1].bad_triangles), TrackerOptions{}.max_bad_triangles * meshes[0].triangle_count());
+  EXPECT_LT(report[1].to_frame_rms, 0.8 * report[0].to_frame_rms)
+      << "to the frame: " << report[0].to_frame_rms << " without, " << report[1].to_frame_rms << " with";
+  EXPECT_LT(distortion[1], 0.8 * distortion[0]) << "without " << distortion[0] << ", with " << distortion[1];
+  EXPECT_LT(distortion[1], 0.00025);
+}
+
 // Two separate balls: another topology than the one-piece creature.
 Mesh two_balls() {
   Mesh m;

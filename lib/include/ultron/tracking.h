@@ -57,6 +57,9 @@ struct TrackerOptions {
   // More folded or collapsed triangles than this (share of the key's
   // triangles; folded: facing away from the key normal turned with the
   // registration) and the deformation is refused: the frame becomes a key.
+  // The surface fit spends the same budget: within it, it keeps moves that
+  // fold triangles, which is how a flap of the key that the frame lacks
+  // (fingers or cloth the frame merged) comes to lie on the frame's surface.
   double max_bad_triangles = 0.002;
 };
 
