@@ -134,7 +134,8 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   Mesh welded;
   if (tracking) {
     welded = weld_coincident_vertices(mesh);
-    ULTRON_RETURN_IF_ERROR(validate_mesh(welded).with_context("frame " + std::to_string(s.totals.frames) + " (coincident vertices merged)"));
+    ULTRON_RETURN_IF_ERROR(
+        validate_mesh(welded).with_context("frame " + std::to_string(s.totals.frames) + " (coincident vertices merged)"));
   }
   const Mesh& frame = tracking ? welded : mesh;
 

@@ -67,6 +67,10 @@ std::vector<std::array<double, 3>> vertex_normals(const std::vector<double>& pos
 
 bool same_connectivity(const Mesh& a, const Mesh& b);
 
+// The same attributes present (normals, colour channels) and the same UVs:
+// what a frame needs to stand in a segment of the other's key frame.
+bool same_attribute_layout(const Mesh& a, const Mesh& b);
+
 // The mesh with every set of vertices that have the same position and the
 // same attributes (bit for bit) merged into the first of them, and without the
 // triangles that merging leaves with two corners at one point. Captures split
@@ -74,8 +78,5 @@ bool same_connectivity(const Mesh& a, const Mesh& b);
 // 17-49 pieces a frame, one surface when merged); vertex order is otherwise
 // kept. Can return a mesh without triangles (every triangle degenerate).
 Mesh weld_coincident_vertices(const Mesh& mesh);
-// The same attributes present (normals, colour channels) and the same UVs:
-// what a frame needs to stand in a segment of the other's key frame.
-bool same_attribute_layout(const Mesh& a, const Mesh& b);
 
 }  // namespace ultron
