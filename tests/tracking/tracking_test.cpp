@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "encoder/encode_logged.h"
@@ -94,21 +95,37 @@ TEST(Tracking, SurfaceFitBeatsThePullOnAReMeshedCopy) {
   EXPECT_LE(bad[1], bad[0]);
 }
 
+// Frames of a sequence in ../shared/data; false when it is not there (the
+// test skips), a test failure when it is there but does not read.
+bool shared_frames(const std::string& sequence, std::initializer_list<int> numbers, std::vector<Mesh>* out) {
+  const std::string dir = std::string(ULTRON_SHARED_DATA) + "/" + sequence + "/";
+  std::vector<std::string> paths;
+  for (int k : numbers) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%05d.ply", k);
+    paths.push_back(dir + name);
+  }
+  struct stat st;
+  for (const std::string& p : paths)
+    if (::stat(p.c_str(), &st) != 0) return false;
+  auto frames = open_frame_source(paths);
+  EXPECT_TRUE(frames.ok()) << frames.status().message();
+  if (!frames.ok()) return false;
+  for (size_t i = 0; i < paths.size(); ++i) {
+    auto f = (*frames)->next();
+    EXPECT_TRUE(f.ok() && *f) << (f.ok() ? "no frame" : f.status().message());
+    if (!f.ok() || !*f) return false;
+    out->push_back(std::move((*f)->mesh));
+  }
+  return true;
+}
+
 TEST(Tracking, FramePairsFollowTheSwingingSkirtOfVlasicSamba) {
   // vlasic-samba-remeshed frame 35 to 36: the skirt's hem moves 9 cm (4% of
   // the diagonal) in one frame. The key's own closest points lose it; the
   // frame's points of the hem still find the key's copy of it.
-  const std::string dir = std::string(ULTRON_SHARED_DATA) + "/vlasic-samba-remeshed/";
-  struct stat st;
-  if (::stat((dir + "frame_00036.ply").c_str(), &st) != 0) GTEST_SKIP() << "no " << dir;
-  auto frames = open_frame_source({dir + "frame_00035.ply", dir + "frame_00036.ply"});
-  ASSERT_TRUE(frames.ok()) << frames.status().message();
-  Mesh meshes[2];
-  for (Mesh& m : meshes) {
-    auto f = (*frames)->next();
-    ASSERT_TRUE(f.ok() && *f) << (f.ok() ? "no frame" : f.status().message());
-    m = std::move((*f)->mesh);
-  }
+  std::vector<Mesh> meshes;
+  if (!shared_frames("vlasic-samba-remeshed", {35, 36}, &meshes)) GTEST_SKIP() << "no " << ULTRON_SHARED_DATA;
   double distortion[2];
   for (int pairs = 0; pairs < 2; ++pairs) {
     TrackerOptions options;
@@ -132,17 +149,9 @@ TEST(Tracking, FlapsTheFrameLacksAreLaidOntoItWithinTheFoldBudget) {
   // fit can lay them onto the frame only by folding their triangles; within
   // the tracker's budget of bad triangles it keeps those moves, with none
   // allowed it undoes them and the flaps stand.
-  const std::string dir = std::string(ULTRON_SHARED_DATA) + "/tvm-basketball/";
-  struct stat st;
-  if (::stat((dir + "frame_00004.ply").c_str(), &st) != 0) GTEST_SKIP() << "no " << dir;
-  auto frames = open_frame_source({dir + "frame_00000.ply", dir + "frame_00004.ply"});
-  ASSERT_TRUE(frames.ok()) << frames.status().message();
-  Mesh meshes[2];
-  for (Mesh& m : meshes) {
-    auto f = (*frames)->next();
-    ASSERT_TRUE(f.ok() && *f) << (f.ok() ? "no frame" : f.status().message());
-    m = weld_coincident_vertices((*f)->mesh);
-  }
+  std::vector<Mesh> meshes;
+  if (!shared_frames("tvm-basketball", {0, 4}, &meshes)) GTEST_SKIP() << "no " << ULTRON_SHARED_DATA;
+  for (Mesh& m : meshes) m = weld_coincident_vertices(m);
   double distortion[2];
   TrackingReport report[2];
   for (int folding = 0; folding < 2; ++folding) {
