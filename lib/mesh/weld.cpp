@@ -31,6 +31,7 @@ struct VertexBits {
     if (int c = cmp(m.normals, m.has_normals() ? 3 : 0)) return c;
     if (int c = cmp(m.uvs, m.has_uvs() ? 2 : 0)) return c;
     const size_t ch = m.color_channels;
+    if (ch == 0) return 0;  // no colours: no data to compare (memcmp wants pointers even for 0 bytes)
     return std::memcmp(m.colors.data() + ch * a, m.colors.data() + ch * b, ch);
   }
 };
