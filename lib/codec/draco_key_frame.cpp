@@ -37,15 +37,6 @@ int add_attribute(draco::Mesh& m, draco::GeometryAttribute::Type type, int compo
   return id;
 }
 
-// The values of the source vertices `which`, in that order.
-template <class T>
-std::vector<T> gather(const std::vector<T>& values, size_t per_vertex, const std::vector<uint32_t>& which) {
-  std::vector<T> out;
-  out.reserve(per_vertex * which.size());
-  for (uint32_t v : which) out.insert(out.end(), values.begin() + per_vertex * v, values.begin() + per_vertex * (v + 1));
-  return out;
-}
-
 // Every source vertex is its own point (no deduplication), so coincident
 // vertices stay distinct and can move apart in later frames. With `compact`,
 // only the vertices some kept face uses become points, in source order:
@@ -74,10 +65,10 @@ std::unique_ptr<DracoMesh> build_draco_mesh(const Mesh& key, const KeyFrameConte
   const std::vector<uint32_t>& src = d->point_source;
   d->mesh.set_num_points(static_cast<uint32_t>(n));
   d->position_id = add_attribute(d->mesh, draco::GeometryAttribute::POSITION, 3, draco::DT_FLOAT32, 4,
-                                 gather(key.positions, 3, src).data(), n);
+                                 gather_vertex_values(key.positions, 3, src).data(), n);
   if (content.uvs)
     d->uv_id = add_attribute(d->mesh, draco::GeometryAttribute::TEX_COORD, 2, draco::DT_FLOAT32, 4,
-                             gather(key.uvs, 2, src).data(), n);
+                             gather_vertex_values(key.uvs, 2, src).data(), n);
   for (size_t t = 0; t < d->kept_triangles.size(); t += 3) {
     draco::Mesh::Face face;
     for (int k = 0; k < 3; ++k) face[k] = draco::PointIndex(point_of[d->kept_triangles[t + k]]);

@@ -36,14 +36,6 @@ struct VertexBits {
   }
 };
 
-template <class T>
-std::vector<T> gather(const std::vector<T>& values, size_t per, const std::vector<uint32_t>& kept) {
-  std::vector<T> out;
-  out.reserve(per * kept.size());
-  for (uint32_t v : kept) out.insert(out.end(), values.begin() + per * v, values.begin() + per * (v + 1));
-  return out;
-}
-
 }  // namespace
 
 Mesh weld_coincident_vertices(const Mesh& mesh) {
@@ -67,10 +59,10 @@ Mesh weld_coincident_vertices(const Mesh& mesh) {
 
   Mesh out;
   out.color_channels = mesh.color_channels;
-  out.positions = gather(mesh.positions, 3, kept);
-  if (mesh.has_normals()) out.normals = gather(mesh.normals, 3, kept);
-  if (mesh.has_uvs()) out.uvs = gather(mesh.uvs, 2, kept);
-  out.colors = gather(mesh.colors, mesh.color_channels, kept);
+  out.positions = gather_vertex_values(mesh.positions, 3, kept);
+  if (mesh.has_normals()) out.normals = gather_vertex_values(mesh.normals, 3, kept);
+  if (mesh.has_uvs()) out.uvs = gather_vertex_values(mesh.uvs, 2, kept);
+  out.colors = gather_vertex_values(mesh.colors, mesh.color_channels, kept);
   out.triangles.reserve(mesh.triangles.size());
   for (size_t t = 0; t < mesh.triangles.size(); t += 3) {
     const uint32_t a = index[mesh.triangles[t]], b = index[mesh.triangles[t + 1]], c = index[mesh.triangles[t + 2]];

@@ -67,6 +67,16 @@ std::vector<std::array<double, 3>> vertex_normals(const std::vector<double>& pos
 
 bool same_connectivity(const Mesh& a, const Mesh& b);
 
+// The per-vertex values (`per_vertex` of them each, as in Mesh's arrays) of
+// the vertices `which`, in that order.
+template <class T>
+std::vector<T> gather_vertex_values(const std::vector<T>& values, size_t per_vertex, const std::vector<uint32_t>& which) {
+  std::vector<T> out;
+  out.reserve(per_vertex * which.size());
+  for (uint32_t v : which) out.insert(out.end(), values.begin() + per_vertex * v, values.begin() + per_vertex * (v + 1));
+  return out;
+}
+
 // The same attributes present (normals, colour channels) and the same UVs:
 // what a frame needs to stand in a segment of the other's key frame.
 bool same_attribute_layout(const Mesh& a, const Mesh& b);
