@@ -3,7 +3,11 @@
 // ../shared/data/tvm-basketball, else the built-in varying sample).
 #include <benchmark/benchmark.h>
 
+#include <Eigen/SparseCholesky>
+#include <random>
+
 #include "bench_frames.h"
+#include "block_cholesky.h"
 #include "deformation_graph.h"
 #include "registration.h"
 #include "surface_transfer.h"
@@ -69,10 +73,14 @@ void BM_NearbyClosestPoint(benchmark::State& state) {
   state.counters["queries/s"] = benchmark::Counter(double(starts.size()), benchmark::Counter::kIsIterationInvariantRate);
 }
 
-void BM_RegistrationSolve(benchmark::State& state) {
+// Frame 0's deformation graph and registration with the tracker's defaults.
+tracking::DeformationGraph key_graph() {
   const Mesh& key = frames()[0];
+  return tracking::build_deformation_graph(key, key.vertex_count() / TrackerOptions{}.vertices_per_node);
+}
+
+tracking::RegistrationOptions registration_defaults() {
   TrackerOptions defaults;
-  const tracking::DeformationGraph g = tracking::build_deformation_graph(key, key.vertex_count() / defaults.vertices_per_node);
   tracking::RegistrationOptions ro;
   ro.iterations = defaults.iterations;
   ro.max_samples = defaults.max_samples;
@@ -80,12 +88,60 @@ void BM_RegistrationSolve(benchmark::State& state) {
   ro.smooth_end = defaults.stiffness_end;
   ro.reject_start = defaults.reject_spacings;
   ro.frame_pairs = defaults.frame_pairs;
-  tracking::Registrar reg(key, g, ro);
+  return ro;
+}
+
+void BM_RegistrationSolve(benchmark::State& state) {
+  const Mesh& key = frames()[0];
+  const tracking::DeformationGraph g = key_graph();
+  tracking::Registrar reg(key, g, registration_defaults());
   auto q = SurfaceQuery::build(frames()[1]);
   const tracking::Target t = tracking::make_target(frames()[1], **q);
   for (auto _ : state) {
     std::vector<tracking::NodeTransform> tr(g.size());
     benchmark::DoNotOptimize(reg.solve(t, tr, nullptr));
+  }
+  state.counters["nodes"] = double(g.size());
+}
+
+// One factorization of registration's normal matrix (frame 0's pattern,
+// random positive definite values): Arg 0 by Eigen's SimplicialLDLT on the
+// matrix's entries (what registration used before block_cholesky.h), 1 by
+// BlockCholesky on its 6x6 blocks. Counter: entries of the factor.
+void BM_NormalMatrixFactorization(benchmark::State& state) {
+  constexpr int K = tracking::BlockCholesky::kSize;
+  const tracking::DeformationGraph g = key_graph();
+  const tracking::Registrar reg(frames()[0], g, registration_defaults());
+  const auto& pairs = reg.normal_blocks();
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<tracking::BlockCholesky::Block> values(pairs.size());
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    values[i] = tracking::BlockCholesky::Block::NullaryExpr([&](Eigen::Index, Eigen::Index) { return u(rng); });
+    if (pairs[i].first == pairs[i].second) values[i].diagonal().array() += 40.0 * K;
+  }
+  if (state.range(0) == 0) {
+    std::vector<Eigen::Triplet<double>> entries;
+    for (size_t i = 0; i < pairs.size(); ++i) {
+      const auto [j, k] = pairs[i];
+      for (int r = 0; r < K; ++r)
+        for (int c = (j == k ? r : 0); c < K; ++c) entries.emplace_back(K * j + r, K * k + c, values[i](r, c));
+    }
+    Eigen::SparseMatrix<double> h(K * Eigen::Index(g.size()), K * Eigen::Index(g.size()));
+    h.setFromTriplets(entries.begin(), entries.end());
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> ldlt;
+    ldlt.analyzePattern(h);
+    for (auto _ : state) {
+      ldlt.factorize(h);
+      if (ldlt.info() != Eigen::Success) state.SkipWithError("not positive definite");
+    }
+    state.counters["factor entries"] = double(ldlt.matrixL().nestedExpression().nonZeros());
+  } else {
+    tracking::BlockCholesky chol;
+    if (!chol.analyze(g.size(), pairs).ok()) state.SkipWithError("analyze");
+    for (auto _ : state)
+      if (!chol.factorize(values).ok()) state.SkipWithError("not positive definite");
+    state.counters["factor entries"] = double(K * K * chol.factor_blocks() + K * (K + 1) / 2 * g.size());
   }
   state.counters["nodes"] = double(g.size());
 }
@@ -142,6 +198,7 @@ BENCHMARK(BM_AabbBuild)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Correspondence)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NearbyClosestPoint)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RegistrationSolve)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NormalMatrixFactorization)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Metric)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrackFrame)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CodeTrackedSegment)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);

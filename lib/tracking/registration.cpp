@@ -1,12 +1,12 @@
 #include "registration.h"
 
-#include <Eigen/Sparse>
-#include <Eigen/SparseCholesky>
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
 
+#include "block_cholesky.h"
 #include "fan_search.h"
 #include "surface_walk.h"
 #include "surface_transfer.h"
@@ -24,7 +24,8 @@ constexpr int kParams = 6;  // rotation update (3), then translation (3)
 // bytes by -0.2 to +0.3% against every iteration; every 6 with the key side
 // walking too made one more key frame on tvm-thomas.
 constexpr int kGlobalSearchEvery = 3;
-using Block = Eigen::Matrix<double, kParams, kParams>;
+using Block = BlockCholesky::Block;
+static_assert(BlockCholesky::kSize == kParams);
 
 double dot3(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
@@ -113,12 +114,9 @@ struct Registrar::Impl {
   std::vector<std::array<uint32_t, 3>> edge_blocks;  // per edge: the blocks (j, j), (k, k), (j, k)
   SurfaceWalk walk;  // for the frame's searches on the deformed key
   // The normal matrix's pattern is the graph's, the same in every
-  // iteration of every frame of the segment: set from triplets and analysed
-  // on the first solve, its values written in place after (each entry once,
-  // so nothing is summed).
-  Eigen::SparseMatrix<double> normal_matrix;
-  std::vector<std::ptrdiff_t> value_index;  // per entry, in each_entry's order: where the matrix keeps it
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> solver;
+  // iteration of every frame of the segment: analysed on the first solve.
+  BlockCholesky cholesky;
+  bool analysed = false;
 
   Impl(const Mesh& k, const DeformationGraph& g, RegistrationOptions o)
       : key(k), graph(g), options(o), walk(key.triangles, key.vertex_count()) {
@@ -157,6 +155,7 @@ Registrar::Registrar(const Mesh& key, const DeformationGraph& graph, Registratio
 Registrar::~Registrar() = default;
 const std::vector<uint32_t>& Registrar::samples() const { return impl_->samples; }
 const SurfaceWalk& Registrar::key_walk() const { return impl_->walk; }
+const std::vector<std::pair<uint32_t, uint32_t>>& Registrar::normal_blocks() const { return impl_->block_nodes; }
 
 namespace {
 
@@ -208,9 +207,6 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
   // Work in units of the node spacing so the weights mean the same at any scale.
   const double unit = g.spacing > 0 ? g.spacing : 1.0;
   const double inv_unit2 = 1.0 / (unit * unit);
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper>& solver = s.solver;
-  Eigen::SparseMatrix<double>& h = s.normal_matrix;
-  std::vector<std::ptrdiff_t>& value_index = s.value_index;
 
   // The frame's side of the data term: as many evenly strided vertices as the
   // key has samples (the target's vertex normals for the rejection test).
@@ -477,31 +473,14 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
     for (size_t b = 0; b < blocks.size(); ++b)
       if (s.block_nodes[b].first == s.block_nodes[b].second) trace += blocks[b].trace();
     const double damping = 1e-4 * trace / std::max<size_t>(1, unknowns) + 1e-12;
-    auto each_entry = [&](auto&& put) {
-      for (size_t b = 0; b < blocks.size(); ++b) {
-        const auto [j, k] = s.block_nodes[b];
-        for (int c = 0; c < kParams; ++c)
-          for (int c2 = (j == k ? c : 0); c2 < kParams; ++c2)
-            put(kParams * j + c, kParams * k + c2, blocks[b](c, c2) + (j == k && c == c2 ? damping : 0.0));
-      }
-    };
-    if (value_index.empty()) {
-      h.resize(static_cast<Eigen::Index>(unknowns), static_cast<Eigen::Index>(unknowns));
-      std::vector<Eigen::Triplet<double>> trip;
-      trip.reserve(s.block_nodes.size() * kParams * kParams);
-      each_entry([&](size_t r, size_t c, double v) { trip.emplace_back(r, c, v); });
-      h.setFromTriplets(trip.begin(), trip.end());
-      each_entry([&](size_t r, size_t c, double) { value_index.push_back(&h.coeffRef(r, c) - h.valuePtr()); });
-      solver.analyzePattern(h);
-    } else {
-      double* values = h.valuePtr();
-      size_t i = 0;
-      each_entry([&](size_t, size_t, double v) { values[value_index[i++]] = v; });
+    for (size_t b = 0; b < blocks.size(); ++b)
+      if (s.block_nodes[b].first == s.block_nodes[b].second) blocks[b].diagonal().array() += damping;
+    if (!s.analysed) {
+      if (!s.cholesky.analyze(nodes, s.block_nodes).ok()) break;
+      s.analysed = true;
     }
-    solver.factorize(h);
-    if (solver.info() != Eigen::Success) break;
-    const Eigen::VectorXd step = solver.solve(rhs);
-    if (solver.info() != Eigen::Success || !step.allFinite()) break;
+    Eigen::VectorXd step;
+    if (!s.cholesky.factorize(blocks).ok() || !s.cholesky.solve(rhs, &step).ok() || !step.allFinite()) break;
     for (uint32_t j = 0; j < nodes; ++j) {
       const double w[3] = {step[kParams * j], step[kParams * j + 1], step[kParams * j + 2]};
       rotate_by(w, tr[j].a);

@@ -90,6 +90,9 @@ class Registrar {
   const std::vector<uint32_t>& samples() const;
   // A walk over the key's triangles (for searches on the key as deformed).
   const SurfaceWalk& key_walk() const;
+  // The normal matrix's pattern: the node pairs (j <= k) whose 6x6 block
+  // can be non-zero (they share a vertex or a graph edge).
+  const std::vector<std::pair<uint32_t, uint32_t>>& normal_blocks() const;
 
  private:
   struct Impl;
