@@ -201,8 +201,10 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
   result.samples = s.samples;
   result.hits.resize(s.samples.size());
   std::vector<char> have_hit(s.samples.size(), 0);
-  std::vector<Block> blocks(s.block_nodes.size());
-  Eigen::VectorXd rhs(unknowns);
+  // The frame side's rows go into blocks of their own, added to the key
+  // side's once both are done (each side on a core).
+  std::vector<Block> blocks(s.block_nodes.size()), frame_blocks(o.frame_pairs > 0 ? blocks.size() : 0);
+  Eigen::VectorXd rhs(unknowns), frame_rhs(o.frame_pairs > 0 ? unknowns : 0);
   std::vector<double> deformed;
   // Work in units of the node spacing so the weights mean the same at any scale.
   const double unit = g.spacing > 0 ? g.spacing : 1.0;
@@ -225,7 +227,9 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
     deform_vertices(g, tr, s.key, &deformed);
     const auto normals = vertex_normals(deformed, s.key.triangles);
     for (auto& b : blocks) b.setZero();
+    for (auto& b : frame_blocks) b.setZero();
     rhs.setZero();
+    frame_rhs.setZero();
     double data_sq = 0;
     size_t pairs = 0;
     const double data_weight = inv_unit2 / std::max<size_t>(1, s.samples.size());
@@ -238,7 +242,7 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
       double r;
       double w;
     };
-    auto add_rows = [&](uint32_t v, const Row* rows, int nrows) {
+    auto add_rows = [&](uint32_t v, const Row* rows, int nrows, std::vector<Block>& to_blocks, Eigen::VectorXd& to_rhs) {
       const float* p = &s.key.positions[3 * v];
       double q[kNodesPerVertex][3], w[kNodesPerVertex];
       for (int k = 0; k < kNodesPerVertex; ++k) {
@@ -277,14 +281,14 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
         double qm[3];
         cross(q[a], mv, qm);
         for (int c = 0; c < 3; ++c) {
-          rhs[kParams * ja + c] -= w[a] * qm[c];
-          rhs[kParams * ja + 3 + c] -= w[a] * mv[c];
+          to_rhs[kParams * ja + c] -= w[a] * qm[c];
+          to_rhs[kParams * ja + 3 + c] -= w[a] * mv[c];
         }
         for (int b = 0; b < kNodesPerVertex; ++b) {
           // A vertex's nodes are distinct; unused slots (weight 0) repeat one.
           const uint32_t jb = g.vertex_nodes[v][b];
           if (w[a] == 0 || w[b] == 0 || ja > jb || (ja == jb && a != b)) continue;
-          Block& block = blocks[s.vertex_blocks[v][a * kNodesPerVertex + b]];
+          Block& block = to_blocks[s.vertex_blocks[v][a * kNodesPerVertex + b]];
           const double wab = w[a] * w[b];
           for (int r = 0; r < 3; ++r) {
             double x[3];
@@ -372,36 +376,38 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
     }
 
     // Key to frame: each sample vertex towards its closest point on the frame.
-    for (size_t si = 0; si < s.samples.size(); ++si) {
-      const uint32_t v = s.samples[si];
-      const double* x = &deformed[3 * v];
-      const SurfaceQuery::Hit& hit = result.hits[si];
-      const double d = std::sqrt(hit.squared_distance);
-      const auto tn = normal_at(target, hit);
-      const bool accept = d <= reject && dot3(normals[v].data(), tn.data()) >= o.reject_normal_cos;
-      Row rows[7];
-      int nrows = 0;
-      if (accept) {
-        nrows += pair_rows(x, hit.point.data(), tn.data(), data_weight, rows);
-        data_sq += d * d;
-        ++pairs;
-      }
-      if (w_prior > 0) {
-        for (int m = 0; m < 3; ++m) {
-          Row rr{{0, 0, 0}, x[m] - (*prior)[3 * v + m], data_weight * w_prior};
-          rr.n[m] = 1;
-          rows[nrows++] = rr;
+    auto key_rows = [&] {
+      for (size_t si = 0; si < s.samples.size(); ++si) {
+        const uint32_t v = s.samples[si];
+        const double* x = &deformed[3 * v];
+        const SurfaceQuery::Hit& hit = result.hits[si];
+        const double d = std::sqrt(hit.squared_distance);
+        const auto tn = normal_at(target, hit);
+        const bool accept = d <= reject && dot3(normals[v].data(), tn.data()) >= o.reject_normal_cos;
+        Row rows[7];
+        int nrows = 0;
+        if (accept) {
+          nrows += pair_rows(x, hit.point.data(), tn.data(), data_weight, rows);
+          data_sq += d * d;
+          ++pairs;
         }
+        if (w_prior > 0) {
+          for (int m = 0; m < 3; ++m) {
+            Row rr{{0, 0, 0}, x[m] - (*prior)[3 * v + m], data_weight * w_prior};
+            rr.n[m] = 1;
+            rows[nrows++] = rr;
+          }
+        }
+        add_rows(v, rows, nrows, blocks, rhs);
       }
-      add_rows(v, rows, nrows);
-    }
+    };
 
     // Frame to key: each frame sample pulls the deformed key's closest point
     // towards itself (through the nearest corner of its triangle). Closest
     // points from the key alone lose a fast limb whose key copy lies nearer
     // another part of the frame; the frame's own points of that limb still
     // find the key's copy.
-    if (frame_searched) {
+    auto frame_rows = [&] {
       const double rev_weight = o.frame_pairs * inv_unit2 / double(frame_samples.size());
       for (size_t fi = 0; fi < frame_samples.size(); ++fi) {
         const uint32_t fv = frame_samples[fi];
@@ -425,8 +431,17 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
         const double* kn = normals[nearest].data();
         if (dot3(kn, target.vertex_normals[fv].data()) < o.reject_normal_cos) continue;
         Row rows[4];
-        add_rows(nearest, rows, pair_rows(hit.point.data(), f, kn, rev_weight, rows));
+        add_rows(nearest, rows, pair_rows(hit.point.data(), f, kn, rev_weight, rows), frame_blocks, frame_rhs);
       }
+    };
+    // The two sides' rows are independent too: each side adds into its own
+    // blocks, the frame's added to the key's after, in that order.
+    if (frame_searched) {
+      on_two_cores(key_rows, frame_rows);
+      for (size_t b = 0; b < blocks.size(); ++b) blocks[b] += frame_blocks[b];
+      rhs += frame_rhs;
+    } else {
+      key_rows();
     }
     result.data_rms = pairs ? std::sqrt(data_sq / pairs) : 0;
     result.pairs = pairs;
