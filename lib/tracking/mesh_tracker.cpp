@@ -26,6 +26,7 @@ struct MeshTracker::Impl {
   int frames_tracked = 0;
   std::vector<uint32_t> nearest_sample;  // per vertex, the registration sample fewest edges away
   std::vector<uint32_t> vertex_triangle;  // per key vertex, one non-degenerate triangle using it
+  tracking::FitKey fit_key;
   TrackingReport report;
 };
 
@@ -55,6 +56,7 @@ void MeshTracker::start_segment(const Mesh& key) {
     for (int k = 0; k < 3; ++k)
       if (s.vertex_triangle[f[k]] == UINT32_MAX) s.vertex_triangle[f[k]] = tri;
   }
+  s.fit_key = tracking::make_fit_key(s.key);
   s.transforms.assign(s.graph.size(), NodeTransform{});
   s.last.assign(s.key.positions.begin(), s.key.positions.end());
   s.before_last = s.last;
@@ -124,9 +126,9 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
     fit.rounds = s.options.fit_rounds;
     fit.smoothness = s.options.fit_smoothness;
     fit.max_bad_triangles = static_cast<size_t>(s.options.max_bad_triangles * double(s.key.triangle_count()));
-    ULTRON_ASSIGN_OR_RETURN(tracking::FitResult fitted, tracking::fit_to_frame(
-                                                    t, s.key, s.registrar->key_walk(), turned, s.vertex_triangle,
-                                                    key_near, landed, fit, &positions));
+    ULTRON_ASSIGN_OR_RETURN(tracking::FitResult fitted,
+                            tracking::fit_to_frame(t, s.key, s.fit_key, s.registrar->key_walk(), turned,
+                                                   s.vertex_triangle, key_near, landed, fit, &positions));
     s.report.fit_reverted = fitted.reverted;
     // The fit moves vertices off the frame's surface on purpose: measure
     // again what the metric takes. A walk from the triangle the vertex

@@ -89,7 +89,23 @@ std::vector<double> conjugate_gradients(Apply&& apply, const std::vector<double>
 
 }  // namespace
 
-Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const SurfaceWalk& key_walk,
+FitKey make_fit_key(const Mesh& key) {
+  const std::vector<uint32_t>& tri = key.triangles;
+  FitKey k;
+  k.used.assign(key.vertex_count(), 0);
+  for (uint32_t v : tri) k.used[v] = 1;
+  for (size_t t = 0; t + 2 < tri.size(); t += 3)
+    for (int c = 0; c < 3; ++c) {
+      const uint32_t a = tri[t + c], b = tri[t + (c + 1) % 3];
+      if (a != b) k.edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  std::sort(k.edges.begin(), k.edges.end());
+  k.edges.erase(std::unique(k.edges.begin(), k.edges.end()), k.edges.end());
+  k.walk_reach = kWalkReach * mean_edge_length(key.positions, tri);
+  return k;
+}
+
+Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const FitKey& fit_key, const SurfaceWalk& key_walk,
                                const std::vector<std::array<double, 3>>& turned,
                                const std::vector<uint32_t>& vertex_triangle, const std::vector<uint32_t>& key_near,
                                const std::vector<uint32_t>& frame_hint_in, const FitOptions& o,
@@ -101,23 +117,14 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const Surfa
   FitResult out;
   std::vector<char> frame_used(fm.vertex_count(), 0);
   for (uint32_t v : fm.triangles) frame_used[v] = 1;
-  std::vector<char> key_used(n, 0);
-  for (uint32_t v : tri) key_used[v] = 1;
-  // Membrane edges, each once.
-  std::vector<std::pair<uint32_t, uint32_t>> edges;
-  for (size_t t = 0; t + 2 < tri.size(); t += 3)
-    for (int k = 0; k < 3; ++k) {
-      const uint32_t a = tri[t + k], b = tri[t + (k + 1) % 3];
-      if (a != b) edges.emplace_back(std::min(a, b), std::max(a, b));
-    }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  const std::vector<char>& key_used = fit_key.used;
+  const std::vector<std::pair<uint32_t, uint32_t>>& edges = fit_key.edges;
 
   std::vector<uint32_t> frame_hint = frame_hint_in;            // per key vertex: frame triangle
   std::vector<uint32_t> key_hint(fm.vertex_count(), UINT32_MAX);  // per frame vertex: key triangle
   // Every search but a frame vertex with no key vertex landed near it starts
   // next to its answer (last round's, or the projection's): walks, not trees.
-  const double key_reach = kWalkReach * mean_edge_length(key.positions, tri);
+  const double key_reach = fit_key.walk_reach;
   Mesh deformed;
   deformed.triangles = tri;
   deformed.positions.resize(x.size());

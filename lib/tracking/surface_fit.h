@@ -11,6 +11,8 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "registration.h"
@@ -34,7 +36,18 @@ struct FitResult {
   size_t reverted = 0;  // vertices put back because their move spoilt a triangle
 };
 
-// `key_walk`: a walk over the key's triangles (the segment's, built once);
+// What the fit needs of the key alone: the same for every frame of a
+// segment, so the tracker makes it once (sorting the edges was a tenth of
+// the fit's time on tvm-basketball).
+struct FitKey {
+  std::vector<std::pair<uint32_t, uint32_t>> edges;  // the membrane's: each edge once, a < b
+  std::vector<char> used;                            // per vertex: a triangle uses it
+  double walk_reach = 0;                             // kWalkReach of the key's mean edge length
+};
+FitKey make_fit_key(const Mesh& key);
+
+// `fit_key`: make_fit_key(key); `key_walk`: a walk over the key's triangles
+// (the segment's, built once);
 // `key_near[v]`: a key vertex near frame vertex v (or UINT32_MAX);
 // `vertex_triangle[k]`: a non-degenerate key triangle around key vertex k (or
 // UINT32_MAX); `frame_hint[k]`: the frame triangle closest to key vertex k (or
@@ -43,7 +56,7 @@ struct FitResult {
 // 3 per vertex); where a round leaves more than options.max_bad_triangles
 // bad triangles, no move of it that flips a triangle, or makes it face away
 // from its turned normal or collapse, is kept.
-Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const SurfaceWalk& key_walk,
+Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const FitKey& fit_key, const SurfaceWalk& key_walk,
                                const std::vector<std::array<double, 3>>& turned,
                                const std::vector<uint32_t>& vertex_triangle, const std::vector<uint32_t>& key_near,
                                const std::vector<uint32_t>& frame_hint, const FitOptions& options,
