@@ -241,29 +241,40 @@ Result<FitResult> fit_to_frame(const Target& frame, const Mesh& key, const FitKe
         }
     for (const auto& [a, b] : edges)
       for (int c = 0; c < 3; ++c) diag[3 * a + c] += ws, diag[3 * b + c] += ws;
+    // Applying the matrix is the solve's cost: the frame vertices' rows and
+    // the membrane on one core, the key's plane rows on the other into a
+    // vector of their own, added after (the sum does not depend on timing).
+    std::vector<double> res_f(3 * n);
     auto apply = [&](const std::vector<double>& in, std::vector<double>& res) {
-      for (size_t i = 0; i < 3 * n; ++i) res[i] = wa * in[i];
-      for (const PointRow& r : rows_b) {
-        const uint32_t* f = r.v;
-        for (int c = 0; c < 3; ++c) {
+      auto frame_rows_and_membrane = [&] {
+        for (size_t i = 0; i < 3 * n; ++i) res[i] = wa * in[i];
+        for (const PointRow& r : rows_b) {
+          const uint32_t* f = r.v;
+          for (int c = 0; c < 3; ++c) {
+            double sum = 0;
+            for (int k = 0; k < 3; ++k) sum += r.w[k] * in[3 * size_t(f[k]) + c];
+            for (int k = 0; k < 3; ++k) res[3 * f[k] + c] += wb * r.w[k] * sum;
+          }
+        }
+        for (const auto& [a, b] : edges)
+          for (int c = 0; c < 3; ++c) {
+            const double diff = ws * (in[3 * a + c] - in[3 * b + c]);
+            res[3 * a + c] += diff;
+            res[3 * b + c] -= diff;
+          }
+      };
+      auto key_rows = [&] {
+        std::fill(res_f.begin(), res_f.end(), 0.0);
+        for (const PlaneRow& r : rows_f) {
           double sum = 0;
-          for (int k = 0; k < 3; ++k) sum += r.w[k] * in[3 * size_t(f[k]) + c];
-          for (int k = 0; k < 3; ++k) res[3 * f[k] + c] += wb * r.w[k] * sum;
+          for (int k = 0; k < r.count; ++k)
+            for (int c = 0; c < 3; ++c) sum += r.c[k] * r.normal[c] * in[3 * size_t(r.v[k]) + c];
+          for (int k = 0; k < r.count; ++k)
+            for (int c = 0; c < 3; ++c) res_f[3 * r.v[k] + c] += wf * r.c[k] * r.normal[c] * sum;
         }
-      }
-      for (const PlaneRow& r : rows_f) {
-        double sum = 0;
-        for (int k = 0; k < r.count; ++k)
-          for (int c = 0; c < 3; ++c) sum += r.c[k] * r.normal[c] * in[3 * size_t(r.v[k]) + c];
-        for (int k = 0; k < r.count; ++k)
-          for (int c = 0; c < 3; ++c) res[3 * r.v[k] + c] += wf * r.c[k] * r.normal[c] * sum;
-      }
-      for (const auto& [a, b] : edges)
-        for (int c = 0; c < 3; ++c) {
-          const double diff = ws * (in[3 * a + c] - in[3 * b + c]);
-          res[3 * a + c] += diff;
-          res[3 * b + c] -= diff;
-        }
+      };
+      on_two_cores(frame_rows_and_membrane, key_rows);
+      for (size_t i = 0; i < 3 * n; ++i) res[i] += res_f[i];
     };
     const std::vector<double> d = conjugate_gradients(apply, g, diag, o.max_cg_iterations);
     bool finite = true;
