@@ -1,6 +1,7 @@
 #include "position_predictor.h"
 
 #include <cmath>
+#include <system_error>
 
 namespace ultron::codec {
 
@@ -35,20 +36,17 @@ void solve_symmetric3(double a00, double a11, double a22, double a01, double a02
 
 }  // namespace
 
-void rotation_feature(const uint32_t* neighbours, uint32_t count, const int32_t* s1, const int32_t* s0,
-                      const int64_t* sum1, const int64_t* sum0, const int32_t* own_s1, int64_t out[3]) {
+RotationSystem rotation_system(const uint32_t* neighbours, uint32_t count, const int32_t* s1, const int64_t* sum1) {
   constexpr double kUnit = 1.0 / (1 << kStateShift);
   const double n = count;
-  const double cp0 = double(sum1[0]) * kUnit / n, cp1 = double(sum1[1]) * kUnit / n, cp2 = double(sum1[2]) * kUnit / n;
-  const double cq0 = double(sum0[0]) * kUnit / n, cq1 = double(sum0[1]) * kUnit / n, cq2 = double(sum0[2]) * kUnit / n;
+  RotationSystem r;
+  for (int c = 0; c < 3; ++c) r.cp[c] = double(sum1[c]) * kUnit / n;
   // Normal equations of min_w sum |q - p - w x p|^2 + ridge |w|^2:
   // (ridge I + sum (|p|^2 I - p p^T)) w = sum p x (q - p).
   double a00 = kRotationRidge, a11 = kRotationRidge, a22 = kRotationRidge, a01 = 0, a02 = 0, a12 = 0;
-  double b0 = 0, b1 = 0, b2 = 0;
   for (uint32_t e = 0; e < count; ++e) {
     const size_t u = 3 * size_t(neighbours[e]);
-    const double p0 = s1[u] * kUnit - cp0, p1 = s1[u + 1] * kUnit - cp1, p2 = s1[u + 2] * kUnit - cp2;
-    const double d0 = s0[u] * kUnit - cq0 - p0, d1 = s0[u + 1] * kUnit - cq1 - p1, d2 = s0[u + 2] * kUnit - cq2 - p2;
+    const double p0 = s1[u] * kUnit - r.cp[0], p1 = s1[u + 1] * kUnit - r.cp[1], p2 = s1[u + 2] * kUnit - r.cp[2];
     const double q00 = p0 * p0, q11 = p1 * p1, q22 = p2 * p2;
     a00 += q11 + q22;
     a11 += q00 + q22;
@@ -56,17 +54,36 @@ void rotation_feature(const uint32_t* neighbours, uint32_t count, const int32_t*
     a01 -= p0 * p1;
     a02 -= p0 * p2;
     a12 -= p1 * p2;
+  }
+  // Symmetric 3x3, positive definite (the ridge): solve_symmetric3's
+  // adjugate and determinant.
+  r.m00 = a11 * a22 - a12 * a12, r.m01 = a02 * a12 - a01 * a22, r.m02 = a01 * a12 - a02 * a11;
+  r.m11 = a00 * a22 - a02 * a02, r.m12 = a01 * a02 - a00 * a12, r.m22 = a00 * a11 - a01 * a01;
+  r.inv_det = 1.0 / (a00 * r.m00 + a01 * r.m01 + a02 * r.m02);
+  return r;
+}
+
+void rotation_feature(const RotationSystem& r, const uint32_t* neighbours, uint32_t count, const int32_t* s1,
+                      const int32_t* s0, const int64_t* sum0, const int32_t* own_s1, int64_t out[3]) {
+  constexpr double kUnit = 1.0 / (1 << kStateShift);
+  const double n = count;
+  const double cq0 = double(sum0[0]) * kUnit / n, cq1 = double(sum0[1]) * kUnit / n, cq2 = double(sum0[2]) * kUnit / n;
+  double b0 = 0, b1 = 0, b2 = 0;
+  for (uint32_t e = 0; e < count; ++e) {
+    const size_t u = 3 * size_t(neighbours[e]);
+    const double p0 = s1[u] * kUnit - r.cp[0], p1 = s1[u + 1] * kUnit - r.cp[1], p2 = s1[u + 2] * kUnit - r.cp[2];
+    const double d0 = s0[u] * kUnit - cq0 - p0, d1 = s0[u + 1] * kUnit - cq1 - p1, d2 = s0[u + 2] * kUnit - cq2 - p2;
     b0 += p1 * d2 - p2 * d1;
     b1 += p2 * d0 - p0 * d2;
     b2 += p0 * d1 - p1 * d0;
   }
-  // Symmetric 3x3, positive definite (the ridge).
-  const double b[3] = {b0, b1, b2};
   double w[3];
-  solve_symmetric3(a00, a11, a22, a01, a02, a12, b, w);
-  const double o0 = own_s1[0] * kUnit - cp0, o1 = own_s1[1] * kUnit - cp1, o2 = own_s1[2] * kUnit - cp2;
-  const double r[3] = {w[1] * o2 - w[2] * o1, w[2] * o0 - w[0] * o2, w[0] * o1 - w[1] * o0};
-  for (int c = 0; c < 3; ++c) out[c] = round_bounded(r[c] * (1 << kStateShift));
+  w[0] = (r.m00 * b0 + r.m01 * b1 + r.m02 * b2) * r.inv_det;
+  w[1] = (r.m01 * b0 + r.m11 * b1 + r.m12 * b2) * r.inv_det;
+  w[2] = (r.m02 * b0 + r.m12 * b1 + r.m22 * b2) * r.inv_det;
+  const double o0 = own_s1[0] * kUnit - r.cp[0], o1 = own_s1[1] * kUnit - r.cp[1], o2 = own_s1[2] * kUnit - r.cp[2];
+  const double rot[3] = {w[1] * o2 - w[2] * o1, w[2] * o0 - w[0] * o2, w[0] * o1 - w[1] * o0};
+  for (int c = 0; c < 3; ++c) out[c] = round_bounded(rot[c] * (1 << kStateShift));
 }
 
 void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, const int32_t* s1, bool with_vertex,
@@ -113,18 +130,8 @@ void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, c
   }
 }
 
-void causal_affine_feature(const uint32_t* neighbours, uint32_t count, size_t vertex, const int32_t* s1,
-                           const int32_t* s0, int64_t out[3]) {
-  // The causal neighbours are few (about 3): their weights live on the stack.
-  constexpr uint32_t kStack = 16;
-  double stack[kStack];
-  std::vector<double> heap;
-  double* weights = stack;
-  if (count > kStack) {
-    heap.resize(count);
-    weights = heap.data();
-  }
-  affine_weights(neighbours, count, vertex, s1, false, weights);
+void apply_causal_affine(const double* weights, const uint32_t* neighbours, uint32_t count, const int32_t* s1,
+                         const int32_t* s0, int64_t out[3]) {
   double y[3] = {0, 0, 0};
   for (uint32_t e = 0; e < count; ++e) {
     const size_t u = 3 * size_t(neighbours[e]);
@@ -152,6 +159,45 @@ PositionPredictor::PositionPredictor(const Traversal& traversal, const std::vect
   for (auto& v : ring_sum_) v.assign(3 * n, 0);
   for (size_t i = 0; i < frame0.size(); ++i) states(0)[i] = frame0[i] * (1 << kStateShift);
   sum_neighbours(0);
+}
+
+PositionPredictor::~PositionPredictor() { finish_preparing(); }
+
+void PositionPredictor::start_preparing(uint32_t t) {
+  finish_preparing();
+  prepared_frame_ = t;
+  prepared_.store(0, std::memory_order_relaxed);
+  causal_weights_.resize(tr_.causal.size());
+  rotation_.resize(tr_.size());
+  weights_.resize(tr_.all.size() + tr_.size());
+  try {
+    preparer_ = std::thread([this, t] { prepare(t); });
+  } catch (const std::system_error&) {
+    prepare(t);  // no second thread to be had: the same work first
+  }
+}
+
+void PositionPredictor::prepare(uint32_t t) {
+  const std::vector<int32_t>& s1 = states(t - 1);
+  const std::vector<int64_t>& c1 = causal_sums(t - 1);
+  const size_t n = tr_.size();
+  // Published in batches: one release store per vertex would cost the
+  // coding thread a cache miss per vertex.
+  constexpr size_t kBatch = 32;
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t cb = tr_.causal_begin[i], ce = tr_.causal_begin[i + 1];
+    if (ce != cb) {
+      affine_weights(&tr_.causal[cb], ce - cb, i, s1.data(), false, &causal_weights_[cb]);
+      rotation_[i] = rotation_system(&tr_.causal[cb], ce - cb, s1.data(), &c1[3 * i]);
+    }
+    const uint32_t ab = tr_.all_begin[i], ae = tr_.all_begin[i + 1];
+    if (ab != ae) affine_weights(&tr_.all[ab], ae - ab, i, s1.data(), true, &weights_[ab + i]);
+    if (i % kBatch == kBatch - 1 || i + 1 == n) prepared_.store(i + 1, std::memory_order_release);
+  }
+}
+
+void PositionPredictor::finish_preparing() {
+  if (preparer_.joinable()) preparer_.join();
 }
 
 void PositionPredictor::sum_neighbours(uint32_t t) {
@@ -192,12 +238,8 @@ void PositionPredictor::refine_states(uint32_t t, const std::vector<int32_t>& va
   motion.resize(3 * n);
   for (size_t v = 0; v < 3 * n; ++v) motion[v] = s0[v] - s1[v];
   // The offsets are S[t-1]'s, fixed through the passes: the weights of
-  // each fit are solved once.
-  weights_.resize(tr_.all.size() + n);
-  for (size_t i = 0; i < n; ++i) {
-    const uint32_t ab = tr_.all_begin[i], ae = tr_.all_begin[i + 1];
-    if (ab != ae) affine_weights(&tr_.all[ab], ae - ab, i, s1.data(), true, &weights_[ab + i]);
-  }
+  // each fit were solved once, by prepare().
+  finish_preparing();
   for (int pass = 0; pass < kRefinePasses; ++pass) {
     // In place, in traversal order: a vertex sees the neighbours before it
     // as this pass left them and those after it as the last pass did.

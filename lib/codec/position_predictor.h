@@ -48,7 +48,9 @@
 // 3.6%, 2.7% and 6.7% fewer than no refinement.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <thread>
 #include <vector>
 
 #include "residual_model.h"
@@ -78,11 +80,20 @@ struct PredictorParams {
 inline int64_t reciprocal(uint32_t k) { return ((int64_t(1) << 24) + k / 2) / k; }
 inline int64_t mean_of(int64_t sum, int64_t recip) { return (sum * recip + (int64_t(1) << 23)) >> 24; }
 
-// f7 of one vertex (3 coordinates, 1/256 step). `neighbours` are positions in
-// traversal order of the k causal neighbours; s1/s0 the states at t-1 and t;
-// sum1/sum0 their sums over the neighbours (3 components each).
-void rotation_feature(const uint32_t* neighbours, uint32_t count, const int32_t* s1, const int32_t* s0,
-                      const int64_t* sum1, const int64_t* sum0, const int32_t* own_s1, int64_t out[3]);
+// f7 of one vertex (3 coordinates, 1/256 step), in two steps: what frame
+// t-1 alone sets (the causal neighbours' centroid and the adjugate of the
+// normal matrix over its determinant), then the rest from frame t.
+// `neighbours` are positions in traversal order of the k causal neighbours;
+// s1/s0 the states at t-1 and t; sum1/sum0 their sums over the neighbours
+// (3 components each).
+struct RotationSystem {
+  double cp[3];
+  double m00, m01, m02, m11, m12, m22;
+  double inv_det;
+};
+RotationSystem rotation_system(const uint32_t* neighbours, uint32_t count, const int32_t* s1, const int64_t* sum1);
+void rotation_feature(const RotationSystem& system, const uint32_t* neighbours, uint32_t count, const int32_t* s1,
+                      const int32_t* s0, const int64_t* sum0, const int32_t* own_s1, int64_t out[3]);
 
 // The refinement's motion estimate at one vertex (3 coordinates, 1/256
 // step): the affine field m(d) = b + G d fitted by least squares (ridge
@@ -99,10 +110,11 @@ void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, c
                     double* weights);
 void affine_estimate(const double* weights, const uint32_t* neighbours, uint32_t count, size_t vertex,
                      const int32_t* motion, int64_t out[3]);
-// f9 of one vertex: the neighbours' affine field now, at the vertex; the
-// motions are s0 - s1 of the k causal neighbours.
-void causal_affine_feature(const uint32_t* neighbours, uint32_t count, size_t vertex, const int32_t* s1,
-                           const int32_t* s0, int64_t out[3]);
+// f9 of one vertex: the neighbours' affine field now, at the vertex, from
+// its weights (affine_weights without the vertex, from the states at t-1)
+// and the motions s0 - s1 of the k causal neighbours.
+void apply_causal_affine(const double* weights, const uint32_t* neighbours, uint32_t count, const int32_t* s1,
+                         const int32_t* s0, int64_t out[3]);
 
 // What a frame's coding sees of one coordinate of one vertex.
 struct Prediction {
@@ -118,6 +130,9 @@ class PositionPredictor {
  public:
   // grid values of frame 0 (in traversal order, 3 per vertex) start the states.
   PositionPredictor(const Traversal& traversal, const std::vector<int32_t>& frame0);
+  ~PositionPredictor();
+  PositionPredictor(const PositionPredictor&) = delete;
+  PositionPredictor& operator=(const PositionPredictor&) = delete;
 
   // Codes the next frame (number frames_done()) vertex by vertex:
   // `decide(i, c, prediction)` returns the grid value of coordinate c of the
@@ -139,6 +154,17 @@ class PositionPredictor {
   std::vector<int64_t>& ring_sums(uint32_t t) { return ring_sum_[t & 3]; }
   void sum_neighbours(uint32_t t);
   void refine_states(uint32_t t, const std::vector<int32_t>& values);
+  // What frame t's coding and refinement need of frame t-1 alone (f9's
+  // weights, f7's systems, the refinement's weights) is made vertex by
+  // vertex on a second thread while the frame is coded, ahead of it: a
+  // third of a decoder's time (perf of codec_bench on vlasic-samba), off
+  // its path. The coding waits for a vertex's share only if it catches up.
+  void start_preparing(uint32_t t);
+  void prepare(uint32_t t);
+  void wait_prepared(size_t vertex) const {
+    while (prepared_.load(std::memory_order_acquire) <= vertex) std::this_thread::yield();
+  }
+  void finish_preparing();
 
   const Traversal& tr_;
   uint32_t frames_ = 1;
@@ -149,6 +175,13 @@ class PositionPredictor {
   // (vertex i's count + 1 from all_begin[i] + i).
   std::vector<int32_t> motion_;
   std::vector<double> weights_;
+  // Prepared for frame prepared_frame_: f9's weights (per causal entry) and
+  // f7's systems (per vertex); prepared_ counts the vertices done.
+  std::vector<double> causal_weights_;
+  std::vector<RotationSystem> rotation_;
+  uint32_t prepared_frame_ = 0;
+  std::atomic<size_t> prepared_{0};
+  std::thread preparer_;
 };
 
 template <class Decide>
@@ -172,6 +205,7 @@ bool PositionPredictor::code_frame(const PredictorParams& params, Decide&& decid
   const std::vector<int64_t>& r2 = ring_sums(t2);
   const std::vector<int64_t>& r3 = ring_sums(t3);
   const int32_t half = 1 << (kStateShift - 1);
+  if (prepared_frame_ != t) start_preparing(t);
   for (size_t i = 0; i < n; ++i) {
     const uint32_t cb = tr_.causal_begin[i], ce = tr_.causal_begin[i + 1];
     const size_t v = 3 * i;
@@ -198,8 +232,9 @@ bool PositionPredictor::code_frame(const PredictorParams& params, Decide&& decid
     }
     int64_t rotation[3] = {0, 0, 0}, affine[3] = {0, 0, 0};
     if (k) {
-      rotation_feature(&tr_.causal[cb], k, s1.data(), s0.data(), &c1[v], &c0[v], &s1[v], rotation);
-      causal_affine_feature(&tr_.causal[cb], k, i, s1.data(), s0.data(), affine);
+      wait_prepared(i);
+      rotation_feature(rotation_[i], &tr_.causal[cb], k, s1.data(), s0.data(), &c0[v], &s1[v], rotation);
+      apply_causal_affine(&causal_weights_[cb], &tr_.causal[cb], k, s1.data(), s0.data(), affine);
     }
     int32_t previous_coordinate_residual = 0;
     for (int c = 0; c < 3; ++c) {

@@ -75,7 +75,9 @@ TEST(MotionRefinement, CausalFeatureExtrapolatesTheNeighboursField) {
   for (size_t i = 0; i < s0.size(); ++i) s0[i] = n.s1[i] + n.motion[i];
   s0[0] = s0[1] = s0[2] = -12345;  // the vertex's own state now: not read
   int64_t f9[3];
-  causal_affine_feature(n.neighbours.data(), 5, 0, n.s1.data(), s0.data(), f9);
+  double weights[5];
+  affine_weights(n.neighbours.data(), 5, 0, n.s1.data(), false, weights);
+  apply_causal_affine(weights, n.neighbours.data(), 5, n.s1.data(), s0.data(), f9);
   const double zero[3] = {0, 0, 0};
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(double(f9[c]), field(zero, c), 3.0) << "coordinate " << c;
 }
