@@ -170,6 +170,13 @@ void PositionPredictor::start_preparing(uint32_t t) {
   causal_weights_.resize(tr_.causal.size());
   rotation_.resize(tr_.size());
   weights_.resize(tr_.all.size() + tr_.size());
+  // A thread costs tens of microseconds to start: about what preparing a
+  // thousand vertices takes, so small meshes are prepared in place.
+  constexpr size_t kThreadFrom = 1024;
+  if (tr_.size() < kThreadFrom) {
+    prepare(t);
+    return;
+  }
   try {
     preparer_ = std::thread([this, t] { prepare(t); });
   } catch (const std::system_error&) {

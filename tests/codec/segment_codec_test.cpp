@@ -86,6 +86,24 @@ TEST(SegmentCodec, SampleRoundTripIsExactOnTheGrid) {
   EXPECT_EQ(want, got);
 }
 
+// From 1024 vertices the predictor prepares each frame's share on a second
+// thread (position_predictor.cpp), below that in place: both must give what
+// the encoder computed, and a second encode the same bytes.
+TEST(SegmentCodec, RoundTripIsExactAndDeterministicBelowAndAboveTheThreadedSize) {
+  for (const auto& [detail, large] : {std::pair{0.1, false}, std::pair{0.5, true}}) {
+    std::vector<Mesh> frames = sample_frames(SampleKind::kConstant, 8, detail);
+    ASSERT_EQ(frames[0].vertex_count() >= 1024, large) << frames[0].vertex_count();
+    auto e = encode_segment(pointers(frames), CodecOptions{});
+    ASSERT_TRUE(e.ok()) << e.status().message();
+    auto again = encode_segment(pointers(frames), CodecOptions{});
+    ASSERT_TRUE(again.ok()) << again.status().message();
+    EXPECT_EQ(e->payload, again->payload);
+    auto d = decode_segment(e->payload.data(), e->payload.size(), 8);
+    ASSERT_TRUE(d.ok()) << d.status().message();
+    expect_exact_on_grid(frames, *e, *d);
+  }
+}
+
 TEST(SegmentCodec, FinerQpGivesSmallerErrorAndMoreBytes) {
   std::vector<Mesh> frames = sample_frames(SampleKind::kConstant, 6);
   CodecOptions coarse, fine;
