@@ -134,7 +134,7 @@ Status BlockCholesky::factorize(const std::vector<Block>& values) {
     const uint32_t first = col_begin_[c], last = col_begin_[c + 1];
     const Block inverse_t = inverse_diagonal_[c].transpose();
     for (uint32_t s = first; s < last; ++s) factor_[s] = (factor_[s] * inverse_t).eval();
-    const uint32_t* target = &updates_[update_begin_[c]];
+    const uint32_t* target = updates_.data() + update_begin_[c];  // past the end for the last columns: not read
     for (uint32_t ia = first; ia < last; ++ia) {
       const Block& la = factor_[ia];
       diagonal_[rows_[ia]].noalias() -= la * la.transpose();
