@@ -104,6 +104,31 @@ TEST(SegmentCodec, RoundTripIsExactAndDeterministicBelowAndAboveTheThreadedSize)
   }
 }
 
+// The predictor's arithmetic is part of the format (format-spec/codec.md):
+// a round trip cannot see a change that the encoder and decoder share, so
+// the bytes of two sample segments (one prepared in place, one on the
+// second thread) are pinned here. They change only with a new codec
+// version, together with the spec.
+TEST(SegmentCodec, PayloadBytesArePinned) {
+  auto fnv1a = [](const std::vector<uint8_t>& bytes) {
+    uint64_t h = 14695981039346656037ull;
+    for (uint8_t b : bytes) h = (h ^ b) * 1099511628211ull;
+    return h;
+  };
+  const struct {
+    double detail;
+    size_t bytes;
+    uint64_t hash;
+  } pinned[] = {{0.1, 5733, 13585666496677028661ull}, {0.5, 16156, 5249804050486460882ull}};
+  for (const auto& p : pinned) {
+    std::vector<Mesh> frames = sample_frames(SampleKind::kConstant, 8, p.detail);
+    auto e = encode_segment(pointers(frames), CodecOptions{});
+    ASSERT_TRUE(e.ok()) << e.status().message();
+    EXPECT_EQ(e->payload.size(), p.bytes) << "detail " << p.detail;
+    EXPECT_EQ(fnv1a(e->payload), p.hash) << "detail " << p.detail;
+  }
+}
+
 TEST(SegmentCodec, FinerQpGivesSmallerErrorAndMoreBytes) {
   std::vector<Mesh> frames = sample_frames(SampleKind::kConstant, 6);
   CodecOptions coarse, fine;
