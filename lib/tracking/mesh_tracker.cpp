@@ -27,6 +27,9 @@ struct MeshTracker::Impl {
   std::vector<uint32_t> nearest_sample;  // per vertex, the registration sample fewest edges away
   std::vector<uint32_t> vertex_triangle;  // per key vertex, one non-degenerate triangle using it
   tracking::FitKey fit_key;
+  // Bad triangles a deformation may have (TrackerOptions::max_bad_triangles
+  // of the key's): the fit spends it, and one more refuses the frame.
+  size_t bad_triangle_budget = 0;
   TrackingReport report;
 };
 
@@ -57,6 +60,7 @@ void MeshTracker::start_segment(const Mesh& key) {
       if (s.vertex_triangle[f[k]] == UINT32_MAX) s.vertex_triangle[f[k]] = tri;
   }
   s.fit_key = tracking::make_fit_key(s.key);
+  s.bad_triangle_budget = static_cast<size_t>(s.options.max_bad_triangles * double(s.key.triangle_count()));
   s.transforms.assign(s.graph.size(), NodeTransform{});
   s.last.assign(s.key.positions.begin(), s.key.positions.end());
   s.before_last = s.last;
@@ -125,7 +129,7 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
     tracking::FitOptions fit;
     fit.rounds = s.options.fit_rounds;
     fit.smoothness = s.options.fit_smoothness;
-    fit.max_bad_triangles = static_cast<size_t>(s.options.max_bad_triangles * double(s.key.triangle_count()));
+    fit.max_bad_triangles = s.bad_triangle_budget;
     ULTRON_ASSIGN_OR_RETURN(tracking::FitResult fitted,
                             tracking::fit_to_frame(t, s.key, s.fit_key, s.registrar->key_walk(), turned,
                                                    s.vertex_triangle, key_near, landed, fit, &positions));
@@ -172,7 +176,7 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
 
   // Distortion: ultron eval's symmetric metric on vertex samples: every key
   // vertex to the frame, a strided subset of the frame's vertices to the key.
-  const bool ill_behaved = s.report.bad_triangles > s.options.max_bad_triangles * double(s.key.triangle_count());
+  const bool ill_behaved = s.report.bad_triangles > s.bad_triangle_budget;
   double forward = 0;
   size_t forward_n = 0;
   for (size_t v = 0; v < distance.size(); ++v) {
