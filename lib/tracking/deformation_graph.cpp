@@ -15,6 +15,11 @@ double dist(const float* a, const float* b) {
 
 }  // namespace
 
+size_t graph_nodes_for(const Mesh& key, const TrackerOptions& options) {
+  return std::clamp(key.vertex_count() / std::max<size_t>(1, options.vertices_per_node), options.min_nodes,
+                    options.max_nodes);
+}
+
 DeformationGraph build_deformation_graph(const Mesh& key, size_t target_nodes) {
   const size_t n = key.vertex_count();
   // Vertex adjacency with edge lengths.

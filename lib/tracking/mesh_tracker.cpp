@@ -40,9 +40,7 @@ const TrackingReport& MeshTracker::last_report() const { return impl_->report; }
 void MeshTracker::start_segment(const Mesh& key) {
   Impl& s = *impl_;
   s.key = key;
-  const size_t nodes = std::clamp(key.vertex_count() / std::max<size_t>(1, s.options.vertices_per_node),
-                                  s.options.min_nodes, s.options.max_nodes);
-  s.graph = tracking::build_deformation_graph(s.key, nodes);
+  s.graph = tracking::build_deformation_graph(s.key, tracking::graph_nodes_for(s.key, s.options));
   tracking::RegistrationOptions ro;
   ro.iterations = s.options.iterations;
   ro.max_samples = s.options.max_samples;
