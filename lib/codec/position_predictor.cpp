@@ -1,5 +1,6 @@
 #include "position_predictor.h"
 
+#include <algorithm>
 #include <cmath>
 #include <system_error>
 
@@ -103,6 +104,9 @@ void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, c
   auto centred = [&](uint32_t e, double p[3]) {
     for (int c = 0; c < 3; ++c) p[c] = double(int64_t(s1[3 * size_t(neighbours[e]) + c]) - own[c]) * kUnit - dbar[c];
   };
+  // The centred offsets are needed twice: kept for the usual valences.
+  constexpr uint32_t kKept = 16;
+  double kept[kKept][3];
   double c00 = kRefineRidge, c11 = kRefineRidge, c22 = kRefineRidge, c01 = 0, c02 = 0, c12 = 0;
   auto add = [&](const double* p) {
     c00 += p[0] * p[0];
@@ -118,6 +122,8 @@ void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, c
     double p[3];
     centred(e, p);
     add(p);
+    if (e < kKept)
+      for (int c = 0; c < 3; ++c) kept[e][c] = p[c];
   }
   // Symmetric 3x3, positive definite (the ridge).
   double h[3];
@@ -125,7 +131,10 @@ void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, c
   if (with_vertex) *weights++ = mean - (h[0] * self[0] + h[1] * self[1] + h[2] * self[2]);
   for (uint32_t e = 0; e < count; ++e) {
     double p[3];
-    centred(e, p);
+    if (e < kKept)
+      std::copy(kept[e], kept[e] + 3, p);
+    else
+      centred(e, p);
     weights[e] = mean - (h[0] * p[0] + h[1] * p[1] + h[2] * p[2]);
   }
 }
@@ -140,15 +149,24 @@ void apply_causal_affine(const double* weights, const uint32_t* neighbours, uint
   for (int c = 0; c < 3; ++c) out[c] = round_bounded(y[c]);
 }
 
+void affine_estimate(const double* weights, const uint32_t* neighbours, uint32_t count, uint32_t earlier,
+                     size_t vertex, const int32_t* updated, const int32_t* previous, int64_t out[3]) {
+  const int32_t* own = &previous[3 * vertex];
+  double y[3] = {weights[0] * double(own[0]), weights[0] * double(own[1]), weights[0] * double(own[2])};
+  auto add = [&](uint32_t from, uint32_t to, const int32_t* motion) {
+    for (uint32_t e = from; e < to; ++e) {
+      const int32_t* m = &motion[3 * size_t(neighbours[e])];
+      for (int c = 0; c < 3; ++c) y[c] += weights[1 + e] * double(m[c]);
+    }
+  };
+  add(0, earlier, updated);
+  add(earlier, count, previous);
+  for (int c = 0; c < 3; ++c) out[c] = round_bounded(y[c]);
+}
+
 void affine_estimate(const double* weights, const uint32_t* neighbours, uint32_t count, size_t vertex,
                      const int32_t* motion, int64_t out[3]) {
-  const int32_t* own = &motion[3 * vertex];
-  double y[3] = {weights[0] * double(own[0]), weights[0] * double(own[1]), weights[0] * double(own[2])};
-  for (uint32_t e = 0; e < count; ++e) {
-    const int32_t* m = &motion[3 * size_t(neighbours[e])];
-    for (int c = 0; c < 3; ++c) y[c] += weights[1 + e] * double(m[c]);
-  }
-  for (int c = 0; c < 3; ++c) out[c] = round_bounded(y[c]);
+  affine_estimate(weights, neighbours, count, 0, vertex, motion, motion, out);
 }
 
 PositionPredictor::PositionPredictor(const Traversal& traversal, const std::vector<int32_t>& frame0)
@@ -157,115 +175,177 @@ PositionPredictor::PositionPredictor(const Traversal& traversal, const std::vect
   for (auto& v : states_) v.assign(3 * n, 0);
   for (auto& v : causal_sum_) v.assign(3 * n, 0);
   for (auto& v : ring_sum_) v.assign(3 * n, 0);
-  for (size_t i = 0; i < frame0.size(); ++i) states(0)[i] = frame0[i] * (1 << kStateShift);
-  sum_neighbours(0);
-}
-
-PositionPredictor::~PositionPredictor() { finish_preparing(); }
-
-void PositionPredictor::start_preparing(uint32_t t) {
-  finish_preparing();
-  prepared_frame_ = t;
-  prepared_.store(0, std::memory_order_relaxed);
+  for (auto& v : coded_) v.assign(3 * n, 0);
+  for (auto& v : values_) v.assign(3 * n, 0);
+  for (auto& v : motion_) v.assign(3 * n, 0);
+  weights_.resize(tr_.all.size() + n);
   causal_weights_.resize(tr_.causal.size());
-  rotation_.resize(tr_.size());
-  weights_.resize(tr_.all.size() + tr_.size());
-  // A thread costs tens of microseconds to start: about what preparing a
-  // thousand vertices takes, so small meshes are prepared in place.
+  rotation_.resize(n);
+  reach_.resize(n);
+  uint32_t reach = 0;
+  for (size_t i = 0; i < n; ++i) {
+    reach = std::max(reach, static_cast<uint32_t>(i));
+    // Sorted: the last neighbour is the farthest ahead.
+    if (tr_.all_begin[i + 1] > tr_.all_begin[i]) reach = std::max(reach, tr_.all[tr_.all_begin[i + 1] - 1]);
+    reach_[i] = reach;
+  }
+  for (size_t i = 0; i < frame0.size(); ++i) states(0)[i] = frame0[i] * (1 << kStateShift);
+  // Handing a frame over (a wake-up, then polling) costs tens of
+  // microseconds, about what following a thousand vertices takes: small
+  // meshes are followed in place.
   constexpr size_t kThreadFrom = 1024;
-  if (tr_.size() < kThreadFrom) {
-    prepare(t);
-    return;
-  }
-  try {
-    preparer_ = std::thread([this, t] { prepare(t); });
-  } catch (const std::system_error&) {
-    prepare(t);  // no second thread to be had: the same work first
-  }
-}
-
-void PositionPredictor::prepare(uint32_t t) {
-  const std::vector<int32_t>& s1 = states(t - 1);
-  const std::vector<int64_t>& c1 = causal_sums(t - 1);
-  const size_t n = tr_.size();
-  // Published in batches: one release store per vertex would cost the
-  // coding thread a cache miss per vertex.
-  constexpr size_t kBatch = 32;
-  for (size_t i = 0; i < n; ++i) {
-    const uint32_t cb = tr_.causal_begin[i], ce = tr_.causal_begin[i + 1];
-    if (ce != cb) {
-      affine_weights(&tr_.causal[cb], ce - cb, i, s1.data(), false, &causal_weights_[cb]);
-      rotation_[i] = rotation_system(&tr_.causal[cb], ce - cb, s1.data(), &c1[3 * i]);
+  if (n >= kThreadFrom) {
+    try {
+      follower_ = std::thread([this] { follow_requests(); });
+    } catch (const std::system_error&) {
+      // no second thread to be had: the same work in place
     }
-    const uint32_t ab = tr_.all_begin[i], ae = tr_.all_begin[i + 1];
-    if (ab != ae) affine_weights(&tr_.all[ab], ae - ab, i, s1.data(), true, &weights_[ab + i]);
-    if (i % kBatch == kBatch - 1 || i + 1 == n) prepared_.store(i + 1, std::memory_order_release);
+  }
+  if (follower_.joinable())
+    request_follow(0);
+  else
+    follow_frame(0);
+}
+
+PositionPredictor::~PositionPredictor() {
+  if (!follower_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_.store(true);
+  }
+  wake_.notify_one();
+  follower_.join();
+}
+
+void PositionPredictor::request_follow(uint32_t t) {
+  if (!follower_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    requested_ = t + 1;
+  }
+  wake_.notify_one();
+}
+
+void PositionPredictor::follow_requests() {
+  for (uint32_t next = 0;; ++next) {
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      wake_.wait(lock, [&] { return stop_.load() || requested_ > next; });
+      if (stop_.load()) return;
+    }
+    follow_frame(next);
   }
 }
 
-void PositionPredictor::finish_preparing() {
-  if (preparer_.joinable()) preparer_.join();
+size_t PositionPredictor::done_of(const std::atomic<uint64_t>& counter, uint32_t t) const {
+  const uint64_t c = counter.load(std::memory_order_acquire);
+  const uint32_t frame = static_cast<uint32_t>(c >> 32);
+  if (frame != t) return frame > t ? tr_.size() : 0;
+  return static_cast<size_t>(c & 0xffffffffu);
 }
 
-void PositionPredictor::sum_neighbours(uint32_t t) {
-  std::vector<int64_t>& ring = ring_sums(t);
-  std::vector<int64_t>& causal = causal_sums(t);
+size_t PositionPredictor::wait_for(const std::atomic<uint64_t>& counter, uint32_t t, size_t count) const {
+  size_t done;
+  while ((done = done_of(counter, t)) < count && !stop_.load(std::memory_order_relaxed)) std::this_thread::yield();
+  return done;
+}
+
+void PositionPredictor::follow_frame(uint32_t t) {
+  const size_t n = tr_.size();
+  constexpr int kSteps = kRefinePasses + 2;
+  // done[0]: motions taken from the coding; done[p]: refinement pass p;
+  // done[kSteps - 1]: neighbour sums and frame t + 1's preparation. Frame 0
+  // is taken as given.
+  size_t done[kSteps] = {};
+  if (t == 0)
+    for (int step = 0; step < kSteps - 1; ++step) done[step] = n;
+  const std::vector<int32_t>& s1 = states(t ? t - 1 : 0);
+  const std::vector<int32_t>& s0 = coded_[t & 1];
+  size_t& prepared = done[kSteps - 1];
+  while (prepared < n) {
+    bool moved = false;
+    if (done[0] < n) {
+      const size_t coded = done_of(coded_progress_, t);
+      for (; done[0] < coded; ++done[0], moved = true)
+        for (size_t v = 3 * done[0]; v < 3 * done[0] + 3; ++v) motion_[0][v] = s0[v] - s1[v];
+    }
+    for (int pass = 1; pass <= kRefinePasses; ++pass)
+      for (; done[pass] < done[pass - 1] && reach_[done[pass]] < done[pass - 1]; ++done[pass], moved = true)
+        refine_vertex(t, pass, done[pass]);
+    for (const size_t refined = done[kRefinePasses]; prepared < refined && reach_[prepared] < refined;
+         ++prepared, moved = true) {
+      sum_and_prepare_vertex(t, prepared);
+      if (prepared % kPublishEvery == kPublishEvery - 1)
+        prepared_.store(progress(t + 1, prepared + 1), std::memory_order_release);
+    }
+    if (!moved) {
+      if (stop_.load(std::memory_order_relaxed)) return;
+      std::this_thread::yield();
+    }
+  }
+  prepared_.store(progress(t + 1, n), std::memory_order_release);
+}
+
+void PositionPredictor::refine_vertex(uint32_t t, int pass, size_t i) {
+  const std::vector<int32_t>& s1 = states(t - 1);
+  const std::vector<int32_t>& values = values_[t & 1];
+  const int32_t* previous = motion_[pass - 1].data();
+  int32_t* updated = motion_[pass].data();
+  const size_t v = 3 * i;
+  const uint32_t ab = tr_.all_begin[i], ae = tr_.all_begin[i + 1];
+  if (ab == ae) {
+    for (int c = 0; c < 3; ++c) updated[v + c] = previous[v + c];  // no neighbours: kept
+  } else {
+    // As the spec's pass in place, in traversal order, reads them: the
+    // neighbours before vertex i (the causal ones, first in the sorted
+    // list) as this pass left them, the vertex and those after it as the
+    // last pass did.
+    const int64_t half = 1 << (kStateShift - 1);
+    const uint32_t earlier = tr_.causal_begin[i + 1] - tr_.causal_begin[i];
+    int64_t estimate[3];
+    affine_estimate(&weights_[ab + i], &tr_.all[ab], ae - ab, earlier, i, updated, previous, estimate);
+    for (int c = 0; c < 3; ++c) {
+      const int64_t refined = s1[v + c] + estimate[c];
+      const int64_t centre = int64_t(values[v + c]) * (1 << kStateShift);
+      const int64_t lo = centre - half + kRefineMargin, hi = centre + half - kRefineMargin;
+      updated[v + c] = static_cast<int32_t>((refined < lo ? lo : refined > hi ? hi : refined) - s1[v + c]);
+    }
+  }
+  if (pass == kRefinePasses) {
+    std::vector<int32_t>& s0 = states(t);
+    for (int c = 0; c < 3; ++c) s0[v + c] = s1[v + c] + updated[v + c];
+  }
+}
+
+void PositionPredictor::sum_and_prepare_vertex(uint32_t t, size_t i) {
   const std::vector<int32_t>& s = states(t);
-  const size_t n = tr_.size();
-  for (size_t i = 0; i < n; ++i) {
-    // The causal neighbours (smaller positions) lead the sorted list of all.
-    int64_t sum[3] = {0, 0, 0};
-    uint32_t e = tr_.all_begin[i];
-    const uint32_t causal_end = e + (tr_.causal_begin[i + 1] - tr_.causal_begin[i]);
-    for (; e < causal_end; ++e) {
-      const size_t u = 3 * size_t(tr_.all[e]);
-      sum[0] += s[u];
-      sum[1] += s[u + 1];
-      sum[2] += s[u + 2];
-    }
-    for (int c = 0; c < 3; ++c) causal[3 * i + c] = sum[c];
-    for (; e < tr_.all_begin[i + 1]; ++e) {
-      const size_t u = 3 * size_t(tr_.all[e]);
-      sum[0] += s[u];
-      sum[1] += s[u + 1];
-      sum[2] += s[u + 2];
-    }
-    for (int c = 0; c < 3; ++c) ring[3 * i + c] = sum[c];
+  std::vector<int64_t>& causal = causal_sums(t);
+  std::vector<int64_t>& ring = ring_sums(t);
+  // The causal neighbours (smaller positions) lead the sorted list of all.
+  int64_t sum[3] = {0, 0, 0};
+  const uint32_t ab = tr_.all_begin[i], ae = tr_.all_begin[i + 1];
+  const uint32_t cb = tr_.causal_begin[i], ce = tr_.causal_begin[i + 1];
+  uint32_t e = ab;
+  for (const uint32_t causal_end = ab + (ce - cb); e < causal_end; ++e) {
+    const size_t u = 3 * size_t(tr_.all[e]);
+    sum[0] += s[u];
+    sum[1] += s[u + 1];
+    sum[2] += s[u + 2];
   }
-}
-
-void PositionPredictor::refine_states(uint32_t t, const std::vector<int32_t>& values) {
-  std::vector<int32_t>& s0 = states(t);
-  const std::vector<int32_t>& s1 = states(t - 1);
-  const size_t n = tr_.size();
-  const int64_t half = 1 << (kStateShift - 1);
-  // The passes work on the motion S[t] - S[t-1]: one array to gather from
-  // instead of two.
-  std::vector<int32_t>& motion = motion_;
-  motion.resize(3 * n);
-  for (size_t v = 0; v < 3 * n; ++v) motion[v] = s0[v] - s1[v];
-  // The offsets are S[t-1]'s, fixed through the passes: the weights of
-  // each fit were solved once, by prepare().
-  finish_preparing();
-  for (int pass = 0; pass < kRefinePasses; ++pass) {
-    // In place, in traversal order: a vertex sees the neighbours before it
-    // as this pass left them and those after it as the last pass did.
-    for (size_t i = 0; i < n; ++i) {
-      const uint32_t ab = tr_.all_begin[i], ae = tr_.all_begin[i + 1];
-      if (ab == ae) continue;
-      int64_t estimate[3];
-      affine_estimate(&weights_[ab + i], &tr_.all[ab], ae - ab, i, motion.data(), estimate);
-      for (int c = 0; c < 3; ++c) {
-        const size_t v = 3 * i + c;
-        const int64_t refined = s1[v] + estimate[c];
-        const int64_t centre = int64_t(values[v]) * (1 << kStateShift);
-        const int64_t lo = centre - half + kRefineMargin, hi = centre + half - kRefineMargin;
-        motion[v] = static_cast<int32_t>((refined < lo ? lo : refined > hi ? hi : refined) - s1[v]);
-      }
-    }
+  for (int c = 0; c < 3; ++c) causal[3 * i + c] = sum[c];
+  for (; e < ae; ++e) {
+    const size_t u = 3 * size_t(tr_.all[e]);
+    sum[0] += s[u];
+    sum[1] += s[u + 1];
+    sum[2] += s[u + 2];
   }
-  for (size_t v = 0; v < 3 * n; ++v) s0[v] = s1[v] + motion[v];
-  sum_neighbours(t);
+  for (int c = 0; c < 3; ++c) ring[3 * i + c] = sum[c];
+  // Frame t + 1's share of vertex i, from frame t alone.
+  if (ce != cb) {
+    affine_weights(&tr_.causal[cb], ce - cb, i, s.data(), false, &causal_weights_[cb]);
+    rotation_[i] = rotation_system(&tr_.causal[cb], ce - cb, s.data(), &causal[3 * i]);
+  }
+  if (ab != ae) affine_weights(&tr_.all[ab], ae - ab, i, s.data(), true, &weights_[ab + i]);
 }
 
 }  // namespace ultron::codec

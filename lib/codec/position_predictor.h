@@ -49,7 +49,9 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -110,6 +112,11 @@ void affine_weights(const uint32_t* neighbours, uint32_t count, size_t vertex, c
                     double* weights);
 void affine_estimate(const double* weights, const uint32_t* neighbours, uint32_t count, size_t vertex,
                      const int32_t* motion, int64_t out[3]);
+// The same with the motions in two arrays, as a pass reads them: the first
+// `earlier` neighbours (those before the vertex) from `updated`, the vertex
+// itself and the rest from `previous`.
+void affine_estimate(const double* weights, const uint32_t* neighbours, uint32_t count, uint32_t earlier,
+                     size_t vertex, const int32_t* updated, const int32_t* previous, int64_t out[3]);
 // f9 of one vertex: the neighbours' affine field now, at the vertex, from
 // its weights (affine_weights without the vertex, from the states at t-1)
 // and the motions s0 - s1 of the k causal neighbours.
@@ -139,7 +146,9 @@ class PositionPredictor {
   // i-th vertex (the encoder knows it, the decoder reads it), or INT32_MIN to
   // stop (bad input). The values go to `out` (3 per vertex). Only with
   // `commit` does the frame become history for the next one: the encoder
-  // runs trial passes (to fit weights) before the committed one.
+  // runs trial passes (to fit weights) before the committed one. A committed
+  // pass stopped by bad input leaves the predictor unusable (it returns
+  // false from then on).
   template <class Decide>
   bool code_frame(const PredictorParams& params, Decide&& decide, std::vector<int32_t>* out, bool commit);
 
@@ -148,45 +157,73 @@ class PositionPredictor {
  private:
   // Frame t's states and neighbour-state sums live in slot t % 4: every
   // feature is a difference of two of these sums, so each neighbour is read
-  // once per frame, not once per feature.
+  // once per frame, not once per feature. Frame t's slot holds its refined
+  // states; while frame t is coded its states as the state update leaves
+  // them go to coded_[t % 2] and its grid values to values_[t % 2].
   std::vector<int32_t>& states(uint32_t t) { return states_[t & 3]; }
   std::vector<int64_t>& causal_sums(uint32_t t) { return causal_sum_[t & 3]; }
   std::vector<int64_t>& ring_sums(uint32_t t) { return ring_sum_[t & 3]; }
-  void sum_neighbours(uint32_t t);
-  void refine_states(uint32_t t, const std::vector<int32_t>& values);
-  // What frame t's coding and refinement need of frame t-1 alone (f9's
-  // weights, f7's systems, the refinement's weights) is made vertex by
-  // vertex on a second thread while the frame is coded, ahead of it: a
-  // third of a decoder's time (perf of codec_bench on vlasic-samba), off
-  // its path. The coding waits for a vertex's share only if it catches up.
-  void start_preparing(uint32_t t);
-  void prepare(uint32_t t);
-  void wait_prepared(size_t vertex) const {
-    while (prepared_.load(std::memory_order_acquire) <= vertex) std::this_thread::yield();
-  }
-  void finish_preparing();
+
+  // Frame t's refinement, its neighbour sums and what frame t+1 needs of
+  // frame t alone (f9's weights, f7's systems, the refinement's weights)
+  // were 40% of a decoder's time, a quarter of it on the coding thread (perf
+  // of codec_bench on vlasic-samba). All of it now runs on a second thread,
+  // vertex by vertex behind the coding of frame t: each step of vertex i
+  // waits only for the step before it to have passed i's last neighbour
+  // (reach_). The coding of frame t+1 then waits, vertex by vertex, for what
+  // it reads. Progress is published as (frame << 32 | vertices) with
+  // release/acquire, every kPublishEvery vertices. The operations and their
+  // order are those of the passes one after the other, so the bits do not
+  // depend on the timing.
+  void follow_frame(uint32_t t);  // refines frame t (t > 0) and prepares t + 1
+  void request_follow(uint32_t t);
+  void follow_requests();         // the second thread's loop
+  void refine_vertex(uint32_t t, int pass, size_t i);
+  void sum_and_prepare_vertex(uint32_t t, size_t i);
+  static uint64_t progress(uint32_t frame, size_t count) { return uint64_t(frame) << 32 | uint64_t(count); }
+  // How many vertices of frame t the counter says are done.
+  size_t done_of(const std::atomic<uint64_t>& counter, uint32_t t) const;
+  size_t wait_for(const std::atomic<uint64_t>& counter, uint32_t t, size_t count) const;
+
+  static constexpr size_t kPublishEvery = 32;
 
   const Traversal& tr_;
   uint32_t frames_ = 1;
   std::vector<int32_t> states_[4];
   std::vector<int64_t> causal_sum_[4], ring_sum_[4];
+  std::vector<int32_t> coded_[2], values_[2];
   std::vector<int32_t> residual_prev_, residual_cur_;
-  // refine_states' scratch: the motions, and each vertex's affine weights
-  // (vertex i's count + 1 from all_begin[i] + i).
-  std::vector<int32_t> motion_;
+  // reach_[i]: the largest position among vertices 0..i and their neighbours.
+  std::vector<uint32_t> reach_;
+  // The refinement's motions after each pass (motion_[0]: before the first),
+  // and each vertex's affine weights (vertex i's count + 1 from
+  // all_begin[i] + i).
+  std::vector<int32_t> motion_[kRefinePasses + 1];
   std::vector<double> weights_;
-  // Prepared for frame prepared_frame_: f9's weights (per causal entry) and
-  // f7's systems (per vertex); prepared_ counts the vertices done.
+  // Prepared for the next frame: f9's weights (per causal entry) and f7's
+  // systems (per vertex).
   std::vector<double> causal_weights_;
   std::vector<RotationSystem> rotation_;
-  uint32_t prepared_frame_ = 0;
-  std::atomic<size_t> prepared_{0};
-  std::thread preparer_;
+  // Each counter on a cache line of its own: one thread writes it, the
+  // other polls it.
+  alignas(64) std::atomic<uint64_t> coded_progress_{0};  // vertices of a frame coded
+  alignas(64) std::atomic<uint64_t> prepared_{0};        // vertices of a frame ready to code
+  // Set by the destructor, and by a committed coding stopped by bad input
+  // (the frame the second thread follows will never be finished).
+  alignas(64) std::atomic<bool> stop_{false};
+  // Requests to the second thread; without one, follow_frame runs in place
+  // once the frame is coded.
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  uint32_t requested_ = 0;  // follow_frame(0 .. requested_ - 1) asked for
+  bool failed_ = false;
+  std::thread follower_;
 };
 
 template <class Decide>
 bool PositionPredictor::code_frame(const PredictorParams& params, Decide&& decide, std::vector<int32_t>* out,
                                    bool commit) {
+  if (failed_) return false;
   const size_t n = tr_.size();
   const uint32_t t = frames_;
   // Frames before 0 read as frame 0.
@@ -194,10 +231,10 @@ bool PositionPredictor::code_frame(const PredictorParams& params, Decide&& decid
   const std::vector<int32_t>& s1 = states(t1);
   const std::vector<int32_t>& s2 = states(t2);
   const std::vector<int32_t>& s3 = states(t3);
-  std::vector<int32_t>& s0 = states(t);
+  std::vector<int32_t>& s0 = coded_[t & 1];
+  std::vector<int32_t>& values = values_[t & 1];
   std::vector<int32_t>& x0 = *out;
   x0.resize(3 * n);
-  std::vector<int64_t>& c0 = causal_sums(t);
   const std::vector<int64_t>& c1 = causal_sums(t1);
   const std::vector<int64_t>& c2 = causal_sums(t2);
   const std::vector<int64_t>& c3 = causal_sums(t3);
@@ -205,8 +242,12 @@ bool PositionPredictor::code_frame(const PredictorParams& params, Decide&& decid
   const std::vector<int64_t>& r2 = ring_sums(t2);
   const std::vector<int64_t>& r3 = ring_sums(t3);
   const int32_t half = 1 << (kStateShift - 1);
-  if (prepared_frame_ != t) start_preparing(t);
+  if (commit) request_follow(t);
+  size_t prepared = 0;
   for (size_t i = 0; i < n; ++i) {
+    // Frame t-1's refined states and sums, and frame t's prepared data, of
+    // vertex i and those before it.
+    if (i >= prepared) prepared = wait_for(prepared_, t, i + 1);
     const uint32_t cb = tr_.causal_begin[i], ce = tr_.causal_begin[i + 1];
     const size_t v = 3 * i;
     int64_t sum_now[3] = {0, 0, 0}, sum_act[3] = {0, 0, 0};
@@ -218,7 +259,6 @@ bool PositionPredictor::code_frame(const PredictorParams& params, Decide&& decid
         sum_act[c] += r < 0 ? -r : r;
       }
     }
-    for (int c = 0; c < 3; ++c) c0[v + c] = sum_now[c];
     const uint32_t k = ce - cb, ka = tr_.all_begin[i + 1] - tr_.all_begin[i];
     const int64_t rk = k ? reciprocal(k) : 0, rka = ka ? reciprocal(ka) : 0;
     const uint32_t pb = tr_.para_begin[i], pe = tr_.para_begin[i + 1];
@@ -232,15 +272,14 @@ bool PositionPredictor::code_frame(const PredictorParams& params, Decide&& decid
     }
     int64_t rotation[3] = {0, 0, 0}, affine[3] = {0, 0, 0};
     if (k) {
-      wait_prepared(i);
-      rotation_feature(rotation_[i], &tr_.causal[cb], k, s1.data(), s0.data(), &c0[v], &s1[v], rotation);
+      rotation_feature(rotation_[i], &tr_.causal[cb], k, s1.data(), s0.data(), sum_now, &s1[v], rotation);
       apply_causal_affine(&causal_weights_[cb], &tr_.causal[cb], k, s1.data(), s0.data(), affine);
     }
     int32_t previous_coordinate_residual = 0;
     for (int c = 0; c < 3; ++c) {
       Prediction p;
       const int64_t own1 = s1[v + c] - s2[v + c], own2 = s2[v + c] - s3[v + c];
-      p.features[0] = k ? mean_of(c0[v + c] - c1[v + c], rk) : own1;
+      p.features[0] = k ? mean_of(sum_now[c] - c1[v + c], rk) : own1;
       p.features[1] = own1;
       p.features[2] = k ? mean_of(c1[v + c] - c2[v + c], rk) : own1;
       p.features[3] = own2;
@@ -265,8 +304,16 @@ bool PositionPredictor::code_frame(const PredictorParams& params, Decide&& decid
           2 * int64_t(previous_coordinate_residual < 0 ? -previous_coordinate_residual : previous_coordinate_residual));
       p.activity = activity_context(activity4);
       const int32_t x = decide(i, c, p);
-      if (x == INT32_MIN) return false;
+      if (x == INT32_MIN) {
+        // The frame the second thread follows will not be finished.
+        if (commit) {
+          failed_ = true;
+          stop_.store(true);
+        }
+        return false;
+      }
       x0[v + c] = x;
+      values[v + c] = x;
       const int32_t r = x - p.rounded;
       residual_cur_[v + c] = r;
       previous_coordinate_residual = r;
@@ -274,10 +321,13 @@ bool PositionPredictor::code_frame(const PredictorParams& params, Decide&& decid
       const int64_t lo = centre - half + params.state_margin, hi = centre + half - params.state_margin;
       s0[v + c] = static_cast<int32_t>(p.value < lo ? lo : p.value > hi ? hi : p.value);
     }
+    if (commit && (i % kPublishEvery == kPublishEvery - 1 || i + 1 == n))
+      coded_progress_.store(progress(t, i + 1), std::memory_order_release);
   }
   if (commit) {
+    if (n == 0) coded_progress_.store(progress(t, 0), std::memory_order_release);
     residual_prev_.swap(residual_cur_);
-    refine_states(t, x0);
+    if (!follower_.joinable()) follow_frame(t);
     ++frames_;
   }
   return true;

@@ -9,9 +9,9 @@
 namespace ultron {
 namespace {
 
-EncodedSegment small_segment(size_t frames) {
+EncodedSegment sample_segment(size_t frames, double detail = 0.05) {
   SampleOptions o;
-  o.detail = 0.05;
+  o.detail = detail;
   std::vector<Mesh> meshes;
   for (size_t i = 0; i < frames; ++i) meshes.push_back(make_sample_frame(o, i));
   std::vector<const Mesh*> p;
@@ -22,7 +22,7 @@ EncodedSegment small_segment(size_t frames) {
 }
 
 TEST(SegmentErrors, EveryTruncationFailsCleanly) {
-  EncodedSegment e = small_segment(4);
+  EncodedSegment e = sample_segment(4);
   ASSERT_TRUE(decode_segment(e.payload.data(), e.payload.size(), 4).ok());
   for (size_t n = 0; n < e.payload.size(); ++n) {
     auto d = decode_segment(e.payload.data(), n, 4);
@@ -31,7 +31,7 @@ TEST(SegmentErrors, EveryTruncationFailsCleanly) {
 }
 
 TEST(SegmentErrors, TrailingBytesAndWrongFrameCount) {
-  EncodedSegment e = small_segment(3);
+  EncodedSegment e = sample_segment(3);
   std::vector<uint8_t> longer = e.payload;
   longer.push_back(0);
   auto d = decode_segment(longer.data(), longer.size(), 3);
@@ -43,7 +43,7 @@ TEST(SegmentErrors, TrailingBytesAndWrongFrameCount) {
 }
 
 TEST(SegmentErrors, BadHeaderFields) {
-  EncodedSegment e = small_segment(2);
+  EncodedSegment e = sample_segment(2);
   std::vector<uint8_t> b = e.payload;
   for (uint8_t older : {1, 2, 3}) {  // older encoders' payloads: no longer read
     b[0] = older;
@@ -60,7 +60,7 @@ TEST(SegmentErrors, BadHeaderFields) {
 }
 
 TEST(SegmentErrors, RandomDamageNeverCrashes) {
-  EncodedSegment e = small_segment(4);
+  EncodedSegment e = sample_segment(4);
   std::mt19937 rng(11);
   int rejected = 0;
   for (int trial = 0; trial < 300; ++trial) {
@@ -74,6 +74,33 @@ TEST(SegmentErrors, RandomDamageNeverCrashes) {
     // Accepted damage still yields well-formed frames.
     ASSERT_EQ(d->size(), 4u);
     for (const Mesh& m : *d) ASSERT_TRUE(validate_mesh(m).ok());
+  }
+  EXPECT_GT(rejected, 0);
+}
+
+// From 1024 vertices a second thread follows the decoding of each frame
+// (position_predictor.h); a frame cut short must stop it, not leave the
+// decoder waiting for it.
+TEST(SegmentErrors, DamageAboveTheThreadedSizeFailsCleanly) {
+  EncodedSegment e = sample_segment(4, 0.5);
+  auto whole = decode_segment(e.payload.data(), e.payload.size(), 4);
+  ASSERT_TRUE(whole.ok()) << whole.status().message();
+  ASSERT_GE((*whole)[0].vertex_count(), 1024u);
+  for (size_t k = 0; k < 100; ++k) {
+    const size_t n = e.payload.size() * k / 100;
+    ASSERT_FALSE(decode_segment(e.payload.data(), n, 4).ok()) << "accepted a payload cut at byte " << n;
+  }
+  std::mt19937 rng(5);
+  int rejected = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    std::vector<uint8_t> b = e.payload;
+    b[b.size() / 2 + rng() % (b.size() / 2)] ^= static_cast<uint8_t>(1u << (rng() % 8));
+    auto d = decode_segment(b.data(), b.size(), 4);
+    if (d.ok()) {
+      ASSERT_EQ(d->size(), 4u);
+    } else {
+      ++rejected;
+    }
   }
   EXPECT_GT(rejected, 0);
 }
