@@ -107,7 +107,10 @@ void BM_DracoDecode(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_UltronEncode)->Arg(1)->Arg(10)->Arg(30)->Arg(60)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_UltronDecode)->Arg(1)->Arg(10)->Arg(30)->Arg(60)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_DracoDecode)->Arg(30)->Unit(benchmark::kMillisecond);
+// Wall-clock time: the predictor works on two threads, and the rates
+// (frames/s) divide by the measured time, which would otherwise be the
+// calling thread's CPU time alone.
+BENCHMARK(BM_UltronEncode)->Arg(1)->Arg(10)->Arg(30)->Arg(60)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_UltronDecode)->Arg(1)->Arg(10)->Arg(30)->Arg(60)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DracoDecode)->Arg(30)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_MAIN();
