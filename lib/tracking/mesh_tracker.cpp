@@ -132,18 +132,6 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
                             tracking::fit_to_frame(t, s.key, s.fit_key, s.registrar->key_walk(), turned,
                                                    s.vertex_triangle, key_near, landed, fit, &positions));
     s.report.fit_reverted = fitted.reverted;
-    // The fit moves vertices off the frame's surface on purpose: measure
-    // again what the metric takes. A walk from the triangle the vertex
-    // landed on answers where it ends near; a walk's point is on the
-    // surface, so it is never nearer than the closest point and the
-    // distortion never comes out lower than the tree's.
-    tracking::split_on_two_cores(distance.size(), [&](size_t first, size_t last) {
-      for (size_t v = first; v < last; ++v) {
-        if (s.vertex_triangle[v] == UINT32_MAX) continue;
-        const double* p = &positions[3 * v];
-        distance[v] = std::sqrt(tracking::closest_near(t, p, landed[v]).squared_distance);
-      }
-    });
   }
   if (s.options.fit_rounds <= 0 && s.options.pull_rate > 0) {
     ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> surface_now, key_surface());
@@ -168,8 +156,35 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
       distance[v] += std::sqrt(d2);
     }
   }
-  s.report.bad_triangles = tracking::count_bad_triangles(s.key, turned, positions);
-  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> deformed_surface, key_surface());
+  // The deformed key's tree, for the metric's frame-side distances, is
+  // built on one core while the other measures the key side: on
+  // tvm-basketball the tree took 10-18 ms a frame alone, then the re-measure
+  // 2-7 ms on both cores; both together now take 12-20 ms.
+  std::unique_ptr<SurfaceQuery> deformed_surface;
+  Status tree_status;
+  tracking::on_two_cores(
+      [&] {
+        Result<std::unique_ptr<SurfaceQuery>> built = key_surface();
+        if (built.ok())
+          deformed_surface = std::move(built).value();
+        else
+          tree_status = built.status();
+      },
+      [&] {
+        // The fit moves vertices off the frame's surface on purpose: measure
+        // again what the metric takes. A walk from the triangle the vertex
+        // landed on answers where it ends near; a walk's point is on the
+        // surface, so it is never nearer than the closest point and the
+        // distortion never comes out lower than the tree's.
+        if (s.options.fit_rounds > 0) {
+          for (size_t v = 0; v < distance.size(); ++v) {
+            if (s.vertex_triangle[v] == UINT32_MAX) continue;
+            distance[v] = std::sqrt(tracking::closest_near(t, &positions[3 * v], landed[v]).squared_distance);
+          }
+        }
+        s.report.bad_triangles = tracking::count_bad_triangles(s.key, turned, positions);
+      });
+  ULTRON_RETURN_IF_ERROR(tree_status);
   tracking::transfer_attributes(t, &deformed);
 
   // Distortion: ultron eval's symmetric metric on vertex samples: every key
