@@ -263,6 +263,7 @@ void PositionPredictor::follow_frame(uint32_t t) {
   const std::vector<int32_t>& s0 = coded_[t & 1];
   size_t& prepared = done[kSteps - 1];
   while (prepared < n) {
+    if (stop_.load(std::memory_order_relaxed)) return;  // nobody will read the rest
     bool moved = false;
     if (done[0] < n) {
       const size_t coded = done_of(coded_progress_, t);
@@ -278,10 +279,7 @@ void PositionPredictor::follow_frame(uint32_t t) {
       if (prepared % kPublishEvery == kPublishEvery - 1)
         prepared_.store(progress(t + 1, prepared + 1), std::memory_order_release);
     }
-    if (!moved) {
-      if (stop_.load(std::memory_order_relaxed)) return;
-      std::this_thread::yield();
-    }
+    if (!moved) std::this_thread::yield();
   }
   prepared_.store(progress(t + 1, n), std::memory_order_release);
 }

@@ -34,7 +34,7 @@
 // in IEEE binary64 without fused multiply-add and rounded to 1/256 step.
 // The weights are fitted by the encoder for each frame and coordinate.
 //
-// Once a frame is decoded, its states are refined (refine_states): each
+// Once a frame is decoded, its states are refined (refine_vertex): each
 // state's motion is replaced by the affine motion field that best fits its
 // own and all its neighbours' motions (those coded after it too), evaluated
 // at the vertex, and clamped into its cell again. Motion is smooth over the
@@ -169,12 +169,12 @@ class PositionPredictor {
   // were 40% of a decoder's time, a quarter of it on the coding thread (perf
   // of codec_bench on vlasic-samba). All of it now runs on a second thread,
   // vertex by vertex behind the coding of frame t: each step of vertex i
-  // waits only for the step before it to have passed i's last neighbour
-  // (reach_). The coding of frame t+1 then waits, vertex by vertex, for what
-  // it reads. Progress is published as (frame << 32 | vertices) with
-  // release/acquire, every kPublishEvery vertices. The operations and their
-  // order are those of the passes one after the other, so the bits do not
-  // depend on the timing.
+  // waits only until the step before it has passed the last neighbour of
+  // every vertex up to i (reach_). The coding of frame t+1 then waits,
+  // vertex by vertex, for what it reads. Progress is published as
+  // (frame << 32 | vertices) with release/acquire, every kPublishEvery
+  // vertices. The operations and their order are those of the passes one
+  // after the other, so the bits do not depend on the timing.
   void follow_frame(uint32_t t);  // refines frame t (t > 0) and prepares t + 1
   void request_follow(uint32_t t);
   void follow_requests();         // the second thread's loop

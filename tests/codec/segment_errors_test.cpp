@@ -79,28 +79,27 @@ TEST(SegmentErrors, RandomDamageNeverCrashes) {
 }
 
 // From 1024 vertices a second thread follows the decoding of each frame
-// (position_predictor.h); a frame cut short must stop it, not leave the
-// decoder waiting for it.
-TEST(SegmentErrors, DamageAboveTheThreadedSizeFailsCleanly) {
+// (position_predictor.h). Cutting the payload fails in the parser, before
+// any frame: flipped bits in the position stream are what stop a frame
+// part-way (an off-grid value), with the second thread waiting on it
+// (PositionPredictor's own tests stop it directly).
+TEST(SegmentErrors, BitFlipsAboveTheThreadedSizeFailCleanly) {
   EncodedSegment e = sample_segment(4, 0.5);
   auto whole = decode_segment(e.payload.data(), e.payload.size(), 4);
   ASSERT_TRUE(whole.ok()) << whole.status().message();
   ASSERT_GE((*whole)[0].vertex_count(), 1024u);
-  for (size_t k = 0; k < 100; ++k) {
-    const size_t n = e.payload.size() * k / 100;
-    ASSERT_FALSE(decode_segment(e.payload.data(), n, 4).ok()) << "accepted a payload cut at byte " << n;
-  }
   std::mt19937 rng(5);
   int rejected = 0;
   for (int trial = 0; trial < 100; ++trial) {
     std::vector<uint8_t> b = e.payload;
     b[b.size() / 2 + rng() % (b.size() / 2)] ^= static_cast<uint8_t>(1u << (rng() % 8));
     auto d = decode_segment(b.data(), b.size(), 4);
-    if (d.ok()) {
-      ASSERT_EQ(d->size(), 4u);
-    } else {
+    if (!d.ok()) {
       ++rejected;
+      continue;
     }
+    ASSERT_EQ(d->size(), 4u);
+    for (const Mesh& m : *d) ASSERT_TRUE(validate_mesh(m).ok());
   }
   EXPECT_GT(rejected, 0);
 }
