@@ -5,16 +5,33 @@
 #pragma once
 
 #include <cstddef>
+#include <exception>
 #include <thread>
 #include <utility>
 
 namespace ultron::tracking {
 
+// An exception from either piece (a failed allocation) reaches the caller
+// once both are done: a std::thread left joinable, or a throw out of one,
+// would end the process.
 template <class A, class B>
 void on_two_cores(A&& a, B&& b) {
-  std::thread other(std::forward<B>(b));
-  a();
+  std::exception_ptr other_failed;
+  std::thread other([&] {
+    try {
+      b();
+    } catch (...) {
+      other_failed = std::current_exception();
+    }
+  });
+  try {
+    a();
+  } catch (...) {
+    other.join();
+    throw;
+  }
   other.join();
+  if (other_failed) std::rethrow_exception(other_failed);
 }
 
 // body(first, last) over [0, n) in two halves at once; for loops whose
