@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -24,6 +25,8 @@ constexpr int kParams = 6;  // rotation update (3), then translation (3)
 // bytes by -0.2 to +0.3% against every iteration; every 6 with the key side
 // walking too made one more key frame on tvm-thomas.
 constexpr int kGlobalSearchEvery = 3;
+// Key samples per chunk of searches handed to a free core.
+constexpr size_t kKeySearchChunk = 128;
 using Block = BlockCholesky::Block;
 static_assert(BlockCholesky::kSize == kParams);
 
@@ -315,20 +318,28 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
     };
 
     // The closest-point searches of the two directions are independent: one
-    // direction per core, then the rows in a fixed order.
+    // direction per core, then the rows in a fixed order. The key side's
+    // searches (each from its own last answer) go in chunks to whichever
+    // core is free: on tvm-basketball they took 4.6 ms an iteration against
+    // the frame side's 1.9.
     const bool global = it % kGlobalSearchEvery == 0;
+    std::atomic<size_t> next_key_chunk{0};
     auto key_searches = [&] {
-      for (size_t si = 0; si < s.samples.size(); ++si) {
-        const double* x = &deformed[3 * s.samples[si]];
-        if (have_hit[si] && !global) {
-          const SurfaceQuery::Hit walked = target.walk->closest(target.mesh->positions.data(), x, result.hits[si].triangle);
-          if (walked.squared_distance < HUGE_VAL) {
-            result.hits[si] = walked;
-            continue;
+      for (size_t chunk; (chunk = next_key_chunk++) * kKeySearchChunk < s.samples.size();) {
+        const size_t last = std::min(s.samples.size(), (chunk + 1) * kKeySearchChunk);
+        for (size_t si = chunk * kKeySearchChunk; si < last; ++si) {
+          const double* x = &deformed[3 * s.samples[si]];
+          if (have_hit[si] && !global) {
+            const SurfaceQuery::Hit walked =
+                target.walk->closest(target.mesh->positions.data(), x, result.hits[si].triangle);
+            if (walked.squared_distance < HUGE_VAL) {
+              result.hits[si] = walked;
+              continue;
+            }
           }
+          result.hits[si] = have_hit[si] ? target.surface->closest(x, result.hits[si]) : target.surface->closest(x);
+          have_hit[si] = 1;
         }
-        result.hits[si] = have_hit[si] ? target.surface->closest(x, result.hits[si]) : target.surface->closest(x);
-        have_hit[si] = 1;
       }
     };
     bool frame_searched = false;
@@ -348,6 +359,7 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
       std::unique_ptr<FanSearch> key_surface;
       on_two_cores(key_searches, [&] {
         if (frame_side) key_surface = key_tree();
+        key_searches();
       });
       if (frame_side) {
         split_on_two_cores(frame_samples.size(), [&](size_t first, size_t last) {
@@ -357,7 +369,7 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
       }
     } else {
       on_two_cores(key_searches, [&] {
-        if (!frame_side) return;
+        if (!frame_side) return key_searches();
         std::unique_ptr<FanSearch> key_surface;
         for (size_t fi = 0; fi < frame_samples.size(); ++fi) {
           const std::array<double, 3> f = frame_point(fi);
@@ -372,6 +384,7 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
           frame_hits[fi] = key_surface->closest(f.data());
         }
         frame_searched = true;
+        key_searches();
       });
     }
 
