@@ -68,8 +68,8 @@ void MeshTracker::start_segment(const Mesh& key) {
 Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
   Impl& s = *impl_;
   if (!s.registrar) return invalid_argument("tracker has no key frame");
-  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> surface, SurfaceQuery::build(target));
-  const tracking::Target t = tracking::make_target(target, *surface);
+  std::unique_ptr<SurfaceQuery> surface;
+  ULTRON_ASSIGN_OR_RETURN(const tracking::Target t, tracking::build_target(target, &surface));
 
   // Motion prediction: the key's vertices moved on with their last velocity.
   std::vector<double> prior(s.last.size());

@@ -56,10 +56,16 @@ std::vector<uint32_t> strided_used_vertices(const Mesh& m, size_t max) {
 
 }  // namespace
 
-Target make_target(const Mesh& mesh, const SurfaceQuery& surface) {
+namespace {
+
+// Everything of a Target but its surface query.
+Target target_without_surface(const Mesh& mesh) {
   Target t;
   t.mesh = &mesh;
-  t.surface = &surface;
+  auto fans = std::make_shared<VertexFans>(vertex_fans(mesh.triangles, mesh.vertex_count()));
+  t.near_vertices = std::make_shared<const FanSearch>(
+      *fans, mesh.triangles, std::vector<double>(mesh.positions.begin(), mesh.positions.end()));
+  t.fans = std::move(fans);
   t.walk = std::make_shared<const SurfaceWalk>(mesh.triangles, mesh.vertex_count());
   t.diagonal = compute_bounds(mesh).diagonal();
   t.mean_edge_length = tracking::mean_edge_length(mesh.positions, mesh.triangles);
@@ -79,8 +85,32 @@ Target make_target(const Mesh& mesh, const SurfaceQuery& surface) {
   return t;
 }
 
+}  // namespace
+
+Target make_target(const Mesh& mesh, const SurfaceQuery& surface) {
+  Target t = target_without_surface(mesh);
+  t.surface = &surface;
+  return t;
+}
+
+Result<Target> build_target(const Mesh& mesh, std::unique_ptr<SurfaceQuery>* surface) {
+  Target t;
+  Result<std::unique_ptr<SurfaceQuery>> built = invalid_argument("no surface query");
+  on_two_cores([&] { built = SurfaceQuery::build(mesh, false); }, [&] { t = target_without_surface(mesh); });
+  if (!built.ok()) return built.status();
+  *surface = std::move(built).value();
+  t.surface = surface->get();
+  return t;
+}
+
+SurfaceQuery::Hit closest_anywhere(const Target& target, const double p[3]) {
+  if (!target.near_vertices) return target.surface->closest(p);
+  const SurfaceQuery::Hit start = target.near_vertices->closest(p);
+  return start.triangle != UINT32_MAX ? target.surface->closest(p, start) : target.surface->closest(p);
+}
+
 SurfaceQuery::Hit closest_near(const Target& target, const double p[3], uint32_t start, const SurfaceQuery::Hit* hint) {
-  if (start == UINT32_MAX) return target.surface->closest(p);
+  if (start == UINT32_MAX) return closest_anywhere(target, p);
   const double reach = kWalkReach * target.mean_edge_length;
   const SurfaceQuery::Hit walked = target.walk->closest(target.mesh->positions.data(), p, start);
   if (walked.squared_distance <= reach * reach) return walked;
@@ -337,7 +367,7 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
               continue;
             }
           }
-          result.hits[si] = have_hit[si] ? target.surface->closest(x, result.hits[si]) : target.surface->closest(x);
+          result.hits[si] = have_hit[si] ? target.surface->closest(x, result.hits[si]) : closest_anywhere(target, x);
           have_hit[si] = 1;
         }
       }

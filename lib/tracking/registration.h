@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "deformation_graph.h"
+#include "fan_search.h"
 #include "surface_walk.h"
 #include "ultron/metrics.h"
 
@@ -31,17 +32,31 @@ struct RegistrationOptions {
 };
 
 // The target frame, prepared once: its surface query, a walk over its
-// triangles (for searches that start next to their answer) and its normals.
+// triangles (for searches that start next to their answer), a kd-tree over
+// its vertices (a start for the searches that have none) and its normals.
 struct Target {
   const Mesh* mesh = nullptr;
   const SurfaceQuery* surface = nullptr;
   std::shared_ptr<const SurfaceWalk> walk;
+  std::shared_ptr<const VertexFans> fans;
+  std::shared_ptr<const FanSearch> near_vertices;
   std::vector<std::array<double, 3>> triangle_normals;
   std::vector<std::array<double, 3>> vertex_normals;  // area-weighted
   double diagonal = 0;
   double mean_edge_length = 0;  // of its triangles (surface_walk.h: a walk's reach)
 };
 Target make_target(const Mesh& mesh, const SurfaceQuery& surface);
+// The same with the surface query built here, without CGAL's search tree
+// for unhinted queries (near_vertices gives them a start instead): the
+// triangle tree on one core, the rest on the other. On tvm-basketball
+// frames CGAL's search tree took 12 of the query's 26 ms, the kd-tree over
+// the vertices 4-7 ms.
+Result<Target> build_target(const Mesh& mesh, std::unique_ptr<SurfaceQuery>* surface);
+
+// The closest point on the target to p with no start known: the tree's
+// search, started from the best point on the triangles around p's nearest
+// target vertices.
+SurfaceQuery::Hit closest_anywhere(const Target& target, const double p[3]);
 
 // The frame's normal at a closest point: the hit triangle's corner normals
 // blended by the point's barycentric weights. A point on an edge or at a

@@ -267,7 +267,7 @@ void transfer_attributes(const Target& target, Mesh* m) {
   if (!colors && !normals) return;
   for (size_t v = 0; v < m->vertex_count(); ++v) {
     const double q[3] = {m->positions[3 * v], m->positions[3 * v + 1], m->positions[3 * v + 2]};
-    const SurfaceQuery::Hit hit = target.surface->closest(q);
+    const SurfaceQuery::Hit hit = closest_anywhere(target, q);
     const uint32_t* f = &t.triangles[3 * hit.triangle];
     double w[3];
     barycentric(hit.point.data(), &t.positions[3 * f[0]], &t.positions[3 * f[1]], &t.positions[3 * f[2]], w);
