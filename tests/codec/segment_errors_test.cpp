@@ -59,23 +59,35 @@ TEST(SegmentErrors, BadHeaderFields) {
   EXPECT_NE(decode_segment(b.data(), b.size(), 2).status().message().find("grid bits"), std::string::npos);
 }
 
-TEST(SegmentErrors, RandomDamageNeverCrashes) {
-  EncodedSegment e = sample_segment(4);
-  std::mt19937 rng(11);
+// Decodes `trials` copies of the payload, each damaged by damage(trial,
+// bytes): damage that decodes must still give well-formed frames. Returns
+// how many copies were rejected.
+template <class Damage>
+int rejected_copies(const EncodedSegment& e, size_t frames, int trials, Damage&& damage) {
   int rejected = 0;
-  for (int trial = 0; trial < 300; ++trial) {
+  for (int trial = 0; trial < trials; ++trial) {
     std::vector<uint8_t> b = e.payload;
-    for (int k = 0; k < 1 + trial % 4; ++k) b[rng() % b.size()] ^= static_cast<uint8_t>(1u << (rng() % 8));
-    auto d = decode_segment(b.data(), b.size(), 4);
+    damage(trial, b);
+    auto d = decode_segment(b.data(), b.size(), frames);
     if (!d.ok()) {
       ++rejected;
       continue;
     }
-    // Accepted damage still yields well-formed frames.
-    ASSERT_EQ(d->size(), 4u);
-    for (const Mesh& m : *d) ASSERT_TRUE(validate_mesh(m).ok());
+    EXPECT_EQ(d->size(), frames);
+    for (const Mesh& m : *d) EXPECT_TRUE(validate_mesh(m).ok());
   }
-  EXPECT_GT(rejected, 0);
+  return rejected;
+}
+
+TEST(SegmentErrors, RandomDamageNeverCrashes) {
+  EncodedSegment e = sample_segment(4);
+  std::mt19937 rng(11);
+  EXPECT_GT(rejected_copies(e, 4, 300,
+                            [&](int trial, std::vector<uint8_t>& b) {
+                              for (int k = 0; k < 1 + trial % 4; ++k)
+                                b[rng() % b.size()] ^= static_cast<uint8_t>(1u << (rng() % 8));
+                            }),
+            0);
 }
 
 // From 1024 vertices a second thread follows the decoding of each frame
@@ -89,19 +101,11 @@ TEST(SegmentErrors, BitFlipsAboveTheThreadedSizeFailCleanly) {
   ASSERT_TRUE(whole.ok()) << whole.status().message();
   ASSERT_GE((*whole)[0].vertex_count(), 1024u);
   std::mt19937 rng(5);
-  int rejected = 0;
-  for (int trial = 0; trial < 100; ++trial) {
-    std::vector<uint8_t> b = e.payload;
-    b[b.size() / 2 + rng() % (b.size() / 2)] ^= static_cast<uint8_t>(1u << (rng() % 8));
-    auto d = decode_segment(b.data(), b.size(), 4);
-    if (!d.ok()) {
-      ++rejected;
-      continue;
-    }
-    ASSERT_EQ(d->size(), 4u);
-    for (const Mesh& m : *d) ASSERT_TRUE(validate_mesh(m).ok());
-  }
-  EXPECT_GT(rejected, 0);
+  EXPECT_GT(rejected_copies(e, 4, 100,
+                            [&](int, std::vector<uint8_t>& b) {
+                              b[b.size() / 2 + rng() % (b.size() / 2)] ^= static_cast<uint8_t>(1u << (rng() % 8));
+                            }),
+            0);
 }
 
 }  // namespace
