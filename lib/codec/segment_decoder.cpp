@@ -50,13 +50,25 @@ Result<std::vector<Mesh>> decode_segment(const uint8_t* payload, size_t size, ui
   if (key.point_count() != h.key_points || key.triangles.size() != 3 * size_t(h.key_triangles))
     return corrupt("segment payload: key frame counts differ from the header");
 
+  const size_t n = key.point_count();
+  std::vector<Mesh> out(h.frame_count);
+  // A segment of its key frame alone, without normals or colours, has no
+  // stream in coding order: its frame is the key as Draco decoded it, and
+  // building the order was most of its decoding time beside Draco's.
+  if (h.frame_count == 1 && !(h.flags & (kFlagNormals | kFlagColors))) {
+    Mesh& m = out[0];
+    m.positions.resize(3 * n);
+    for (size_t p = 0; p < n; ++p)
+      for (int c = 0; c < 3; ++c) m.positions[3 * p + c] = h.grid.dequantize(key.positions[3 * p + c], c);
+    m.triangles = std::move(key.triangles);
+    m.uvs = std::move(key.uvs);
+    return out;
+  }
   const Traversal tr = make_traversal(key.point_count(), key.triangles);
-  const size_t n = tr.size();
   std::vector<int32_t> frame0(3 * n);
   for (size_t i = 0; i < n; ++i)
     for (int c = 0; c < 3; ++c) frame0[3 * i + c] = key.positions[3 * size_t(tr.order[i]) + c];
   // Each frame's grid values go straight into its mesh, as they are decoded.
-  std::vector<Mesh> out(h.frame_count);
   auto place_positions = [&](uint32_t f, const std::vector<int32_t>& values) {
     std::vector<float>& to = out[f].positions;
     to.resize(3 * n);

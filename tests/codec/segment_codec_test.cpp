@@ -163,6 +163,15 @@ TEST(SegmentCodec, OneFrameSegment) {
   auto d = decode_segment(e->payload.data(), e->payload.size(), 1);
   ASSERT_TRUE(d.ok()) << d.status().message();
   expect_exact_on_grid(frames, *e, *d);
+  // Decoded without a coding order: the same key frame as the first of a
+  // longer segment, which takes the traversal.
+  std::vector<Mesh> twice = {frames[0], frames[0]};
+  auto e2 = encode_segment(pointers(twice), CodecOptions{});
+  ASSERT_TRUE(e2.ok()) << e2.status().message();
+  auto d2 = decode_segment(e2->payload.data(), e2->payload.size(), 2);
+  ASSERT_TRUE(d2.ok()) << d2.status().message();
+  EXPECT_EQ((*d)[0].positions, (*d2)[0].positions);
+  EXPECT_EQ((*d)[0].triangles, (*d2)[0].triangles);
 }
 
 TEST(SegmentCodec, DeterministicBytes) {
@@ -308,6 +317,10 @@ TEST(SegmentCodec, ConstantAttributesAreCodedOnce) {
   auto one = encode_segment(pointers(key_only), CodecOptions{});
   ASSERT_TRUE(one.ok());
   EXPECT_EQ(e->stats.attribute_bytes, one->stats.attribute_bytes);
+  auto d1 = decode_segment(one->payload.data(), one->payload.size(), 1);
+  ASSERT_TRUE(d1.ok()) << d1.status().message();
+  expect_exact_on_grid(key_only, *one, *d1);
+  expect_attributes(key_only, *one, *d1, 8, true);
   auto varying = encode_segment(pointers(attributed_frames(5, true, true)), CodecOptions{});
   ASSERT_TRUE(varying.ok());
   EXPECT_GT(varying->stats.attribute_bytes, e->stats.attribute_bytes);
