@@ -52,35 +52,30 @@ Result<std::vector<Mesh>> decode_segment(const uint8_t* payload, size_t size, ui
 
   const size_t n = key.point_count();
   std::vector<Mesh> out(h.frame_count);
-  // A segment of its key frame alone, without normals or colours, has no
-  // stream in coding order: its frame is the key as Draco decoded it, and
-  // building the order was most of its decoding time beside Draco's.
-  if (h.frame_count == 1 && !(h.flags & (kFlagNormals | kFlagColors))) {
-    Mesh& m = out[0];
-    m.positions.resize(3 * n);
-    for (size_t p = 0; p < n; ++p)
-      for (int c = 0; c < 3; ++c) m.positions[3 * p + c] = h.grid.dequantize(key.positions[3 * p + c], c);
-    m.triangles = std::move(key.triangles);
-    m.uvs = std::move(key.uvs);
-    return out;
-  }
-  const Traversal tr = make_traversal(key.point_count(), key.triangles);
-  std::vector<int32_t> frame0(3 * n);
-  for (size_t i = 0; i < n; ++i)
-    for (int c = 0; c < 3; ++c) frame0[3 * i + c] = key.positions[3 * size_t(tr.order[i]) + c];
-  // Each frame's grid values go straight into its mesh, as they are decoded.
-  auto place_positions = [&](uint32_t f, const std::vector<int32_t>& values) {
-    std::vector<float>& to = out[f].positions;
-    to.resize(3 * n);
-    for (size_t i = 0; i < n; ++i) {
-      const size_t p = tr.order[i];
-      for (int c = 0; c < 3; ++c) to[3 * p + c] = h.grid.dequantize(values[3 * i + c], c);
-    }
-  };
-  place_positions(0, frame0);
-  if (h.frame_count > 1)
+  // Frame 0 is the key as Draco decoded it. The coding order is built only
+  // for the streams kept in it (later frames' positions, normals, colours):
+  // for a key frame alone it was most of the decoding time beside Draco's.
+  out[0].positions.resize(3 * n);
+  for (size_t p = 0; p < n; ++p)
+    for (int c = 0; c < 3; ++c) out[0].positions[3 * p + c] = h.grid.dequantize(key.positions[3 * p + c], c);
+  const bool coded_order = h.frame_count > 1 || (h.flags & (kFlagNormals | kFlagColors));
+  const Traversal tr = coded_order ? make_traversal(n, key.triangles) : Traversal{};
+  if (h.frame_count > 1) {
+    std::vector<int32_t> frame0(3 * n);
+    for (size_t i = 0; i < n; ++i)
+      for (int c = 0; c < 3; ++c) frame0[3 * i + c] = key.positions[3 * size_t(tr.order[i]) + c];
+    // Each frame's grid values go straight into its mesh, as they are decoded.
+    auto place_positions = [&](uint32_t f, const std::vector<int32_t>& values) {
+      std::vector<float>& to = out[f].positions;
+      to.resize(3 * n);
+      for (size_t i = 0; i < n; ++i) {
+        const size_t p = tr.order[i];
+        for (int c = 0; c < 3; ++c) to[3 * p + c] = h.grid.dequantize(values[3 * i + c], c);
+      }
+    };
     ULTRON_RETURN_IF_ERROR(decode_positions(tr, h.frame_count, frame0, h.predictor, h.grid.max_value(), s.positions,
                                             s.positions_size, place_positions));
+  }
   std::vector<std::vector<int32_t>> normals, colors;
   if (h.flags & kFlagNormals) {
     ULTRON_ASSIGN_OR_RETURN(normals, decode_attribute(tr, 3, (1 << h.normal_bits) - 1, h.flags & kFlagNormalsVary,
