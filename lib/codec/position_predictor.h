@@ -325,7 +325,6 @@ bool PositionPredictor::code_frame(const PredictorParams& params, Decide&& decid
       coded_progress_.store(progress(t, i + 1), std::memory_order_release);
   }
   if (commit) {
-    if (n == 0) coded_progress_.store(progress(t, 0), std::memory_order_release);
     residual_prev_.swap(residual_cur_);
     if (!follower_.joinable()) follow_frame(t);
     ++frames_;
