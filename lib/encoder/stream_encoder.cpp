@@ -2,7 +2,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <future>
+
+#include "key_simplification.h"
 
 namespace ultron {
 namespace {
@@ -33,7 +36,10 @@ struct StreamEncoder::Impl {
   // named by the key's frame.
   std::future<Result<std::unique_ptr<SegmentEncoder>>> starting;
   uint64_t starting_frame = 0;
-  Mesh key;
+  Mesh key;  // as coded and tracked
+  // With key_error: which vertices of its frame the key kept, so that later
+  // frames of that connectivity join it.
+  std::optional<KeyReduction> reduction;
   std::vector<int64_t> open_ticks;
   uint64_t open_first_frame = 0;
   int64_t last_ticks = INT64_MIN;
@@ -103,6 +109,8 @@ StreamEncoder::~StreamEncoder() = default;
 Result<std::unique_ptr<StreamEncoder>> StreamEncoder::create(ByteSink& sink, const StreamEncoderOptions& options,
                                                              FrameTracker* tracker) {
   if (options.machine.max_segment_frames < 1) return invalid_argument("--max-segment must be at least 1 frame");
+  if (!(options.key_error >= 0 && options.key_error < 1))
+    return invalid_argument("--key-error is a distance relative to the bounding-box diagonal, at least 0 and below 1");
   std::unique_ptr<StreamEncoder> e(new StreamEncoder());
   Impl& s = *e->impl_;
   s.options = options;
@@ -144,12 +152,18 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   DecisionRecord record;
   record.frame = s.totals.frames;
   std::optional<FrameTracker::Tracked> tracked;
+  Mesh reduced;
+  const Mesh* joining = &frame;  // the frame as it would join with its key's connectivity
   if (s.segment_open()) {
-    facts.same_connectivity = same_connectivity(s.key, frame);
-    facts.compatible = same_attribute_layout(s.key, frame);
+    facts.same_connectivity = s.reduction ? s.reduction->matches(frame) : same_connectivity(s.key, frame);
+    if (facts.same_connectivity && s.reduction) {
+      reduced = s.reduction->reduce(frame, s.key);
+      joining = &reduced;
+    }
+    facts.compatible = same_attribute_layout(s.key, *joining);
     if (facts.same_connectivity) {
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
-      facts.on_grid = s.segment->accepts(frame).ok();
+      facts.on_grid = s.segment->accepts(*joining).ok();
     }
     if (!facts.same_connectivity && facts.compatible && tracking &&
         s.machine.has_room(time_seconds)) {
@@ -164,6 +178,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
     }
   }
   const Decision d = s.machine.on_frame(facts);
+  std::string key_note;  // what simplification did to a new key
   if (d.closes_previous) ULTRON_RETURN_IF_ERROR(s.close_segment());
 
   int64_t ticks = std::llround(time_seconds * s.ticks_per_second);
@@ -173,18 +188,29 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   const std::string where = "frame " + std::to_string(s.totals.frames);
   switch (d.role) {
     case FrameRole::kKey: {
-      s.key = frame;
+      if (s.options.key_error > 0) {
+        SimplifiedKey simplified = simplify_key(frame, s.options.key_error);
+        char note[128];
+        std::snprintf(note, sizeof note, "; simplified to %zu of %zu vertices (error %.3g)", simplified.mesh.vertex_count(),
+                      frame.vertex_count(), simplified.error);
+        key_note = note;
+        s.reduction = KeyReduction{frame.vertex_count(), frame.triangles, std::move(simplified.source_vertices)};
+        s.key = std::move(simplified.mesh);
+      } else {
+        s.key = frame;
+        s.reduction.reset();
+      }
       s.starting_frame = s.totals.frames;
       s.starting = std::async(std::launch::async, [key = s.key, codec = s.options.codec] {
         return SegmentEncoder::start(key, codec);
       });
-      if (s.tracker) s.tracker->start_segment(frame);
+      if (s.tracker) s.tracker->start_segment(s.key);
       ++s.totals.key_frames;
       break;
     }
     case FrameRole::kSameConnectivity:
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
-      ULTRON_RETURN_IF_ERROR(s.segment->add(frame).with_context(where));
+      ULTRON_RETURN_IF_ERROR(s.segment->add(*joining).with_context(where));
       break;
     case FrameRole::kTracked:
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
@@ -199,7 +225,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
 
   record.segment = s.totals.segments;
   record.role = d.role;
-  record.reason = d.reason;
+  record.reason = d.reason + key_note;
   record.milliseconds = milliseconds_since(t0);
   if (s.on_decision) s.on_decision(record);
   if (s.last_time && time_seconds > *s.last_time) s.last_interval = time_seconds - *s.last_time;

@@ -95,6 +95,22 @@ code=$?
 set -e
 [ $code = 2 ] && grep -q "^--fit-rounds: Value 9 not in range 0 to 8" rounds.err || fail "--fit-rounds 9: exit $code, $(cat rounds.err)"
 
+# --key-error: key frames on fewer vertices (the log says how many), smaller,
+# every frame decoded with the key's smaller vertex count.
+"$ultron" encode -i var4 -o simple.ult --tolerance 0.002 --key-error 0.0005 --log-decisions simple.tsv -q
+grep -q $'\tkey\tfirst frame; simplified to [0-9]* of [0-9]* vertices' simple.tsv || fail "--key-error log: $(cat simple.tsv)"
+grep -q $'\ttracked\t' simple.tsv || fail "--key-error tracked nothing: $(cat simple.tsv)"
+[ "$(stat -c %s simple.ult)" -lt "$(stat -c %s track2.ult)" ] || fail "--key-error made nothing smaller"
+"$ultron" decode -i simple.ult -o simple 2> /dev/null
+[ "$(ls simple | wc -l)" = 4 ] || fail "--key-error decoded $(ls simple | wc -l) frames"
+vertices() { grep -a -m1 '^element vertex' "$1" | cut -d' ' -f3; }
+[ "$(vertices simple/frame_00003.ply)" -lt "$(vertices track2/frame_00003.ply)" ] || fail "--key-error kept every vertex"
+set +e
+"$ultron" encode -i var4 -o x.ult --key-error 0.9 2> keyerr.err
+code=$?
+set -e
+[ $code = 2 ] && grep -q "^--key-error" keyerr.err || fail "--key-error 0.9: exit $code, $(cat keyerr.err)"
+
 # Bad input: one line, non-zero exit, what came before is kept.
 cp -r input badin && printf 'ply\nformat ascii 1.0\nelement vertex 1\nend_header\n' > badin/frame_00006.ply
 if "$ultron" encode -i badin -o bad.ult --max-segment 5 -q 2> bad.err; then fail "encode accepted a malformed frame"; fi

@@ -263,6 +263,43 @@ std::vector<Mesh> decode_all(const std::vector<uint8_t>& bytes) {
   return out;
 }
 
+TEST(Tracking, SimplifiedKeysAreTrackedWithinTheTolerance) {
+  // --key-error: the key is coded and tracked on fewer of its vertices; the
+  // tracked frames still meet the tolerance against the real frames, for
+  // fewer bytes than whole keys.
+  const double tolerance = 2e-3;
+  std::vector<Mesh> frames;
+  for (size_t i = 0; i < 4; ++i) frames.push_back(sample(SampleKind::kVarying, i, 0.25));
+  StreamEncoderOptions o;
+  o.machine.tolerance = tolerance;
+  o.key_error = 5e-4;
+  MeshTracker tracker;
+  std::vector<DecisionRecord> log, whole_log;
+  auto bytes = test::encode_logged(frames, o, &tracker, &log);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().message();
+  const std::vector<uint8_t> whole = encode_varying(tolerance, &whole_log);
+  EXPECT_LT(bytes->size(), whole.size());
+  ASSERT_EQ(log.size(), frames.size());
+  EXPECT_NE(log[0].reason.find("simplified to"), std::string::npos) << log[0].reason;
+  const std::vector<Mesh> decoded = decode_all(*bytes);
+  ASSERT_EQ(decoded.size(), frames.size());
+  EXPECT_LT(decoded[0].vertex_count(), weld_coincident_vertices(frames[0]).vertex_count() * 3 / 4);
+  size_t tracked = 0;
+  for (size_t f = 0; f < log.size(); ++f) {
+    if (log[f].role != FrameRole::kTracked) continue;
+    ++tracked;
+    EXPECT_LE(*log[f].distortion, tolerance);
+    EXPECT_EQ(decoded[f].triangles, decoded[f - 1].triangles);
+    // Eval's metric on the decoded frame: the tolerance plus the grid's
+    // rounding (half a step of 10 bits over the box, per coordinate).
+    auto e = measure_frame_error(frames[f], decoded[f]);
+    ASSERT_TRUE(e.ok());
+    const Bounds b = compute_bounds(frames[f]);
+    EXPECT_LT(e->rms, tolerance * b.diagonal() + std::sqrt(3.0) * 0.5 * b.max_extent() / 1023) << f;
+  }
+  EXPECT_GE(tracked, 2u);
+}
+
 TEST(Tracking, TrackedFramesAreCodedAlongTheSurface) {
   // The default codes tracked frames on the surface (a neighbouring grid
   // value where it saves bits and does not move the vertex across the

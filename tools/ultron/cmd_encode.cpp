@@ -32,6 +32,7 @@ struct EncodeOptions {
   std::string log_decisions;
   std::string metadata;
   std::string tolerance;
+  double key_error = 0;
   int fit_rounds = TrackerOptions{}.fit_rounds;
   double tracked_lambda = CodecOptions{}.surface_lambda;
   size_t queue = 4;
@@ -153,6 +154,7 @@ int run_encode(const EncodeOptions& o) {
   if (Status s = parse_max_segment(o.max_segment, fps, &options.machine); !s.ok()) return report(s);
   if (o.fps > 0) options.frame_interval_seconds = 1.0 / o.fps;
   options.metadata_json = o.metadata;
+  options.key_error = o.key_error;
   std::unique_ptr<MeshTracker> tracker;
   if (!o.tolerance.empty()) {
     auto tol = parse_tolerance(o.tolerance);
@@ -244,6 +246,11 @@ void register_encode(CLI::App& root, int& exit_code) {
   c->add_option("--tolerance", o->tolerance,
                 "Track frames of other connectivity: accept the deformed key frame when its error is at most this "
                 "(relative to the bounding-box diagonal, e.g. 0.0005, or a PSNR floor, e.g. 70dB)");
+  c->add_option("--key-error", o->key_error,
+                "Simplify key frames onto their own vertices while the estimated deviation stays within this distance "
+                "(relative to the bounding-box diagonal, e.g. 0.0003; 0: keep them whole)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.5));
   c->add_option("--fit-rounds", o->fit_rounds,
                  "With --tolerance: least-squares fits of each tracked frame to the real one (0: one cheaper pull step)")
       ->capture_default_str()

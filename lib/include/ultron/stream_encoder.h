@@ -19,7 +19,8 @@ namespace ultron {
 class FrameTracker {
  public:
   virtual ~FrameTracker() = default;
-  // A new segment starts with `key` (as given to the encoder).
+  // A new segment starts with `key` (the frame given to the encoder, or its
+  // simplification with StreamEncoderOptions::key_error).
   virtual void start_segment(const Mesh& key) = 0;
   struct Tracked {
     Mesh deformed;       // the key frame's connectivity, moved onto the target
@@ -33,6 +34,11 @@ struct StreamEncoderOptions {
   CodecOptions codec;
   MachineOptions machine;
   std::string metadata_json;  // written as a metadata chunk when not empty
+  // Key frames simplified onto their own vertices while meshoptimizer's error
+  // estimate stays within this distance relative to the bounding-box
+  // diagonal (key_simplification.h); 0 keeps them whole. Frames of a key's
+  // connectivity join its segment on the kept vertices.
+  double key_error = 0;
   // The time between frames when known (--fps). With a seconds bound, a
   // segment is closed as soon as the next frame could not join it, not when
   // that frame arrives; without it the last interval seen is the guess.

@@ -1,0 +1,88 @@
+// Key frames simplified onto their own vertices (lib/encoder/key_simplification.h).
+#include "key_simplification.h"
+
+#include <gtest/gtest.h>
+
+#include "ultron/metrics.h"
+#include "ultron/sample.h"
+
+namespace ultron {
+namespace {
+
+Mesh sample_frame(SampleKind kind, size_t index, double detail) {
+  SampleOptions o;
+  o.kind = kind;
+  o.detail = detail;
+  return make_sample_frame(o, index);
+}
+
+// Attributes that name their vertex, so a kept vertex shows whose they are.
+void add_attributes(Mesh* m) {
+  const size_t n = m->vertex_count();
+  m->color_channels = 3;
+  for (size_t v = 0; v < n; ++v) {
+    m->colors.push_back(uint8_t(v)), m->colors.push_back(uint8_t(v >> 8)), m->colors.push_back(uint8_t(v >> 16));
+    m->uvs.push_back(float(v) / float(n)), m->uvs.push_back(float(n - v) / float(n));
+    m->normals.push_back(0), m->normals.push_back(0), m->normals.push_back(1);
+  }
+}
+
+TEST(KeySimplification, KeepsFewerOfTheFramesOwnVerticesWithinTheBound) {
+  Mesh frame = sample_frame(SampleKind::kVarying, 3, 0.5);
+  add_attributes(&frame);
+  const double bound = 0.001;
+  const SimplifiedKey key = simplify_key(frame, bound);
+  const Mesh& m = key.mesh;
+  ASSERT_TRUE(validate_mesh(m).ok());
+  EXPECT_LT(m.vertex_count(), frame.vertex_count() * 7 / 10);
+  EXPECT_GT(m.triangle_count(), 0u);
+  EXPECT_GT(key.error, 0.0);
+  EXPECT_LE(key.error, bound);
+  ASSERT_EQ(key.source_vertices.size(), m.vertex_count());
+  for (size_t v = 0; v < m.vertex_count(); ++v) {
+    const uint32_t s = key.source_vertices[v];
+    ASSERT_LT(s, frame.vertex_count());
+    if (v > 0) EXPECT_LT(key.source_vertices[v - 1], s);  // frame order
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(m.positions[3 * v + c], frame.positions[3 * s + c]);
+      EXPECT_EQ(m.normals[3 * v + c], frame.normals[3 * s + c]);
+      EXPECT_EQ(m.colors[3 * v + c], frame.colors[3 * s + c]);
+    }
+    EXPECT_EQ(m.uvs[2 * v], frame.uvs[2 * s]);
+    EXPECT_EQ(m.uvs[2 * v + 1], frame.uvs[2 * s + 1]);
+  }
+  // Eval's metric: the simplified surface stays within the bound of the
+  // frame's (RMS; the estimate is meshoptimizer's, so the worst point is
+  // only held to a few times it).
+  auto e = measure_frame_error(frame, m);
+  ASSERT_TRUE(e.ok());
+  const double diagonal = compute_bounds(frame).diagonal();
+  EXPECT_LT(e->rms, bound * diagonal);
+  EXPECT_LT(e->hausdorff, 4 * bound * diagonal);
+}
+
+TEST(KeySimplification, NoBoundKeepsTheFrameWhole) {
+  const Mesh frame = sample_frame(SampleKind::kConstant, 0, 0.2);
+  const SimplifiedKey key = simplify_key(frame, 0);
+  EXPECT_EQ(key.mesh.positions, frame.positions);
+  EXPECT_EQ(key.mesh.triangles, frame.triangles);
+  ASSERT_EQ(key.source_vertices.size(), frame.vertex_count());
+  for (uint32_t v = 0; v < key.source_vertices.size(); ++v) EXPECT_EQ(key.source_vertices[v], v);
+}
+
+TEST(KeySimplification, LaterFramesOfTheConnectivityReduceToTheKeysVertices) {
+  const Mesh frame0 = sample_frame(SampleKind::kConstant, 0, 0.3), frame5 = sample_frame(SampleKind::kConstant, 5, 0.3);
+  const SimplifiedKey key = simplify_key(frame0, 0.002);
+  ASSERT_LT(key.mesh.vertex_count(), frame0.vertex_count());
+  const KeyReduction r{frame0.vertex_count(), frame0.triangles, key.source_vertices};
+  ASSERT_TRUE(r.matches(frame5));
+  EXPECT_FALSE(r.matches(key.mesh));
+  EXPECT_FALSE(r.matches(sample_frame(SampleKind::kVarying, 5, 0.3)));
+  const Mesh reduced = r.reduce(frame5, key.mesh);
+  EXPECT_TRUE(same_connectivity(reduced, key.mesh));
+  for (size_t v = 0; v < reduced.vertex_count(); ++v)
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(reduced.positions[3 * v + c], frame5.positions[3 * key.source_vertices[v] + c]);
+}
+
+}  // namespace
+}  // namespace ultron
