@@ -76,7 +76,7 @@ void BM_NearbyClosestPoint(benchmark::State& state) {
 // Frame 0's deformation graph and registration with the tracker's defaults.
 tracking::DeformationGraph key_graph() {
   const Mesh& key = frames()[0];
-  return tracking::build_deformation_graph(key, tracking::graph_nodes_for(key, TrackerOptions{}));
+  return tracking::build_deformation_graph(key, tracking::graph_nodes_for(key.vertex_count(), TrackerOptions{}));
 }
 
 tracking::RegistrationOptions registration_defaults() {

@@ -204,7 +204,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
       s.starting = std::async(std::launch::async, [key = s.key, codec = s.options.codec] {
         return SegmentEncoder::start(key, codec);
       });
-      if (s.tracker) s.tracker->start_segment(s.key);
+      if (s.tracker) s.tracker->start_segment(s.key, frame.vertex_count());
       ++s.totals.key_frames;
       break;
     }

@@ -15,8 +15,8 @@ double dist(const float* a, const float* b) {
 
 }  // namespace
 
-size_t graph_nodes_for(const Mesh& key, const TrackerOptions& options) {
-  return std::clamp(key.vertex_count() / std::max<size_t>(1, options.vertices_per_node), options.min_nodes,
+size_t graph_nodes_for(size_t frame_vertices, const TrackerOptions& options) {
+  return std::clamp(frame_vertices / std::max<size_t>(1, options.vertices_per_node), options.min_nodes,
                     options.max_nodes);
 }
 

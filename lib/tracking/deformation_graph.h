@@ -36,9 +36,10 @@ struct NodeTransform {
 // first along edges, node neighbours are regions that touch, and vertex
 // weights use the nearest nodes among its region and the regions around it.
 DeformationGraph build_deformation_graph(const Mesh& key, size_t target_nodes);
-// The target_nodes the tracker asks for a key: one node per
-// options.vertices_per_node vertices, within [min_nodes, max_nodes].
-size_t graph_nodes_for(const Mesh& key, const TrackerOptions& options);
+// The target_nodes the tracker asks for a key made from a frame of
+// `frame_vertices` vertices: one node per options.vertices_per_node of them,
+// within [min_nodes, max_nodes].
+size_t graph_nodes_for(size_t frame_vertices, const TrackerOptions& options);
 
 // Each key triangle's area normal turned by the rotations of the nodes
 // nearest its corners: where the triangle faces if it turns with its

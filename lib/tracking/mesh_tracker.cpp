@@ -37,10 +37,10 @@ MeshTracker::MeshTracker(TrackerOptions options) : impl_(std::make_unique<Impl>(
 MeshTracker::~MeshTracker() = default;
 const TrackingReport& MeshTracker::last_report() const { return impl_->report; }
 
-void MeshTracker::start_segment(const Mesh& key) {
+void MeshTracker::start_segment(const Mesh& key, size_t frame_vertices) {
   Impl& s = *impl_;
   s.key = key;
-  s.graph = tracking::build_deformation_graph(s.key, tracking::graph_nodes_for(s.key, s.options));
+  s.graph = tracking::build_deformation_graph(s.key, tracking::graph_nodes_for(frame_vertices, s.options));
   tracking::RegistrationOptions ro;
   ro.iterations = s.options.iterations;
   ro.max_samples = s.options.max_samples;

@@ -393,7 +393,19 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
       });
       if (frame_side) {
         split_on_two_cores(frame_samples.size(), [&](size_t first, size_t last) {
-          for (size_t fi = first; fi < last; ++fi) frame_hits[fi] = key_surface->closest(frame_point(fi).data());
+          for (size_t fi = first; fi < last; ++fi) {
+            // The fans of the nearest key vertices miss the closest
+            // triangle where triangles are large against the gap to
+            // another part: tvm-collision's two balls with a simplified key
+            // (--key-error 0.0001) registered to 0.0024 of the diagonal
+            // instead of 0.00005. A walk from the fans' answer goes on
+            // downhill to it.
+            const std::array<double, 3> f = frame_point(fi);
+            frame_hits[fi] = key_surface->closest(f.data());
+            if (frame_hits[fi].triangle == UINT32_MAX) continue;
+            const SurfaceQuery::Hit walked = s.walk.closest(deformed.data(), f.data(), frame_hits[fi].triangle);
+            if (walked.squared_distance < frame_hits[fi].squared_distance) frame_hits[fi] = walked;
+          }
         });
         frame_searched = true;
       }

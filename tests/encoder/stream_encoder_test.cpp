@@ -114,7 +114,9 @@ TEST(StreamEncoder, SimplifiedKeysTakeTheFramesOfTheirConnectivity) {
   ASSERT_EQ(log.size(), frames.size());
   for (size_t i = 0; i < log.size(); ++i) {
     EXPECT_EQ(log[i].role, i % 6 == 0 ? FrameRole::kKey : FrameRole::kSameConnectivity) << i;
-    if (i % 6 == 0) EXPECT_NE(log[i].reason.find("simplified to"), std::string::npos) << log[i].reason;
+    if (i % 6 == 0) {
+      EXPECT_NE(log[i].reason.find("simplified to"), std::string::npos) << log[i].reason;
+    }
   }
   EXPECT_LT(sink.bytes.size(), encode_all(frames, 6).size());
   const std::vector<DecodedFrame> decoded = stream_decode(sink.bytes, 1 << 16);

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "encoder/encode_logged.h"
+#include "key_simplification.h"
 #include "ultron/decoder.h"
 #include "ultron/frame_source.h"
 #include "ultron/metrics.h"
@@ -141,6 +142,27 @@ TEST(Tracking, FramePairsFollowTheSwingingSkirtOfVlasicSamba) {
   // find more of the hem themselves).
   EXPECT_LT(distortion[1], 0.92 * distortion[0]) << "without " << distortion[0] << ", with " << distortion[1];
   EXPECT_LT(distortion[1], 0.00025);
+}
+
+TEST(Tracking, SimplifiedKeyOfTwoBallsIsRegistered) {
+  // tvm-collision frame 0 to 1 (merged) with the key simplified as
+  // --key-error 0.0001 does: its triangles are large against the gap
+  // between the two balls, and the frame's points searched on the key
+  // through the fans of its nearest vertices landed on the wrong triangles.
+  // Measured before the walk that follows those searches: registration RMS
+  // 0.0024 of the diagonal (the whole key, 0.00004); after, 0.00005.
+  std::vector<Mesh> meshes;
+  if (!shared_frames("tvm-collision", {0, 1}, &meshes)) GTEST_SKIP() << "no " << ULTRON_SHARED_DATA;
+  for (Mesh& m : meshes) m = weld_coincident_vertices(m);
+  const SimplifiedKey key = simplify_key(meshes[0], 1e-4);
+  ASSERT_LT(key.mesh.vertex_count(), meshes[0].vertex_count() * 2 / 3);
+  MeshTracker tracker;
+  tracker.start_segment(key.mesh, meshes[0].vertex_count());
+  auto t = tracker.track(meshes[1]);
+  ASSERT_TRUE(t.ok()) << t.status().message();
+  const double diagonal = compute_bounds(meshes[1]).diagonal();
+  EXPECT_LT(tracker.last_report().registration_rms, 2e-4 * diagonal);
+  EXPECT_LT(t->distortion, 1.5e-4);
 }
 
 TEST(Tracking, FlapsTheFrameLacksAreLaidOntoItWithinTheFoldBudget) {

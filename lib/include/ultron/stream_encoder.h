@@ -20,8 +20,9 @@ class FrameTracker {
  public:
   virtual ~FrameTracker() = default;
   // A new segment starts with `key` (the frame given to the encoder, or its
-  // simplification with StreamEncoderOptions::key_error).
-  virtual void start_segment(const Mesh& key) = 0;
+  // simplification with StreamEncoderOptions::key_error); `frame_vertices`
+  // is the vertex count of that frame, the key's own when it is whole.
+  virtual void start_segment(const Mesh& key, size_t frame_vertices) = 0;
   struct Tracked {
     Mesh deformed;       // the key frame's connectivity, moved onto the target
     double distortion;   // in the units of MachineOptions::tolerance

@@ -82,7 +82,14 @@ class MeshTracker : public FrameTracker {
  public:
   explicit MeshTracker(TrackerOptions options = {});
   ~MeshTracker() override;
-  void start_segment(const Mesh& key) override;
+  // The deformation graph has as many nodes as `frame_vertices` would give
+  // (TrackerOptions::vertices_per_node): a simplified key moves with the
+  // freedom of the frame it came from. Against a node per 50 of the
+  // simplified key's own vertices, at --tolerance 0.0003 --key-error 0.0002:
+  // tvm-collision 30 key frames instead of 32, vlasic-samba-remeshed 8
+  // instead of 11, the other four within 0.6% of the bytes.
+  void start_segment(const Mesh& key, size_t frame_vertices) override;
+  void start_segment(const Mesh& key) { start_segment(key, key.vertex_count()); }
   Result<Tracked> track(const Mesh& target) override;
   const TrackingReport& last_report() const;
 
