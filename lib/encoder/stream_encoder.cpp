@@ -178,7 +178,6 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
     }
   }
   const Decision d = s.machine.on_frame(facts);
-  std::string key_note;  // what simplification did to a new key
   if (d.closes_previous) ULTRON_RETURN_IF_ERROR(s.close_segment());
 
   int64_t ticks = std::llround(time_seconds * s.ticks_per_second);
@@ -186,6 +185,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   s.last_ticks = ticks;
   // Each frame is coded now: closing the segment later only flushes it.
   const std::string where = "frame " + std::to_string(s.totals.frames);
+  std::string key_note;  // what simplification did to a new key
   switch (d.role) {
     case FrameRole::kKey: {
       if (s.options.key_error > 0) {
