@@ -3,8 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include "ultron/container.h"
+#include "ultron/decoder.h"
 #include "ultron/metrics.h"
 #include "ultron/sample.h"
+#include "ultron/stream_encoder.h"
 
 namespace ultron {
 namespace {
@@ -59,6 +62,48 @@ TEST(KeySimplification, KeepsFewerOfTheFramesOwnVerticesWithinTheBound) {
   const double diagonal = compute_bounds(frame).diagonal();
   EXPECT_LT(e->rms, bound * diagonal);
   EXPECT_LT(e->hausdorff, 4 * bound * diagonal);
+}
+
+TEST(KeySimplification, CapturesOddsAndEndsStayValidAndEncode) {
+  // What captures carry: coincident copies of vertices, triangles with a
+  // repeated corner, a zero-area sliver, a vertex no triangle uses, a stray
+  // triangle far from the rest. The key stays a valid mesh of the frame's
+  // own vertices, and a stream of it decodes.
+  Mesh frame = sample_frame(SampleKind::kVarying, 1, 0.3);
+  const uint32_t n = static_cast<uint32_t>(frame.vertex_count());
+  for (uint32_t v = 0; v < 3; ++v)
+    for (int c = 0; c < 3; ++c) frame.positions.push_back(frame.positions[3 * v + c]);  // copies n..n+2
+  frame.triangles.insert(frame.triangles.end(), {n, n + 1, n + 2, 0, 0, 1, 0, 1, 1});
+  for (float x : {0.f, 1.f, 2.f}) frame.positions.insert(frame.positions.end(), {x, 0.f, 50.f});  // collinear
+  frame.triangles.insert(frame.triangles.end(), {n + 3, n + 4, n + 5});
+  frame.positions.insert(frame.positions.end(), {7.f, 7.f, 7.f});  // unused
+  for (float x : {0.f, 1.f}) frame.positions.insert(frame.positions.end(), {x, 60.f, 0.f});
+  frame.positions.insert(frame.positions.end(), {0.f, 61.f, 0.f});
+  frame.triangles.insert(frame.triangles.end(), {n + 7, n + 8, n + 9});
+  ASSERT_TRUE(validate_mesh(frame).ok());
+  const SimplifiedKey key = simplify_key(frame, 0.002);
+  ASSERT_TRUE(validate_mesh(key.mesh).ok());
+  EXPECT_LT(key.mesh.vertex_count(), frame.vertex_count());
+  for (uint32_t s : key.source_vertices) EXPECT_NE(s, n + 6);  // the unused vertex goes
+  MemoryByteSink sink;
+  StreamEncoderOptions o;
+  o.key_error = 0.002;
+  auto enc = StreamEncoder::create(sink, o);
+  ASSERT_TRUE(enc.ok());
+  ASSERT_TRUE((*enc)->add_frame(frame, 0).ok());
+  ASSERT_TRUE((*enc)->add_frame(frame, 1 / 30.0).ok());
+  ASSERT_TRUE((*enc)->finish().ok());
+  StreamingDecoder d;
+  ASSERT_TRUE(d.feed(sink.bytes.data(), sink.bytes.size()).ok());
+  ASSERT_TRUE(d.finish().ok());
+  size_t frames = 0;
+  while (auto f = d.next_frame()) {
+    ++frames;
+    EXPECT_TRUE(validate_mesh(f->mesh).ok());
+    EXPECT_LE(f->mesh.vertex_count(), key.mesh.vertex_count() + 3);  // Draco may split a corner or two
+  }
+  EXPECT_EQ(frames, 2u);
+  EXPECT_TRUE(d.take_problems().empty());
 }
 
 TEST(KeySimplification, NoBoundKeepsTheFrameWhole) {
