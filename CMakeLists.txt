@@ -13,7 +13,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-option(ULTRON_ENCODER "Build the encoder side (needs CGAL and Eigen)" ON)
+option(ULTRON_ENCODER "Build the encoder side (needs CGAL, Eigen and meshoptimizer)" ON)
 option(ULTRON_TESTS "Build the test suite" ON)
 option(ULTRON_BENCH "Build the benchmarks" ON)
 option(ULTRON_SERVER "Build ultron-server" ON)

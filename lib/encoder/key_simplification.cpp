@@ -9,14 +9,29 @@ namespace {
 
 static_assert(std::is_same_v<uint32_t, unsigned int>, "meshoptimizer takes unsigned int indices");
 
-Mesh gather_vertices(const Mesh& frame, const std::vector<uint32_t>& kept) {
-  Mesh out;
-  out.positions = gather_vertex_values(frame.positions, 3, kept);
-  if (frame.has_normals()) out.normals = gather_vertex_values(frame.normals, 3, kept);
-  if (frame.has_uvs()) out.uvs = gather_vertex_values(frame.uvs, 2, kept);
-  out.color_channels = frame.color_channels;
-  if (frame.has_colors()) out.colors = gather_vertex_values(frame.colors, frame.color_channels, kept);
-  return out;
+uint32_t find_root(std::vector<uint32_t>& parent, uint32_t v) {
+  while (parent[v] != v) v = parent[v] = parent[parent[v]];
+  return v;
+}
+
+// meshoptimizer's error is one-sided: a collapse is priced by the distance
+// of the new surface from the old triangles' planes, so a small separate
+// piece (a ball, a stray blob) can collapse to nothing within the bound
+// while its frame points end up far from every remaining triangle. A piece
+// of the frame left with no triangle gets its own triangles back.
+void restore_vanished_pieces(const Mesh& frame, std::vector<uint32_t>* kept_triangles) {
+  const std::vector<uint32_t>& all = frame.triangles;
+  std::vector<uint32_t> parent(frame.vertex_count());
+  for (uint32_t v = 0; v < parent.size(); ++v) parent[v] = v;
+  for (size_t t = 0; t < all.size(); t += 3)
+    for (int k = 1; k < 3; ++k) {
+      const uint32_t a = find_root(parent, all[t]), b = find_root(parent, all[t + k]);
+      if (a != b) parent[b] = a;
+    }
+  std::vector<char> piece_kept(parent.size(), 0);
+  for (uint32_t v : *kept_triangles) piece_kept[find_root(parent, v)] = 1;
+  for (size_t t = 0; t < all.size(); t += 3)
+    if (!piece_kept[find_root(parent, all[t])]) kept_triangles->insert(kept_triangles->end(), &all[t], &all[t] + 3);
 }
 
 }  // namespace
@@ -43,6 +58,7 @@ SimplifiedKey simplify_key(const Mesh& frame, double max_error) {
     return out;
   }
   triangles.resize(count);
+  restore_vanished_pieces(frame, &triangles);
   // The kept vertices in their frame order: the key stays a subset of the
   // frame, in the same order, whatever order the collapses took.
   std::vector<char> used(n, 0);

@@ -22,11 +22,13 @@ struct SimplifiedKey {
 // Collapses edges of `frame` onto its own vertices (meshoptimizer's
 // simplifier) while the estimated deviation stays within max_error times the
 // bounding-box diagonal. Kept vertices keep their position and attributes bit
-// for bit. A frame that would keep no triangle is returned whole.
+// for bit. A separate piece of the frame that would keep no triangle keeps
+// all of its own; a frame that would keep none is returned whole.
 SimplifiedKey simplify_key(const Mesh& frame, double max_error);
 
 // What a simplified key needs to take in later frames of the connectivity it
-// was made from: they join its segment reduced to its vertices.
+// was made from: reduced to its vertices, they are measured against
+// themselves like tracked frames (FrameTracker::measure).
 struct KeyReduction {
   size_t source_vertex_count = 0;
   std::vector<uint32_t> source_triangles;

@@ -38,7 +38,7 @@ struct StreamEncoder::Impl {
   uint64_t starting_frame = 0;
   Mesh key;  // as coded and tracked
   // With key_error: which vertices of its frame the key kept, so that later
-  // frames of that connectivity join it.
+  // frames of that connectivity are measured on them.
   std::optional<KeyReduction> reduction;
   std::vector<int64_t> open_ticks;
   uint64_t open_first_frame = 0;
@@ -109,8 +109,13 @@ StreamEncoder::~StreamEncoder() = default;
 Result<std::unique_ptr<StreamEncoder>> StreamEncoder::create(ByteSink& sink, const StreamEncoderOptions& options,
                                                              FrameTracker* tracker) {
   if (options.machine.max_segment_frames < 1) return invalid_argument("--max-segment must be at least 1 frame");
-  if (!(options.key_error >= 0 && options.key_error < 1))
-    return invalid_argument("--key-error is a distance relative to the bounding-box diagonal, at least 0 and below 1");
+  if (!(options.key_error >= 0 && options.key_error <= kMaxKeyError)) {
+    char limit[32];
+    std::snprintf(limit, sizeof limit, "%g", kMaxKeyError);
+    return invalid_argument(std::string("--key-error is a distance relative to the bounding-box diagonal, from 0 to ") + limit);
+  }
+  if (options.key_error > 0 && !(tracker && options.machine.tolerance))
+    return invalid_argument("--key-error needs --tolerance: frames are held to it against the simplified key");
   std::unique_ptr<StreamEncoder> e(new StreamEncoder());
   Impl& s = *e->impl_;
   s.options = options;
@@ -152,22 +157,20 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   DecisionRecord record;
   record.frame = s.totals.frames;
   std::optional<FrameTracker::Tracked> tracked;
-  Mesh reduced;
-  const Mesh* joining = &frame;  // the frame as it would join with its key's connectivity
   if (s.segment_open()) {
-    facts.same_connectivity = s.reduction ? s.reduction->matches(frame) : same_connectivity(s.key, frame);
-    if (facts.same_connectivity && s.reduction) {
-      reduced = s.reduction->reduce(frame, s.key);
-      joining = &reduced;
-    }
-    facts.compatible = same_attribute_layout(s.key, *joining);
+    // A frame of the connectivity a simplified key came from is the key's
+    // vertices already, but not its surface: measured, not registered.
+    std::optional<Mesh> known;
+    if (s.reduction && s.reduction->matches(frame)) known = s.reduction->reduce(frame, s.key);
+    facts.same_connectivity = !s.reduction && same_connectivity(s.key, frame);
+    facts.compatible = same_attribute_layout(s.key, known ? *known : frame);
     if (facts.same_connectivity) {
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
-      facts.on_grid = s.segment->accepts(*joining).ok();
+      facts.on_grid = s.segment->accepts(frame).ok();
     }
     if (!facts.same_connectivity && facts.compatible && tracking &&
         s.machine.has_room(time_seconds)) {
-      auto t = s.tracker->track(frame);
+      auto t = known ? s.tracker->measure(frame, std::move(*known)) : s.tracker->track(frame);
       if (!t.ok()) return t.status().with_context("frame " + std::to_string(s.totals.frames) + ": tracking");
       facts.distortion = t->distortion;
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
@@ -210,7 +213,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
     }
     case FrameRole::kSameConnectivity:
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
-      ULTRON_RETURN_IF_ERROR(s.segment->add(*joining).with_context(where));
+      ULTRON_RETURN_IF_ERROR(s.segment->add(frame).with_context(where));
       break;
     case FrameRole::kTracked:
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());

@@ -65,6 +65,16 @@ Bounds compute_bounds(const Mesh& mesh) {
   return b;
 }
 
+Mesh gather_vertices(const Mesh& mesh, const std::vector<uint32_t>& which) {
+  Mesh out;
+  out.color_channels = mesh.color_channels;
+  out.positions = gather_vertex_values(mesh.positions, 3, which);
+  if (mesh.has_normals()) out.normals = gather_vertex_values(mesh.normals, 3, which);
+  if (mesh.has_uvs()) out.uvs = gather_vertex_values(mesh.uvs, 2, which);
+  out.colors = gather_vertex_values(mesh.colors, mesh.color_channels, which);
+  return out;
+}
+
 bool same_attribute_layout(const Mesh& a, const Mesh& b) {
   return a.has_normals() == b.has_normals() && a.color_channels == b.color_channels && a.uvs == b.uvs;
 }

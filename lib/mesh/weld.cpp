@@ -57,12 +57,7 @@ Mesh weld_coincident_vertices(const Mesh& mesh) {
     else index[v] = index[first[v]];
   }
 
-  Mesh out;
-  out.color_channels = mesh.color_channels;
-  out.positions = gather_vertex_values(mesh.positions, 3, kept);
-  if (mesh.has_normals()) out.normals = gather_vertex_values(mesh.normals, 3, kept);
-  if (mesh.has_uvs()) out.uvs = gather_vertex_values(mesh.uvs, 2, kept);
-  out.colors = gather_vertex_values(mesh.colors, mesh.color_channels, kept);
+  Mesh out = gather_vertices(mesh, kept);
   out.triangles.reserve(mesh.triangles.size());
   for (size_t t = 0; t < mesh.triangles.size(); t += 3) {
     const uint32_t a = index[mesh.triangles[t]], b = index[mesh.triangles[t + 1]], c = index[mesh.triangles[t + 2]];

@@ -6,8 +6,9 @@
 // The answer can miss a closer triangle that none of those vertices uses:
 // with 3 vertices, 6 of 2061 frame vertices (tvm-basketball frame 1 against
 // frame 0) got a farther point than the tree's, and the RMS distance was
-// 0.4% higher. Registration walks on from the answer (on a simplified key
-// the misses were many and far); the metric keeps its exact tree.
+// 0.4% higher. Registration's global iterations walk on from the answer (on
+// a simplified key the misses were many and far); the metric keeps its
+// exact tree.
 #pragma once
 
 #include <cstdint>

@@ -31,7 +31,64 @@ struct MeshTracker::Impl {
   // of the key's): the fit spends it, and one more refuses the frame.
   size_t bad_triangle_budget = 0;
   TrackingReport report;
+
+  // ultron eval's symmetric metric on vertex samples: every key vertex to
+  // the frame (`distance`), a strided subset of the frame's vertices to the
+  // key at `positions` (its surface: `key_surface`, searches started from
+  // `key_near`). Fills the report's distances; returns the RMS over the
+  // frame's diagonal.
+  double measure_distortion(const tracking::Target& t, const SurfaceQuery& key_surface,
+                            const std::vector<double>& positions, const std::vector<double>& distance,
+                            const std::vector<uint32_t>& key_near) {
+    double forward = 0;
+    size_t forward_n = 0;
+    for (size_t v = 0; v < distance.size(); ++v) {
+      if (vertex_triangle[v] == UINT32_MAX) continue;  // on no face
+      forward += distance[v] * distance[v];
+      ++forward_n;
+    }
+    const Mesh& target = *t.mesh;
+    const size_t stride = std::max<size_t>(1, target.vertex_count() / std::max<size_t>(1, options.max_metric_samples));
+    const double backward_mse = tracking::frame_to_key(target, key_surface, positions, key.triangles, key_near,
+                                                       vertex_triangle, stride, nullptr, nullptr);
+    const double forward_mse = forward_n ? forward / double(forward_n) : 0.0;
+    const double mse = std::max(forward_mse, backward_mse);
+    report.rms = std::sqrt(mse);
+    report.to_frame_rms = std::sqrt(forward_mse);
+    report.from_frame_rms = std::sqrt(backward_mse);
+    report.psnr_db = mse > 0 ? 10 * std::log10(t.diagonal * t.diagonal / mse) : std::numeric_limits<double>::infinity();
+    return report.rms / std::max(t.diagonal, 1e-30);
+  }
+
+  // The key's vertices in an accepted frame: the next frames' motion prior.
+  void follow(std::vector<double> positions) {
+    before_last = std::move(last);
+    last = std::move(positions);
+    ++frames_tracked;
+  }
 };
+
+namespace {
+
+// Per frame vertex, a key vertex that landed on a frame triangle around it
+// (UINT32_MAX where none did): searches from the frame side start there, so
+// the deformed key's trees need no search tree of their own.
+std::vector<uint32_t> key_vertices_near(const Mesh& target, const std::vector<uint32_t>& landed) {
+  std::vector<uint32_t> key_on_triangle(target.triangle_count(), UINT32_MAX);
+  for (uint32_t v = 0; v < landed.size(); ++v)
+    if (landed[v] != UINT32_MAX && key_on_triangle[landed[v]] == UINT32_MAX) key_on_triangle[landed[v]] = v;
+  std::vector<uint32_t> key_near(target.vertex_count(), UINT32_MAX);
+  for (size_t tri = 0; tri < target.triangle_count(); ++tri) {
+    if (key_on_triangle[tri] == UINT32_MAX) continue;
+    for (int k = 0; k < 3; ++k) {
+      uint32_t& slot = key_near[target.triangles[3 * tri + k]];
+      if (slot == UINT32_MAX) slot = key_on_triangle[tri];
+    }
+  }
+  return key_near;
+}
+
+}  // namespace
 
 MeshTracker::MeshTracker(TrackerOptions options) : impl_(std::make_unique<Impl>()) { impl_->options = options; }
 MeshTracker::~MeshTracker() = default;
@@ -84,6 +141,7 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
   Mesh deformed = s.key;
   std::vector<double> positions = reg.positions;
   s.report = TrackingReport{};
+  s.report.graph_nodes = s.graph.size();
   s.report.registration_rms = reg.data_rms;
   // Every vertex starts its projection search from the closest point of the
   // nearest registration sample on the mesh: a few edges away, so the search
@@ -98,20 +156,7 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
   const double reach = s.options.project ? s.graph.spacing : 0.0;
   s.report.projected = tracking::project_onto(t, s.key.triangles, reach, hints, &positions, &distance, &landed).projected;
 
-  // Searches from the frame side start at a key vertex that landed on a
-  // frame triangle around the frame vertex: the deformed key's trees need no
-  // search tree of their own.
-  std::vector<uint32_t> key_on_triangle(target.triangle_count(), UINT32_MAX);
-  for (uint32_t v = 0; v < landed.size(); ++v)
-    if (landed[v] != UINT32_MAX && key_on_triangle[landed[v]] == UINT32_MAX) key_on_triangle[landed[v]] = v;
-  std::vector<uint32_t> key_near(target.vertex_count(), UINT32_MAX);
-  for (size_t tri = 0; tri < target.triangle_count(); ++tri) {
-    if (key_on_triangle[tri] == UINT32_MAX) continue;
-    for (int k = 0; k < 3; ++k) {
-      uint32_t& slot = key_near[target.triangles[3 * tri + k]];
-      if (slot == UINT32_MAX) slot = key_on_triangle[tri];
-    }
-  }
+  const std::vector<uint32_t> key_near = key_vertices_near(target, landed);
   auto key_surface = [&]() {
     for (size_t i = 0; i < positions.size(); ++i) deformed.positions[i] = static_cast<float>(positions[i]);
     return SurfaceQuery::build(deformed, false);
@@ -187,32 +232,49 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
   ULTRON_RETURN_IF_ERROR(tree_status);
   tracking::transfer_attributes(t, &deformed);
 
-  // Distortion: ultron eval's symmetric metric on vertex samples: every key
-  // vertex to the frame, a strided subset of the frame's vertices to the key.
   const bool ill_behaved = s.report.bad_triangles > s.bad_triangle_budget;
-  double forward = 0;
-  size_t forward_n = 0;
-  for (size_t v = 0; v < distance.size(); ++v) {
-    if (s.vertex_triangle[v] == UINT32_MAX) continue;  // on no face
-    forward += distance[v] * distance[v];
-    ++forward_n;
-  }
-  const size_t stride = std::max<size_t>(1, target.vertex_count() / std::max<size_t>(1, s.options.max_metric_samples));
-  const double backward_mse = tracking::frame_to_key(target, *deformed_surface, positions, s.key.triangles, key_near,
-                                                     s.vertex_triangle, stride, nullptr, nullptr);
-  const double forward_mse = forward_n ? forward / double(forward_n) : 0.0;
-  const double mse = std::max(forward_mse, backward_mse);
-  s.report.rms = std::sqrt(mse);
-  s.report.to_frame_rms = std::sqrt(forward_mse);
-  s.report.from_frame_rms = std::sqrt(backward_mse);
-  s.report.psnr_db =
-      mse > 0 ? 10 * std::log10(t.diagonal * t.diagonal / mse) : std::numeric_limits<double>::infinity();
-  out.distortion = ill_behaved ? std::numeric_limits<double>::infinity() : s.report.rms / std::max(t.diagonal, 1e-30);
-
-  s.before_last = s.last;
-  s.last = positions;
-  ++s.frames_tracked;
+  const double distortion = s.measure_distortion(t, *deformed_surface, positions, distance, key_near);
+  out.distortion = ill_behaved ? std::numeric_limits<double>::infinity() : distortion;
+  s.follow(std::move(positions));
   out.deformed = std::move(deformed);
+  return out;
+}
+
+Result<FrameTracker::Tracked> MeshTracker::measure(const Mesh& target, Mesh known) {
+  Impl& s = *impl_;
+  if (!s.registrar) return invalid_argument("tracker has no key frame");
+  if (known.triangles != s.key.triangles) return invalid_argument("known positions are not on the key's triangles");
+  std::unique_ptr<SurfaceQuery> surface;
+  ULTRON_ASSIGN_OR_RETURN(const tracking::Target t, tracking::build_target(target, &surface));
+  std::vector<double> positions(known.positions.begin(), known.positions.end());
+  const size_t n = known.vertex_count();
+  std::vector<double> distance(n, 0.0);
+  std::vector<uint32_t> landed(n, UINT32_MAX);
+  std::unique_ptr<SurfaceQuery> known_surface;
+  Status tree_status;
+  tracking::on_two_cores(
+      [&] {
+        Result<std::unique_ptr<SurfaceQuery>> built = SurfaceQuery::build(known, false);
+        if (built.ok())
+          known_surface = std::move(built).value();
+        else
+          tree_status = built.status();
+      },
+      [&] {
+        for (size_t v = 0; v < n; ++v) {
+          if (s.vertex_triangle[v] == UINT32_MAX) continue;
+          const SurfaceQuery::Hit hit = tracking::closest_anywhere(t, &positions[3 * v]);
+          distance[v] = std::sqrt(hit.squared_distance);
+          landed[v] = hit.triangle;
+        }
+      });
+  ULTRON_RETURN_IF_ERROR(tree_status);
+  s.report = TrackingReport{};
+  s.report.graph_nodes = s.graph.size();
+  Tracked out;
+  out.distortion = s.measure_distortion(t, *known_surface, positions, distance, key_vertices_near(target, landed));
+  s.follow(std::move(positions));
+  out.deformed = std::move(known);
   return out;
 }
 

@@ -110,6 +110,11 @@ set +e
 code=$?
 set -e
 [ $code = 2 ] && grep -q "^--key-error" keyerr.err || fail "--key-error 0.9: exit $code, $(cat keyerr.err)"
+set +e
+"$ultron" encode -i var4 -o x.ult --key-error 0.001 2> keyerr2.err
+code=$?
+set -e
+[ $code = 2 ] && grep -q "key-error needs --tolerance" keyerr2.err || fail "--key-error without --tolerance: exit $code, $(cat keyerr2.err)"
 
 # Bad input: one line, non-zero exit, what came before is kept.
 cp -r input badin && printf 'ply\nformat ascii 1.0\nelement vertex 1\nend_header\n' > badin/frame_00006.ply

@@ -3,11 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include "ultron/container.h"
-#include "ultron/decoder.h"
 #include "ultron/metrics.h"
 #include "ultron/sample.h"
-#include "ultron/stream_encoder.h"
 
 namespace ultron {
 namespace {
@@ -64,11 +61,35 @@ TEST(KeySimplification, KeepsFewerOfTheFramesOwnVerticesWithinTheBound) {
   EXPECT_LT(e->hausdorff, 4 * bound * diagonal);
 }
 
-TEST(KeySimplification, CapturesOddsAndEndsStayValidAndEncode) {
+TEST(KeySimplification, NoPieceOfTheFrameVanishes) {
+  // A small separate tetrahedron (0.25% of the diagonal) collapses to
+  // nothing within meshoptimizer's one-sided bound; its frame points would
+  // then be a third of the diagonal from the key (measured without the
+  // restoring: Hausdorff 1.50 of a 4.23 diagonal). It keeps its triangles.
+  Mesh frame = sample_frame(SampleKind::kVarying, 3, 0.5);
+  const Bounds b = compute_bounds(frame);
+  const double size = 0.0025 * b.diagonal();
+  const uint32_t n = static_cast<uint32_t>(frame.vertex_count());
+  const double corner[4][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (const auto& c : corner)
+    for (int k = 0; k < 3; ++k) frame.positions.push_back(static_cast<float>(b.max[k] + 0.2 * b.diagonal() + size * c[k]));
+  frame.triangles.insert(frame.triangles.end(), {n, n + 2, n + 1, n, n + 1, n + 3, n, n + 3, n + 2, n + 1, n + 2, n + 3});
+  const double bound = 0.001;
+  const SimplifiedKey key = simplify_key(frame, bound);
+  EXPECT_LT(key.mesh.vertex_count(), frame.vertex_count() * 7 / 10);
+  size_t tetrahedron = 0;
+  for (uint32_t s : key.source_vertices) tetrahedron += s >= n;
+  EXPECT_EQ(tetrahedron, 4u);
+  auto e = measure_frame_error(frame, key.mesh);
+  ASSERT_TRUE(e.ok());
+  EXPECT_LT(e->hausdorff, 4 * bound * compute_bounds(frame).diagonal());
+}
+
+TEST(KeySimplification, CapturesOddsAndEndsStayValid) {
   // What captures carry: coincident copies of vertices, triangles with a
   // repeated corner, a zero-area sliver, a vertex no triangle uses, a stray
   // triangle far from the rest. The key stays a valid mesh of the frame's
-  // own vertices, and a stream of it decodes.
+  // own vertices, the unused one gone, the stray piece kept.
   Mesh frame = sample_frame(SampleKind::kVarying, 1, 0.3);
   const uint32_t n = static_cast<uint32_t>(frame.vertex_count());
   for (uint32_t v = 0; v < 3; ++v)
@@ -84,26 +105,12 @@ TEST(KeySimplification, CapturesOddsAndEndsStayValidAndEncode) {
   const SimplifiedKey key = simplify_key(frame, 0.002);
   ASSERT_TRUE(validate_mesh(key.mesh).ok());
   EXPECT_LT(key.mesh.vertex_count(), frame.vertex_count());
-  for (uint32_t s : key.source_vertices) EXPECT_NE(s, n + 6);  // the unused vertex goes
-  MemoryByteSink sink;
-  StreamEncoderOptions o;
-  o.key_error = 0.002;
-  auto enc = StreamEncoder::create(sink, o);
-  ASSERT_TRUE(enc.ok());
-  ASSERT_TRUE((*enc)->add_frame(frame, 0).ok());
-  ASSERT_TRUE((*enc)->add_frame(frame, 1 / 30.0).ok());
-  ASSERT_TRUE((*enc)->finish().ok());
-  StreamingDecoder d;
-  ASSERT_TRUE(d.feed(sink.bytes.data(), sink.bytes.size()).ok());
-  ASSERT_TRUE(d.finish().ok());
-  size_t frames = 0;
-  while (auto f = d.next_frame()) {
-    ++frames;
-    EXPECT_TRUE(validate_mesh(f->mesh).ok());
-    EXPECT_LE(f->mesh.vertex_count(), key.mesh.vertex_count() + 3);  // Draco may split a corner or two
+  size_t stray = 0;
+  for (uint32_t s : key.source_vertices) {
+    EXPECT_NE(s, n + 6);  // the unused vertex goes
+    stray += s >= n + 7;
   }
-  EXPECT_EQ(frames, 2u);
-  EXPECT_TRUE(d.take_problems().empty());
+  EXPECT_EQ(stray, 3u);
 }
 
 TEST(KeySimplification, NoBoundKeepsTheFrameWhole) {

@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "encoder/encode_logged.h"
-#include "key_simplification.h"
 #include "ultron/decoder.h"
 #include "ultron/sample.h"
 #include "ultron/stream_encoder.h"
@@ -96,55 +95,22 @@ TEST(StreamEncoder, VaryingTopologyGivesOneKeyPerFrameAndDecodes) {
   for (size_t f = 0; f < frames.size(); ++f) EXPECT_EQ(decoded[f].mesh.vertex_count(), frames[f].vertex_count());
 }
 
-TEST(StreamEncoder, SimplifiedKeysTakeTheFramesOfTheirConnectivity) {
-  // key_error without tracking: each key is coded on fewer vertices, and the
-  // frames sharing its input connectivity join it on those vertices, exact
-  // on the grid.
-  std::vector<Mesh> frames = sample(SampleKind::kConstant, 12, 0.3);
+TEST(StreamEncoder, KeyErrorNeedsTrackingAndAModestBound) {
+  // Without a tolerance nothing would hold the frames of a simplified key to
+  // their input; past kMaxKeyError a key is no longer the frame's surface.
   MemoryByteSink sink;
   StreamEncoderOptions o;
-  o.machine.max_segment_frames = 6;
-  o.key_error = 0.002;
-  std::vector<DecisionRecord> log;
-  auto enc = StreamEncoder::create(sink, o);
-  ASSERT_TRUE(enc.ok());
-  (*enc)->on_decision([&log](const DecisionRecord& r) { log.push_back(r); });
-  for (size_t i = 0; i < frames.size(); ++i) ASSERT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
-  ASSERT_TRUE((*enc)->finish().ok());
-  ASSERT_EQ(log.size(), frames.size());
-  for (size_t i = 0; i < log.size(); ++i) {
-    EXPECT_EQ(log[i].role, i % 6 == 0 ? FrameRole::kKey : FrameRole::kSameConnectivity) << i;
-    if (i % 6 == 0) {
-      EXPECT_NE(log[i].reason.find("simplified to"), std::string::npos) << log[i].reason;
-    }
-  }
-  EXPECT_LT(sink.bytes.size(), encode_all(frames, 6).size());
-  const std::vector<DecodedFrame> decoded = stream_decode(sink.bytes, 1 << 16);
-  ASSERT_EQ(decoded.size(), frames.size());
-  for (size_t f = 0; f < frames.size(); ++f) {
-    // The grid's step is per-frame Draco's at 10 bits on one of the segment's frames: at most the largest.
-    double step = 0;
-    for (size_t g = f - f % 6; g < f - f % 6 + 6; ++g) step = std::max(step, compute_bounds(frames[g]).max_extent() / 1023);
-    const SimplifiedKey key = simplify_key(frames[f - f % 6], o.key_error);
-    const KeyReduction r{frames[f].vertex_count(), frames[f].triangles, key.source_vertices};
-    const Mesh expected = r.reduce(frames[f], key.mesh);
-    const Mesh& got = decoded[f].mesh;
-    ASSERT_EQ(got.vertex_count(), expected.vertex_count()) << f;
-    ASSERT_LT(got.vertex_count(), frames[f].vertex_count() * 7 / 10);
-    EXPECT_EQ(got.triangle_count(), expected.triangle_count());
-    // Every decoded vertex is a kept vertex of its frame, rounded to the grid.
-    size_t far = 0;
-    for (size_t v = 0; v < got.vertex_count(); ++v) {
-      double best = 1e30;
-      for (size_t k = 0; k < expected.vertex_count(); ++k) {
-        double d = 0;
-        for (int c = 0; c < 3; ++c) d = std::max(d, double(std::fabs(got.positions[3 * v + c] - expected.positions[3 * k + c])));
-        best = std::min(best, d);
-      }
-      far += best > 0.5 * step * (1 + 1e-3);
-    }
-    EXPECT_EQ(far, 0u) << f;
-  }
+  o.key_error = 0.001;
+  auto untracked = StreamEncoder::create(sink, o);
+  ASSERT_FALSE(untracked.ok());
+  EXPECT_NE(untracked.status().message().find("--key-error needs --tolerance"), std::string::npos);
+  o.key_error = kMaxKeyError * 1.01;
+  o.machine.tolerance = 1e-3;
+  auto too_far = StreamEncoder::create(sink, o);
+  ASSERT_FALSE(too_far.ok());
+  EXPECT_NE(too_far.status().message().find("from 0 to 0.05"), std::string::npos) << too_far.status().message();
+  o.key_error = -1e-6;
+  EXPECT_FALSE(StreamEncoder::create(sink, o).ok());
 }
 
 TEST(StreamEncoder, AnyChunkingGivesTheSameFrames) {

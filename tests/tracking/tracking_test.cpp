@@ -144,6 +144,23 @@ TEST(Tracking, FramePairsFollowTheSwingingSkirtOfVlasicSamba) {
   EXPECT_LT(distortion[1], 0.00025);
 }
 
+TEST(Tracking, SimplifiedKeysGraphHasTheFramesResolution) {
+  // A node per 50 of the frame's vertices, not of the key's (fewer when
+  // simplified): against the key's own count, tvm-collision and
+  // vlasic-samba-remeshed kept 2 and 3 key frames more.
+  const Mesh frame = sample(SampleKind::kVarying, 0, 0.5), next = sample(SampleKind::kVarying, 1, 0.5);
+  const SimplifiedKey key = simplify_key(frame, 1e-3);
+  ASSERT_LT(key.mesh.vertex_count() * 2, frame.vertex_count());
+  size_t nodes[2];
+  for (int whole = 0; whole < 2; ++whole) {
+    MeshTracker tracker;
+    tracker.start_segment(key.mesh, whole ? frame.vertex_count() : key.mesh.vertex_count());
+    ASSERT_TRUE(tracker.track(next).ok());
+    nodes[whole] = tracker.last_report().graph_nodes;
+  }
+  EXPECT_GT(nodes[1], nodes[0] * 3 / 2);
+}
+
 TEST(Tracking, SimplifiedKeyOfTwoBallsIsRegistered) {
   // tvm-collision frame 0 to 1 (merged) with the key simplified as
   // --key-error 0.0001 does: its triangles are large against the gap
@@ -310,7 +327,6 @@ TEST(Tracking, SimplifiedKeysAreTrackedWithinTheTolerance) {
   for (size_t f = 0; f < log.size(); ++f) {
     if (log[f].role != FrameRole::kTracked) continue;
     ++tracked;
-    EXPECT_LE(*log[f].distortion, tolerance);
     EXPECT_EQ(decoded[f].triangles, decoded[f - 1].triangles);
     // Eval's metric on the decoded frame: the tolerance plus the grid's
     // rounding (half a step of 10 bits over the box, per coordinate).
@@ -320,6 +336,95 @@ TEST(Tracking, SimplifiedKeysAreTrackedWithinTheTolerance) {
     EXPECT_LT(e->rms, tolerance * b.diagonal() + std::sqrt(3.0) * 0.5 * b.max_extent() / 1023) << f;
   }
   EXPECT_GE(tracked, 2u);
+}
+
+// Eval's RMS of each decoded frame against its input, over the input's
+// diagonal, less the grid's rounding (half a step of 10 bits over the box).
+std::vector<double> decoded_errors(const std::vector<Mesh>& input, const std::vector<Mesh>& decoded) {
+  std::vector<double> out;
+  for (size_t f = 0; f < input.size() && f < decoded.size(); ++f) {
+    auto e = measure_frame_error(input[f], decoded[f]);
+    EXPECT_TRUE(e.ok());
+    const Bounds b = compute_bounds(input[f]);
+    out.push_back(e.ok() ? (e->rms - std::sqrt(3.0) * 0.5 * b.max_extent() / 1023) / b.diagonal() : HUGE_VAL);
+  }
+  return out;
+}
+
+TEST(Tracking, FramesOfASimplifiedKeysConnectivityAreMeasured) {
+  // Constant connectivity with --key-error: later frames are the key's kept
+  // vertices at once (no registration), and are held to the tolerance.
+  std::vector<Mesh> frames;
+  for (size_t i = 0; i < 12; ++i) frames.push_back(sample(SampleKind::kConstant, i, 0.3));
+  StreamEncoderOptions o;
+  o.machine.max_segment_frames = 6;
+  o.machine.tolerance = 1e-3;
+  o.key_error = 1e-3;
+  MeshTracker tracker;
+  std::vector<DecisionRecord> log;
+  auto bytes = test::encode_logged(frames, o, &tracker, &log);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().message();
+  ASSERT_EQ(log.size(), frames.size());
+  size_t measured = 0;
+  for (const DecisionRecord& r : log) {
+    if (r.role != FrameRole::kTracked) continue;
+    ++measured;
+    EXPECT_EQ(r.registration_iterations, 0) << r.frame;
+  }
+  // The kept vertices' surface drifts from the frame's as the creature
+  // moves (0.00046 to 0.00114 of the diagonal over a segment): some frames
+  // are measured over the tolerance and start a key.
+  EXPECT_GE(measured, 6u);
+  size_t over = 0;
+  for (const DecisionRecord& r : log) over += r.reason.find("over tolerance") != std::string::npos;
+  EXPECT_GE(over, 1u);
+  const std::vector<Mesh> decoded = decode_all(*bytes);
+  ASSERT_EQ(decoded.size(), frames.size());
+  EXPECT_LT(decoded[1].vertex_count(), frames[1].vertex_count() * 7 / 10);
+  const std::vector<double> errors = decoded_errors(frames, decoded);
+  for (size_t f = 0; f < frames.size(); ++f)
+    if (log[f].role == FrameRole::kTracked) EXPECT_LT(errors[f], *o.machine.tolerance) << f;
+}
+
+// A 60 x 60 sheet, flat in frame 0, bent ever more after.
+Mesh bent_sheet(double bend) {
+  Mesh m;
+  const int n = 60;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double x = i / double(n - 1), y = j / double(n - 1);
+      m.positions.insert(m.positions.end(), {float(x), float(y), float(bend * std::sin(3 * x) * y)});
+    }
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const uint32_t a = uint32_t(j * n + i), b = a + 1, c = a + uint32_t(n), d = c + 1;
+      m.triangles.insert(m.triangles.end(), {a, b, d, a, d, c});
+    }
+  return m;
+}
+
+TEST(Tracking, AFlatKeyCannotStandForTheSheetBent) {
+  // The flat sheet's key keeps a handful of vertices; the bent frames on
+  // those vertices are far from their own surface (35-26 dB before they
+  // were measured) and become keys of their own.
+  std::vector<Mesh> frames;
+  for (double bend : {0.0, 0.1, 0.2, 0.3}) frames.push_back(bent_sheet(bend));
+  StreamEncoderOptions o;
+  o.machine.tolerance = 3e-4;
+  o.key_error = 1e-3;
+  MeshTracker tracker;
+  std::vector<DecisionRecord> log;
+  auto bytes = test::encode_logged(frames, o, &tracker, &log);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().message();
+  ASSERT_EQ(log.size(), 4u);
+  EXPECT_EQ(log[1].role, FrameRole::kKey) << log[1].reason;
+  ASSERT_TRUE(log[1].distortion.has_value());
+  EXPECT_GT(*log[1].distortion, 10 * *o.machine.tolerance);
+  const std::vector<Mesh> decoded = decode_all(*bytes);
+  ASSERT_EQ(decoded.size(), frames.size());
+  EXPECT_LT(decoded[0].vertex_count(), 50u);
+  const std::vector<double> errors = decoded_errors(frames, decoded);
+  for (size_t f = 0; f < frames.size(); ++f) EXPECT_LT(errors[f], o.key_error) << f;
 }
 
 TEST(Tracking, TrackedFramesAreCodedAlongTheSurface) {

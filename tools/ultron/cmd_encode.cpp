@@ -250,7 +250,7 @@ void register_encode(CLI::App& root, int& exit_code) {
                 "Simplify key frames onto their own vertices while the estimated deviation stays within this distance "
                 "(relative to the bounding-box diagonal, e.g. 0.0003; 0: keep them whole)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.5));
+      ->check(CLI::Range(0.0, kMaxKeyError));
   c->add_option("--fit-rounds", o->fit_rounds,
                  "With --tolerance: least-squares fits of each tracked frame to the real one (0: one cheaper pull step)")
       ->capture_default_str()

@@ -77,6 +77,10 @@ std::vector<T> gather_vertex_values(const std::vector<T>& values, size_t per_ver
   return out;
 }
 
+// The vertices `which` of `mesh` (positions and attributes, in that order),
+// without triangles.
+Mesh gather_vertices(const Mesh& mesh, const std::vector<uint32_t>& which);
+
 // The same attributes present (normals, colour channels) and the same UVs:
 // what a frame needs to stand in a segment of the other's key frame.
 bool same_attribute_layout(const Mesh& a, const Mesh& b);

@@ -29,6 +29,11 @@ class FrameTracker {
     int iterations = 0;
   };
   virtual Result<Tracked> track(const Mesh& target) = 0;
+  // `target` where the key's vertices are known without registration (a
+  // frame of the connectivity a simplified key came from, on the kept
+  // vertices: `known`, the key's triangles): measured as track() measures,
+  // and followed as the key's motion.
+  virtual Result<Tracked> measure(const Mesh& target, Mesh known) = 0;
 };
 
 struct StreamEncoderOptions {
@@ -39,12 +44,18 @@ struct StreamEncoderOptions {
   // estimate stays within this distance relative to the bounding-box
   // diagonal (key_simplification.h); 0 keeps them whole. Frames of a key's
   // connectivity join its segment on the kept vertices.
+  // Needs tracking (a tracker and machine.tolerance): frames of the key's
+  // input connectivity are measured on the kept vertices like tracked ones.
   double key_error = 0;
   // The time between frames when known (--fps). With a seconds bound, a
   // segment is closed as soon as the next frame could not join it, not when
   // that frame arrives; without it the last interval seen is the guess.
   std::optional<double> frame_interval_seconds;
 };
+
+// The largest --key-error: at 0.1 of the diagonal the sample's key kept 4 of
+// its 4564 vertices; past a few percent a key is no longer the frame's surface.
+constexpr double kMaxKeyError = 0.05;
 
 // One line of --log-decisions.
 struct DecisionRecord {

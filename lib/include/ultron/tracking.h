@@ -73,6 +73,7 @@ struct TrackingReport {
   size_t bad_triangles = 0;
   size_t projected = 0;      // vertices moved onto the frame's surface
   size_t fit_reverted = 0;   // fitted moves undone because they flipped or spoilt a triangle
+  size_t graph_nodes = 0;    // of the segment's deformation graph
 };
 
 // distortion (FrameTracker::Tracked) = rms / bounding-box diagonal of the
@@ -91,6 +92,7 @@ class MeshTracker : public FrameTracker {
   void start_segment(const Mesh& key, size_t frame_vertices) override;
   void start_segment(const Mesh& key) { start_segment(key, key.vertex_count()); }
   Result<Tracked> track(const Mesh& target) override;
+  Result<Tracked> measure(const Mesh& target, Mesh known) override;
   const TrackingReport& last_report() const;
 
  private:
