@@ -21,6 +21,10 @@ uint64_t ply_size_estimate(const Mesh& m) {
 
 }  // namespace
 
+// Bounds tried for a simplified key (each half the one before) before it is
+// kept whole.
+constexpr int kSimplifyAttempts = 3;
+
 struct StreamEncoder::Impl {
   StreamEncoderOptions options;
   FrameTracker* tracker = nullptr;
@@ -63,6 +67,31 @@ struct StreamEncoder::Impl {
   }
 
   bool segment_open() const { return segment || starting.valid(); }
+
+  // The key of a new segment simplified within key_error, the bound halved
+  // while the key measures over the tolerance against its own frame (so
+  // that the key, like every other frame of its segment, stays within it),
+  // then whole; the tracker is started on it. Returns the log's note.
+  Result<std::string> start_simplified_key(const Mesh& frame) {
+    double bound = options.key_error;
+    for (int attempt = 0;; ++attempt) {
+      if (attempt == kSimplifyAttempts) bound = 0;
+      SimplifiedKey simplified = simplify_key(frame, bound);
+      tracker->start_segment(simplified.mesh, frame.vertex_count());
+      ULTRON_ASSIGN_OR_RETURN(const double distortion, tracker->key_distortion(frame));
+      if (bound > 0 && distortion > *options.machine.tolerance) {
+        bound /= 2;
+        continue;
+      }
+      char note[160];
+      std::snprintf(note, sizeof note, "; simplified to %zu of %zu vertices (error %.3g, measured %.3g%s)",
+                    simplified.mesh.vertex_count(), frame.vertex_count(), simplified.error, distortion,
+                    attempt ? ", bound lowered: over tolerance" : "");
+      reduction = KeyReduction{frame.vertex_count(), frame.triangles, std::move(simplified.source_vertices)};
+      key = std::move(simplified.mesh);
+      return std::string(note);
+    }
+  }
 
   Status wait_for_segment() {
     if (!starting.valid()) return ok_status();
@@ -192,13 +221,9 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   switch (d.role) {
     case FrameRole::kKey: {
       if (s.options.key_error > 0) {
-        SimplifiedKey simplified = simplify_key(frame, s.options.key_error);
-        char note[128];
-        std::snprintf(note, sizeof note, "; simplified to %zu of %zu vertices (error %.3g)", simplified.mesh.vertex_count(),
-                      frame.vertex_count(), simplified.error);
-        key_note = note;
-        s.reduction = KeyReduction{frame.vertex_count(), frame.triangles, std::move(simplified.source_vertices)};
-        s.key = std::move(simplified.mesh);
+        Result<std::string> note = s.start_simplified_key(frame);
+        if (!note.ok()) return note.status().with_context(where);
+        key_note = std::move(*note);
       } else {
         s.key = frame;
         s.reduction.reset();
@@ -207,7 +232,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
       s.starting = std::async(std::launch::async, [key = s.key, codec = s.options.codec] {
         return SegmentEncoder::start(key, codec);
       });
-      if (s.tracker) s.tracker->start_segment(s.key, frame.vertex_count());
+      if (s.tracker && !s.reduction) s.tracker->start_segment(s.key, frame.vertex_count());
       ++s.totals.key_frames;
       break;
     }

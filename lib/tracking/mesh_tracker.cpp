@@ -14,6 +14,28 @@ namespace ultron {
 using tracking::DeformationGraph;
 using tracking::NodeTransform;
 
+namespace {
+
+// Per frame vertex, a key vertex that landed on a frame triangle around it
+// (UINT32_MAX where none did): searches from the frame side start there, so
+// the deformed key's trees need no search tree of their own.
+std::vector<uint32_t> key_vertices_near(const Mesh& target, const std::vector<uint32_t>& landed) {
+  std::vector<uint32_t> key_on_triangle(target.triangle_count(), UINT32_MAX);
+  for (uint32_t v = 0; v < landed.size(); ++v)
+    if (landed[v] != UINT32_MAX && key_on_triangle[landed[v]] == UINT32_MAX) key_on_triangle[landed[v]] = v;
+  std::vector<uint32_t> key_near(target.vertex_count(), UINT32_MAX);
+  for (size_t tri = 0; tri < target.triangle_count(); ++tri) {
+    if (key_on_triangle[tri] == UINT32_MAX) continue;
+    for (int k = 0; k < 3; ++k) {
+      uint32_t& slot = key_near[target.triangles[3 * tri + k]];
+      if (slot == UINT32_MAX) slot = key_on_triangle[tri];
+    }
+  }
+  return key_near;
+}
+
+}  // namespace
+
 struct MeshTracker::Impl {
   TrackerOptions options;
   Mesh key;
@@ -60,6 +82,8 @@ struct MeshTracker::Impl {
     return report.rms / std::max(t.diagonal, 1e-30);
   }
 
+  Result<double> measure_known(const Mesh& target, const Mesh& known);
+
   // The key's vertices in an accepted frame: the next frames' motion prior.
   void follow(std::vector<double> positions) {
     before_last = std::move(last);
@@ -68,27 +92,6 @@ struct MeshTracker::Impl {
   }
 };
 
-namespace {
-
-// Per frame vertex, a key vertex that landed on a frame triangle around it
-// (UINT32_MAX where none did): searches from the frame side start there, so
-// the deformed key's trees need no search tree of their own.
-std::vector<uint32_t> key_vertices_near(const Mesh& target, const std::vector<uint32_t>& landed) {
-  std::vector<uint32_t> key_on_triangle(target.triangle_count(), UINT32_MAX);
-  for (uint32_t v = 0; v < landed.size(); ++v)
-    if (landed[v] != UINT32_MAX && key_on_triangle[landed[v]] == UINT32_MAX) key_on_triangle[landed[v]] = v;
-  std::vector<uint32_t> key_near(target.vertex_count(), UINT32_MAX);
-  for (size_t tri = 0; tri < target.triangle_count(); ++tri) {
-    if (key_on_triangle[tri] == UINT32_MAX) continue;
-    for (int k = 0; k < 3; ++k) {
-      uint32_t& slot = key_near[target.triangles[3 * tri + k]];
-      if (slot == UINT32_MAX) slot = key_on_triangle[tri];
-    }
-  }
-  return key_near;
-}
-
-}  // namespace
 
 MeshTracker::MeshTracker(TrackerOptions options) : impl_(std::make_unique<Impl>()) { impl_->options = options; }
 MeshTracker::~MeshTracker() = default;
@@ -240,13 +243,13 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
   return out;
 }
 
-Result<FrameTracker::Tracked> MeshTracker::measure(const Mesh& target, Mesh known) {
-  Impl& s = *impl_;
-  if (!s.registrar) return invalid_argument("tracker has no key frame");
-  if (known.triangles != s.key.triangles) return invalid_argument("known positions are not on the key's triangles");
+// `known` (on the key's triangles) against `target`, as track() measures.
+Result<double> MeshTracker::Impl::measure_known(const Mesh& target, const Mesh& known) {
+  if (!registrar) return invalid_argument("tracker has no key frame");
+  if (known.triangles != key.triangles) return invalid_argument("known positions are not on the key's triangles");
   std::unique_ptr<SurfaceQuery> surface;
   ULTRON_ASSIGN_OR_RETURN(const tracking::Target t, tracking::build_target(target, &surface));
-  std::vector<double> positions(known.positions.begin(), known.positions.end());
+  const std::vector<double> positions(known.positions.begin(), known.positions.end());
   const size_t n = known.vertex_count();
   std::vector<double> distance(n, 0.0);
   std::vector<uint32_t> landed(n, UINT32_MAX);
@@ -262,20 +265,27 @@ Result<FrameTracker::Tracked> MeshTracker::measure(const Mesh& target, Mesh know
       },
       [&] {
         for (size_t v = 0; v < n; ++v) {
-          if (s.vertex_triangle[v] == UINT32_MAX) continue;
+          if (vertex_triangle[v] == UINT32_MAX) continue;
           const SurfaceQuery::Hit hit = tracking::closest_anywhere(t, &positions[3 * v]);
           distance[v] = std::sqrt(hit.squared_distance);
           landed[v] = hit.triangle;
         }
       });
   ULTRON_RETURN_IF_ERROR(tree_status);
-  s.report = TrackingReport{};
-  s.report.graph_nodes = s.graph.size();
+  report = TrackingReport{};
+  report.graph_nodes = graph.size();
+  return measure_distortion(t, *known_surface, positions, distance, key_vertices_near(target, landed));
+}
+
+Result<FrameTracker::Tracked> MeshTracker::measure(const Mesh& target, Mesh known) {
+  Impl& s = *impl_;
   Tracked out;
-  out.distortion = s.measure_distortion(t, *known_surface, positions, distance, key_vertices_near(target, landed));
-  s.follow(std::move(positions));
+  ULTRON_ASSIGN_OR_RETURN(out.distortion, s.measure_known(target, known));
+  s.follow(std::vector<double>(known.positions.begin(), known.positions.end()));
   out.deformed = std::move(known);
   return out;
 }
+
+Result<double> MeshTracker::key_distortion(const Mesh& frame) { return impl_->measure_known(frame, impl_->key); }
 
 }  // namespace ultron

@@ -386,6 +386,27 @@ TEST(Tracking, FramesOfASimplifiedKeysConnectivityAreMeasured) {
     if (log[f].role == FrameRole::kTracked) EXPECT_LT(errors[f], *o.machine.tolerance) << f;
 }
 
+TEST(Tracking, AKeyOverTheToleranceIsSimplifiedLess) {
+  // --key-error far past the tolerance: the key measures over it against
+  // its own frame, so the bound is halved until it does not (or the key is
+  // whole); the log says so, and the decoded key is within the tolerance.
+  std::vector<Mesh> frames = {sample(SampleKind::kVarying, 0, 0.4), sample(SampleKind::kVarying, 1, 0.4)};
+  StreamEncoderOptions o;
+  o.machine.tolerance = 5e-4;
+  o.key_error = 0.004;
+  MeshTracker tracker;
+  std::vector<DecisionRecord> log;
+  auto bytes = test::encode_logged(frames, o, &tracker, &log);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().message();
+  ASSERT_EQ(log.size(), 2u);
+  EXPECT_NE(log[0].reason.find("bound lowered"), std::string::npos) << log[0].reason;
+  const std::vector<Mesh> decoded = decode_all(*bytes);
+  ASSERT_EQ(decoded.size(), 2u);
+  EXPECT_LT(decoded[0].vertex_count(), weld_coincident_vertices(frames[0]).vertex_count());
+  const std::vector<double> errors = decoded_errors(frames, decoded);
+  EXPECT_LT(errors[0], *o.machine.tolerance);
+}
+
 // A 60 x 60 sheet, flat in frame 0, bent ever more after.
 Mesh bent_sheet(double bend) {
   Mesh m;
