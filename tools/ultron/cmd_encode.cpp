@@ -247,8 +247,8 @@ void register_encode(CLI::App& root, int& exit_code) {
                 "Track frames of other connectivity: accept the deformed key frame when its error is at most this "
                 "(relative to the bounding-box diagonal, e.g. 0.0005, or a PSNR floor, e.g. 70dB)");
   c->add_option("--key-error", o->key_error,
-                "Simplify key frames onto their own vertices while the estimated deviation stays within this distance "
-                "(relative to the bounding-box diagonal, e.g. 0.0003; 0: keep them whole)")
+                "With --tolerance: simplify key frames onto their own vertices while the estimated deviation stays within "
+                "this distance (relative to the bounding-box diagonal, e.g. 0.00015; 0: keep them whole)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, kMaxKeyError));
   c->add_option("--fit-rounds", o->fit_rounds,

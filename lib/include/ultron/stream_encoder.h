@@ -45,10 +45,10 @@ struct StreamEncoderOptions {
   std::string metadata_json;  // written as a metadata chunk when not empty
   // Key frames simplified onto their own vertices while meshoptimizer's error
   // estimate stays within this distance relative to the bounding-box
-  // diagonal (key_simplification.h); 0 keeps them whole. Frames of a key's
-  // connectivity join its segment on the kept vertices.
-  // Needs tracking (a tracker and machine.tolerance): frames of the key's
-  // input connectivity are measured on the kept vertices like tracked ones.
+  // diagonal (key_simplification.h), and less while the key measures over
+  // the tolerance; 0 keeps them whole. Needs tracking (a tracker and
+  // machine.tolerance): frames of the key's input connectivity are measured
+  // on the kept vertices like tracked ones.
   double key_error = 0;
   // The time between frames when known (--fps). With a seconds bound, a
   // segment is closed as soon as the next frame could not join it, not when
