@@ -27,8 +27,8 @@ struct SimplifiedKey {
 SimplifiedKey simplify_key(const Mesh& frame, double max_error);
 
 // What a simplified key needs to take in later frames of the connectivity it
-// was made from: reduced to its vertices, they are measured against
-// themselves like tracked frames (FrameTracker::measure).
+// was made from: reduced to its vertices, each is measured against its own
+// whole surface like a tracked frame (FrameTracker::measure).
 struct KeyReduction {
   size_t source_vertex_count = 0;
   std::vector<uint32_t> source_triangles;
