@@ -426,8 +426,8 @@ Mesh bent_sheet(double bend) {
 
 TEST(Tracking, AFlatKeyCannotStandForTheSheetBent) {
   // The flat sheet's key keeps a handful of vertices; the bent frames on
-  // those vertices are far from their own surface (35-26 dB before they
-  // were measured) and become keys of their own.
+  // those vertices are far from their own surface (frame 1 measures 0.026
+  // of the diagonal) and become keys of their own.
   std::vector<Mesh> frames;
   for (double bend : {0.0, 0.1, 0.2, 0.3}) frames.push_back(bent_sheet(bend));
   StreamEncoderOptions o;
