@@ -9,6 +9,7 @@
 #include "bench_frames.h"
 #include "block_cholesky.h"
 #include "deformation_graph.h"
+#include "key_simplification.h"
 #include "registration.h"
 #include "surface_transfer.h"
 #include "surface_walk.h"
@@ -168,6 +169,33 @@ void BM_TrackFrame(benchmark::State& state) {
   }
 }
 
+// --key-error's stages on a key (at the README's 0.00015): the
+// simplification, the key measured against its frame, and a frame tracked
+// onto the simplified key (against BM_TrackFrame/2 on the whole key).
+constexpr double kBenchKeyError = 0.00015;
+
+void BM_SimplifyKey(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(simplify_key(frames()[0], kBenchKeyError));
+}
+
+void BM_KeyDistortion(benchmark::State& state) {
+  const SimplifiedKey key = simplify_key(frames()[0], kBenchKeyError);
+  MeshTracker tracker;
+  tracker.start_segment(key.mesh, frames()[0].vertex_count());
+  for (auto _ : state) benchmark::DoNotOptimize(tracker.key_distortion(frames()[0], key.source_vertices));
+}
+
+void BM_TrackFrameOnSimplifiedKey(benchmark::State& state) {
+  const SimplifiedKey key = simplify_key(frames()[0], kBenchKeyError);
+  MeshTracker tracker;
+  for (auto _ : state) {
+    state.PauseTiming();
+    tracker.start_segment(key.mesh, frames()[0].vertex_count());
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(tracker.track(frames()[1]));
+  }
+}
+
 void BM_CodeTrackedSegment(benchmark::State& state) {
   // A key and the next frames tracked onto it: what the codec gets.
   MeshTracker tracker;
@@ -201,5 +229,8 @@ BENCHMARK(BM_RegistrationSolve)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NormalMatrixFactorization)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Metric)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrackFrame)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SimplifyKey)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KeyDistortion)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrackFrameOnSimplifiedKey)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CodeTrackedSegment)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

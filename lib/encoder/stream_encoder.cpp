@@ -78,7 +78,7 @@ struct StreamEncoder::Impl {
       if (attempt == kSimplifyAttempts) bound = 0;
       SimplifiedKey simplified = simplify_key(frame, bound);
       tracker->start_segment(simplified.mesh, frame.vertex_count());
-      ULTRON_ASSIGN_OR_RETURN(const double distortion, tracker->key_distortion(frame));
+      ULTRON_ASSIGN_OR_RETURN(const double distortion, tracker->key_distortion(frame, simplified.source_vertices));
       if (bound > 0 && distortion > *options.machine.tolerance) {
         bound /= 2;
         continue;

@@ -59,7 +59,7 @@ struct MeshTracker::Impl {
   // key at `positions` (its surface: `key_surface`, searches started from
   // `key_near`). Fills the report's distances; returns the RMS over the
   // frame's diagonal.
-  double measure_distortion(const tracking::Target& t, const SurfaceQuery& key_surface,
+  double measure_distortion(const Mesh& target, double diagonal, const SurfaceQuery& key_surface,
                             const std::vector<double>& positions, const std::vector<double>& distance,
                             const std::vector<uint32_t>& key_near) {
     double forward = 0;
@@ -69,7 +69,6 @@ struct MeshTracker::Impl {
       forward += distance[v] * distance[v];
       ++forward_n;
     }
-    const Mesh& target = *t.mesh;
     const size_t stride = std::max<size_t>(1, target.vertex_count() / std::max<size_t>(1, options.max_metric_samples));
     const double backward_mse = tracking::frame_to_key(target, key_surface, positions, key.triangles, key_near,
                                                        vertex_triangle, stride, nullptr, nullptr);
@@ -78,8 +77,8 @@ struct MeshTracker::Impl {
     report.rms = std::sqrt(mse);
     report.to_frame_rms = std::sqrt(forward_mse);
     report.from_frame_rms = std::sqrt(backward_mse);
-    report.psnr_db = mse > 0 ? 10 * std::log10(t.diagonal * t.diagonal / mse) : std::numeric_limits<double>::infinity();
-    return report.rms / std::max(t.diagonal, 1e-30);
+    report.psnr_db = mse > 0 ? 10 * std::log10(diagonal * diagonal / mse) : std::numeric_limits<double>::infinity();
+    return report.rms / std::max(diagonal, 1e-30);
   }
 
   Result<double> measure_known(const Mesh& target, const Mesh& known);
@@ -236,7 +235,7 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
   tracking::transfer_attributes(t, &deformed);
 
   const bool ill_behaved = s.report.bad_triangles > s.bad_triangle_budget;
-  const double distortion = s.measure_distortion(t, *deformed_surface, positions, distance, key_near);
+  const double distortion = s.measure_distortion(target, t.diagonal, *deformed_surface, positions, distance, key_near);
   out.distortion = ill_behaved ? std::numeric_limits<double>::infinity() : distortion;
   s.follow(std::move(positions));
   out.deformed = std::move(deformed);
@@ -274,7 +273,7 @@ Result<double> MeshTracker::Impl::measure_known(const Mesh& target, const Mesh& 
   ULTRON_RETURN_IF_ERROR(tree_status);
   report = TrackingReport{};
   report.graph_nodes = graph.size();
-  return measure_distortion(t, *known_surface, positions, distance, key_vertices_near(target, landed));
+  return measure_distortion(target, t.diagonal, *known_surface, positions, distance, key_vertices_near(target, landed));
 }
 
 Result<FrameTracker::Tracked> MeshTracker::measure(const Mesh& target, Mesh known) {
@@ -286,6 +285,34 @@ Result<FrameTracker::Tracked> MeshTracker::measure(const Mesh& target, Mesh know
   return out;
 }
 
-Result<double> MeshTracker::key_distortion(const Mesh& frame) { return impl_->measure_known(frame, impl_->key); }
+// The key's vertices are the frame's own, on its surface: only the frame's
+// side is measured, and it needs no tree of the frame (on tvm-basketball's
+// frame 0 measuring both sides took 53 ms of CPU, 103 of wall clock).
+Result<double> MeshTracker::key_distortion(const Mesh& frame, const std::vector<uint32_t>& kept) {
+  Impl& s = *impl_;
+  if (!s.registrar) return invalid_argument("tracker has no key frame");
+  if (kept.size() != s.key.vertex_count()) return invalid_argument("kept vertices are not the key's");
+  // Searches start at the key vertex of a frame vertex or of one next to it.
+  std::vector<uint32_t> key_near(frame.vertex_count(), UINT32_MAX);
+  for (uint32_t k = 0; k < kept.size(); ++k) {
+    if (kept[k] >= key_near.size()) return invalid_argument("kept vertices are not the frame's");
+    key_near[kept[k]] = k;
+  }
+  for (size_t t = 0; t < frame.triangles.size(); t += 3)
+    for (int a = 0; a < 3; ++a) {
+      const uint32_t near = key_near[frame.triangles[t + a]];
+      if (near == UINT32_MAX) continue;
+      for (int b = 0; b < 3; ++b) {
+        uint32_t& slot = key_near[frame.triangles[t + b]];
+        if (slot == UINT32_MAX) slot = near;
+      }
+    }
+  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> key_surface, SurfaceQuery::build(s.key, false));
+  const std::vector<double> positions(s.key.positions.begin(), s.key.positions.end());
+  s.report = TrackingReport{};
+  s.report.graph_nodes = s.graph.size();
+  return s.measure_distortion(frame, compute_bounds(frame).diagonal(), *key_surface, positions,
+                              std::vector<double>(s.key.vertex_count(), 0.0), key_near);
+}
 
 }  // namespace ultron

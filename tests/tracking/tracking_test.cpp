@@ -382,8 +382,10 @@ TEST(Tracking, FramesOfASimplifiedKeysConnectivityAreMeasured) {
   ASSERT_EQ(decoded.size(), frames.size());
   EXPECT_LT(decoded[1].vertex_count(), frames[1].vertex_count() * 7 / 10);
   const std::vector<double> errors = decoded_errors(frames, decoded);
-  for (size_t f = 0; f < frames.size(); ++f)
-    if (log[f].role == FrameRole::kTracked) EXPECT_LT(errors[f], *o.machine.tolerance) << f;
+  for (size_t f = 0; f < frames.size(); ++f) {
+    if (log[f].role != FrameRole::kTracked) continue;
+    EXPECT_LT(errors[f], *o.machine.tolerance) << f;
+  }
 }
 
 TEST(Tracking, AKeyOverTheToleranceIsSimplifiedLess) {

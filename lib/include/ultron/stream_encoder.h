@@ -34,9 +34,10 @@ class FrameTracker {
   // vertices: `known`, the key's triangles): measured as track() measures,
   // and followed as the key's motion.
   virtual Result<Tracked> measure(const Mesh& target, Mesh known) = 0;
-  // The key as started, measured the same way against `frame` (the frame it
-  // was simplified from); the tracker's motion stays as it was.
-  virtual Result<double> key_distortion(const Mesh& frame) = 0;
+  // The key as started, measured the same way against `frame`, the frame it
+  // was simplified from (`kept`: per key vertex, its vertex in `frame`); the
+  // tracker's motion stays as it was.
+  virtual Result<double> key_distortion(const Mesh& frame, const std::vector<uint32_t>& kept) = 0;
 };
 
 struct StreamEncoderOptions {

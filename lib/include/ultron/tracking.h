@@ -93,7 +93,7 @@ class MeshTracker : public FrameTracker {
   void start_segment(const Mesh& key) { start_segment(key, key.vertex_count()); }
   Result<Tracked> track(const Mesh& target) override;
   Result<Tracked> measure(const Mesh& target, Mesh known) override;
-  Result<double> key_distortion(const Mesh& frame) override;
+  Result<double> key_distortion(const Mesh& frame, const std::vector<uint32_t>& kept) override;
   const TrackingReport& last_report() const;
 
  private:
