@@ -81,7 +81,9 @@ struct MeshTracker::Impl {
     return report.rms / std::max(diagonal, 1e-30);
   }
 
-  Result<double> measure_known(const Mesh& target, const Mesh& known);
+  // `known` (on the key's triangles; `positions`, its positions as doubles)
+  // against `target`, as track() measures.
+  Result<double> measure_known(const Mesh& target, const Mesh& known, const std::vector<double>& positions);
 
   // The key's vertices in an accepted frame: the next frames' motion prior.
   void follow(std::vector<double> positions) {
@@ -90,7 +92,6 @@ struct MeshTracker::Impl {
     ++frames_tracked;
   }
 };
-
 
 MeshTracker::MeshTracker(TrackerOptions options) : impl_(std::make_unique<Impl>()) { impl_->options = options; }
 MeshTracker::~MeshTracker() = default;
@@ -207,16 +208,9 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
   // built on one core while the other measures the key side: on
   // tvm-basketball the tree took 10-18 ms a frame alone, then the re-measure
   // 2-7 ms on both cores; both together now take 12-20 ms.
-  std::unique_ptr<SurfaceQuery> deformed_surface;
-  Status tree_status;
+  Result<std::unique_ptr<SurfaceQuery>> deformed_surface = invalid_argument("deformed key's tree not built");
   tracking::on_two_cores(
-      [&] {
-        Result<std::unique_ptr<SurfaceQuery>> built = key_surface();
-        if (built.ok())
-          deformed_surface = std::move(built).value();
-        else
-          tree_status = built.status();
-      },
+      [&] { deformed_surface = key_surface(); },
       [&] {
         // The fit moves vertices off the frame's surface on purpose: measure
         // again what the metric takes. A walk from the triangle the vertex
@@ -231,37 +225,29 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
         }
         s.report.bad_triangles = tracking::count_bad_triangles(s.key, turned, positions);
       });
-  ULTRON_RETURN_IF_ERROR(tree_status);
+  ULTRON_RETURN_IF_ERROR(deformed_surface.status());
   tracking::transfer_attributes(t, &deformed);
 
   const bool ill_behaved = s.report.bad_triangles > s.bad_triangle_budget;
-  const double distortion = s.measure_distortion(target, t.diagonal, *deformed_surface, positions, distance, key_near);
+  const double distortion = s.measure_distortion(target, t.diagonal, **deformed_surface, positions, distance, key_near);
   out.distortion = ill_behaved ? std::numeric_limits<double>::infinity() : distortion;
   s.follow(std::move(positions));
   out.deformed = std::move(deformed);
   return out;
 }
 
-// `known` (on the key's triangles) against `target`, as track() measures.
-Result<double> MeshTracker::Impl::measure_known(const Mesh& target, const Mesh& known) {
+Result<double> MeshTracker::Impl::measure_known(const Mesh& target, const Mesh& known,
+                                                const std::vector<double>& positions) {
   if (!registrar) return invalid_argument("tracker has no key frame");
   if (known.triangles != key.triangles) return invalid_argument("known positions are not on the key's triangles");
   std::unique_ptr<SurfaceQuery> surface;
   ULTRON_ASSIGN_OR_RETURN(const tracking::Target t, tracking::build_target(target, &surface));
-  const std::vector<double> positions(known.positions.begin(), known.positions.end());
   const size_t n = known.vertex_count();
   std::vector<double> distance(n, 0.0);
   std::vector<uint32_t> landed(n, UINT32_MAX);
-  std::unique_ptr<SurfaceQuery> known_surface;
-  Status tree_status;
+  Result<std::unique_ptr<SurfaceQuery>> known_surface = invalid_argument("known positions' tree not built");
   tracking::on_two_cores(
-      [&] {
-        Result<std::unique_ptr<SurfaceQuery>> built = SurfaceQuery::build(known, false);
-        if (built.ok())
-          known_surface = std::move(built).value();
-        else
-          tree_status = built.status();
-      },
+      [&] { known_surface = SurfaceQuery::build(known, false); },
       [&] {
         for (size_t v = 0; v < n; ++v) {
           if (vertex_triangle[v] == UINT32_MAX) continue;
@@ -270,17 +256,18 @@ Result<double> MeshTracker::Impl::measure_known(const Mesh& target, const Mesh& 
           landed[v] = hit.triangle;
         }
       });
-  ULTRON_RETURN_IF_ERROR(tree_status);
+  ULTRON_RETURN_IF_ERROR(known_surface.status());
   report = TrackingReport{};
   report.graph_nodes = graph.size();
-  return measure_distortion(target, t.diagonal, *known_surface, positions, distance, key_vertices_near(target, landed));
+  return measure_distortion(target, t.diagonal, **known_surface, positions, distance, key_vertices_near(target, landed));
 }
 
 Result<FrameTracker::Tracked> MeshTracker::measure(const Mesh& target, Mesh known) {
   Impl& s = *impl_;
   Tracked out;
-  ULTRON_ASSIGN_OR_RETURN(out.distortion, s.measure_known(target, known));
-  s.follow(std::vector<double>(known.positions.begin(), known.positions.end()));
+  std::vector<double> positions(known.positions.begin(), known.positions.end());
+  ULTRON_ASSIGN_OR_RETURN(out.distortion, s.measure_known(target, known, positions));
+  s.follow(std::move(positions));
   out.deformed = std::move(known);
   return out;
 }
@@ -292,27 +279,25 @@ Result<double> MeshTracker::key_distortion(const Mesh& frame, const std::vector<
   Impl& s = *impl_;
   if (!s.registrar) return invalid_argument("tracker has no key frame");
   if (kept.size() != s.key.vertex_count()) return invalid_argument("kept vertices are not the key's");
-  // Searches start at the key vertex of a frame vertex or of one next to it.
-  std::vector<uint32_t> key_near(frame.vertex_count(), UINT32_MAX);
-  for (uint32_t k = 0; k < kept.size(); ++k) {
-    if (kept[k] >= key_near.size()) return invalid_argument("kept vertices are not the frame's");
-    key_near[kept[k]] = k;
-  }
-  for (size_t t = 0; t < frame.triangles.size(); t += 3)
-    for (int a = 0; a < 3; ++a) {
-      const uint32_t near = key_near[frame.triangles[t + a]];
-      if (near == UINT32_MAX) continue;
-      for (int b = 0; b < 3; ++b) {
-        uint32_t& slot = key_near[frame.triangles[t + b]];
-        if (slot == UINT32_MAX) slot = near;
-      }
+  // Each kept vertex lies on the frame's triangles around it: the searches'
+  // starts, as for a tracked frame's vertices where they landed.
+  std::vector<uint32_t> frame_triangle_of(frame.vertex_count(), UINT32_MAX);
+  for (size_t t = 0; t < frame.triangle_count(); ++t)
+    for (int c = 0; c < 3; ++c) {
+      uint32_t& slot = frame_triangle_of[frame.triangles[3 * t + c]];
+      if (slot == UINT32_MAX) slot = static_cast<uint32_t>(t);
     }
+  std::vector<uint32_t> landed(kept.size());
+  for (size_t k = 0; k < kept.size(); ++k) {
+    if (kept[k] >= frame_triangle_of.size()) return invalid_argument("kept vertices are not the frame's");
+    landed[k] = frame_triangle_of[kept[k]];
+  }
   ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> key_surface, SurfaceQuery::build(s.key, false));
   const std::vector<double> positions(s.key.positions.begin(), s.key.positions.end());
   s.report = TrackingReport{};
   s.report.graph_nodes = s.graph.size();
   return s.measure_distortion(frame, compute_bounds(frame).diagonal(), *key_surface, positions,
-                              std::vector<double>(s.key.vertex_count(), 0.0), key_near);
+                              std::vector<double>(s.key.vertex_count(), 0.0), key_vertices_near(frame, landed));
 }
 
 }  // namespace ultron
