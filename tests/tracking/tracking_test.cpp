@@ -302,6 +302,19 @@ std::vector<Mesh> decode_all(const std::vector<uint8_t>& bytes) {
   return out;
 }
 
+// Eval's RMS of each decoded frame against its input, over the input's
+// diagonal, less the grid's rounding (half a step of 10 bits over the box).
+std::vector<double> decoded_errors(const std::vector<Mesh>& input, const std::vector<Mesh>& decoded) {
+  std::vector<double> out;
+  for (size_t f = 0; f < input.size() && f < decoded.size(); ++f) {
+    auto e = measure_frame_error(input[f], decoded[f]);
+    EXPECT_TRUE(e.ok());
+    const Bounds b = compute_bounds(input[f]);
+    out.push_back(e.ok() ? (e->rms - std::sqrt(3.0) * 0.5 * b.max_extent() / 1023) / b.diagonal() : HUGE_VAL);
+  }
+  return out;
+}
+
 TEST(Tracking, SimplifiedKeysAreTrackedWithinTheTolerance) {
   // --key-error: the key is coded and tracked on fewer of its vertices; the
   // tracked frames still meet the tolerance against the real frames, for
@@ -323,32 +336,15 @@ TEST(Tracking, SimplifiedKeysAreTrackedWithinTheTolerance) {
   const std::vector<Mesh> decoded = decode_all(*bytes);
   ASSERT_EQ(decoded.size(), frames.size());
   EXPECT_LT(decoded[0].vertex_count(), weld_coincident_vertices(frames[0]).vertex_count() * 3 / 4);
+  const std::vector<double> errors = decoded_errors(frames, decoded);
   size_t tracked = 0;
   for (size_t f = 0; f < log.size(); ++f) {
     if (log[f].role != FrameRole::kTracked) continue;
     ++tracked;
     EXPECT_EQ(decoded[f].triangles, decoded[f - 1].triangles);
-    // Eval's metric on the decoded frame: the tolerance plus the grid's
-    // rounding (half a step of 10 bits over the box, per coordinate).
-    auto e = measure_frame_error(frames[f], decoded[f]);
-    ASSERT_TRUE(e.ok());
-    const Bounds b = compute_bounds(frames[f]);
-    EXPECT_LT(e->rms, tolerance * b.diagonal() + std::sqrt(3.0) * 0.5 * b.max_extent() / 1023) << f;
+    EXPECT_LT(errors[f], tolerance) << f;
   }
   EXPECT_GE(tracked, 2u);
-}
-
-// Eval's RMS of each decoded frame against its input, over the input's
-// diagonal, less the grid's rounding (half a step of 10 bits over the box).
-std::vector<double> decoded_errors(const std::vector<Mesh>& input, const std::vector<Mesh>& decoded) {
-  std::vector<double> out;
-  for (size_t f = 0; f < input.size() && f < decoded.size(); ++f) {
-    auto e = measure_frame_error(input[f], decoded[f]);
-    EXPECT_TRUE(e.ok());
-    const Bounds b = compute_bounds(input[f]);
-    out.push_back(e.ok() ? (e->rms - std::sqrt(3.0) * 0.5 * b.max_extent() / 1023) / b.diagonal() : HUGE_VAL);
-  }
-  return out;
 }
 
 TEST(Tracking, FramesOfASimplifiedKeysConnectivityAreMeasured) {
