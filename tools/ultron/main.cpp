@@ -1,6 +1,9 @@
 // ultron: the command-line front end. Each subcommand lives in cmd_<name>.cpp.
 #include <CLI/CLI.hpp>
 #include <csignal>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "cli_util.h"
 
@@ -21,6 +24,15 @@ void register_eval(CLI::App& root, int& exit_code);
 int main(int argc, char** argv) {
   // A reader that goes away (head, a closed socket) is an error value from write(), not a signal.
   std::signal(SIGPIPE, SIG_IGN);
+#if defined(__GLIBC__)
+  // Tracking makes and frees buffers of a few MB for every frame. glibc
+  // serves those from fresh mmaps and hands freed heap tops back, so each
+  // frame faulted its pages in again: encoding tvm-basketball with
+  // --tolerance took 108k minor faults and 0.34 s of system time, 21k and
+  // 0.08 s with these (peak RSS 83 -> 92 MB; README, "Results").
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+#endif
   CLI::App app{"Ultron: streaming codec for 3D mesh sequences", "ultron"};
   app.set_version_flag("--version", std::string("ultron ") + ULTRON_VERSION);
   app.require_subcommand(1);
