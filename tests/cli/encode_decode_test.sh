@@ -96,20 +96,31 @@ set -e
 [ $code = 2 ] && grep -q "^--fit-rounds: Value 9 not in range 0 to 8" rounds.err || fail "--fit-rounds 9: exit $code, $(cat rounds.err)"
 
 # --key-error: key frames on fewer vertices (the log says how many), smaller,
-# every frame decoded with the key's smaller vertex count.
+# every frame decoded with the key's smaller vertex count. 0 keeps them whole;
+# the default (auto) is half the tolerance.
+"$ultron" encode -i var4 -o whole.ult --tolerance 0.002 --key-error 0 --log-decisions whole.tsv -q
+grep -q 'simplified' whole.tsv && fail "--key-error 0 simplified a key: $(cat whole.tsv)"
+"$ultron" decode -i whole.ult -o whole 2> /dev/null
 "$ultron" encode -i var4 -o simple.ult --tolerance 0.002 --key-error 0.0005 --log-decisions simple.tsv -q
 grep -q $'\tkey\tfirst frame; simplified to [0-9]* of [0-9]* vertices' simple.tsv || fail "--key-error log: $(cat simple.tsv)"
 grep -q $'\ttracked\t' simple.tsv || fail "--key-error tracked nothing: $(cat simple.tsv)"
-[ "$(stat -c %s simple.ult)" -lt "$(stat -c %s track2.ult)" ] || fail "--key-error made nothing smaller"
+[ "$(stat -c %s simple.ult)" -lt "$(stat -c %s whole.ult)" ] || fail "--key-error made nothing smaller"
 "$ultron" decode -i simple.ult -o simple 2> /dev/null
 [ "$(ls simple | wc -l)" = 4 ] || fail "--key-error decoded $(ls simple | wc -l) frames"
 vertices() { grep -a -m1 '^element vertex' "$1" | cut -d' ' -f3; }
-[ "$(vertices simple/frame_00003.ply)" -lt "$(vertices track2/frame_00003.ply)" ] || fail "--key-error kept every vertex"
-set +e
-"$ultron" encode -i var4 -o x.ult --key-error 0.9 2> keyerr.err
-code=$?
-set -e
-[ $code = 2 ] && grep -q "^--key-error" keyerr.err || fail "--key-error 0.9: exit $code, $(cat keyerr.err)"
+[ "$(vertices simple/frame_00003.ply)" -lt "$(vertices whole/frame_00003.ply)" ] || fail "--key-error kept every vertex"
+grep -q 'simplified' track2.tsv || fail "the default simplified no key: $(cat track2.tsv)"
+"$ultron" encode -i var4 -o half.ult --tolerance 0.002 --key-error 0.001 -q
+cmp -s half.ult track2.ult || fail "the default key error is not half the tolerance"
+"$ultron" encode -i var4 -o auto.ult --tolerance 0.002 --key-error auto -q
+cmp -s auto.ult track2.ult || fail "--key-error auto is not the default"
+for bad in 0.9 -0.1 abc; do
+  set +e
+  "$ultron" encode -i var4 -o x.ult --tolerance 0.002 --key-error $bad 2> keyerr.err
+  code=$?
+  set -e
+  [ $code = 2 ] && grep -q "^ultron: --key-error is auto or a distance" keyerr.err || fail "--key-error $bad: exit $code, $(cat keyerr.err)"
+done
 set +e
 "$ultron" encode -i var4 -o x.ult --key-error 0.001 2> keyerr2.err
 code=$?

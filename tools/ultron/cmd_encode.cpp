@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 
 #include "cli_util.h"
 #include "encode_io.h"
@@ -32,7 +33,7 @@ struct EncodeOptions {
   std::string log_decisions;
   std::string metadata;
   std::string tolerance;
-  double key_error = 0;
+  std::string key_error = "auto";
   int fit_rounds = TrackerOptions{}.fit_rounds;
   double tracked_lambda = CodecOptions{}.surface_lambda;
   size_t queue = 4;
@@ -52,6 +53,23 @@ Result<double> parse_tolerance(const std::string& text) {
   }
   if (!unit.empty() || !(v > 0 && v < 1))
     return invalid_argument("--tolerance is a distance relative to the bounding-box diagonal (0.0005) or a PSNR floor (70dB), not '" + text + "'");
+  return v;
+}
+
+// "auto" or a distance relative to the bounding-box diagonal. Auto is half
+// the tolerance, whole keys without one: on the six varying captures at
+// --tolerance 0.00025, 0.0003 and 0.0005 all 18 encodes came out smaller
+// than with whole keys (3-50%), at most 0.84 dB lower (README, "Results").
+Result<double> parse_key_error(const std::string& text, std::optional<double> tolerance) {
+  if (text == "auto") return tolerance ? std::min(*tolerance / 2, kMaxKeyError) : 0.0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || (end && *end) || !(v >= 0 && v <= kMaxKeyError)) {
+    char limit[32];
+    std::snprintf(limit, sizeof limit, "%g", kMaxKeyError);
+    return invalid_argument("--key-error is auto or a distance from 0 to " + std::string(limit) +
+                            " relative to the bounding-box diagonal, not '" + text + "'");
+  }
   return v;
 }
 
@@ -154,7 +172,6 @@ int run_encode(const EncodeOptions& o) {
   if (Status s = parse_max_segment(o.max_segment, fps, &options.machine); !s.ok()) return report(s);
   if (o.fps > 0) options.frame_interval_seconds = 1.0 / o.fps;
   options.metadata_json = o.metadata;
-  options.key_error = o.key_error;
   std::unique_ptr<MeshTracker> tracker;
   if (!o.tolerance.empty()) {
     auto tol = parse_tolerance(o.tolerance);
@@ -164,6 +181,9 @@ int run_encode(const EncodeOptions& o) {
     tracking.fit_rounds = o.fit_rounds;
     tracker = std::make_unique<MeshTracker>(tracking);
   }
+  auto key_error = parse_key_error(o.key_error, options.machine.tolerance);
+  if (!key_error.ok()) return report(key_error.status());
+  options.key_error = *key_error;
   FramePumpOptions pumping;
   pumping.queue_frames = o.queue;
   if (o.on_overflow == "drop") pumping.overflow = OverflowPolicy::kDrop;
@@ -248,9 +268,9 @@ void register_encode(CLI::App& root, int& exit_code) {
                 "(relative to the bounding-box diagonal, e.g. 0.0005, or a PSNR floor, e.g. 70dB)");
   c->add_option("--key-error", o->key_error,
                 "With --tolerance: simplify key frames onto their own vertices while the estimated deviation stays within "
-                "this distance (relative to the bounding-box diagonal, e.g. 0.00015; 0: keep them whole)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, kMaxKeyError));
+                "this distance (relative to the bounding-box diagonal, e.g. 0.00015; 0: keep them whole; auto: half the "
+                "tolerance)")
+      ->capture_default_str();
   c->add_option("--fit-rounds", o->fit_rounds,
                  "With --tolerance: least-squares fits of each tracked frame to the real one (0: one cheaper pull step)")
       ->capture_default_str()

@@ -49,7 +49,8 @@ struct StreamEncoderOptions {
   // diagonal (key_simplification.h), and less while the key measures over
   // the tolerance; 0 keeps them whole. Needs tracking (a tracker and
   // machine.tolerance): frames of the key's input connectivity are measured
-  // on the kept vertices like tracked ones.
+  // on the kept vertices like tracked ones. (`ultron encode --key-error
+  // auto`, its default, passes half the tolerance.)
   double key_error = 0;
   // The time between frames when known (--fps). With a seconds bound, a
   // segment is closed as soon as the next frame could not join it, not when
