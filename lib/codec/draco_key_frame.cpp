@@ -3,6 +3,7 @@
 #include "point_matching.h"
 
 #include <algorithm>
+#include <iterator>
 #include <array>
 #include <cmath>
 #include <cstdlib>
@@ -97,6 +98,31 @@ std::array<uint32_t, 3> canonical(uint32_t a, uint32_t b, uint32_t c) {
   return {a, b, c};
 }
 
+std::array<uint32_t, 3> reversed(const std::array<uint32_t, 3>& t) { return canonical(t[0], t[2], t[1]); }
+
+// Edgebreaker decodes two faces on the same three vertices wound both ways (a
+// zero-volume fin, which simplification leaves where it closes a small
+// pocket) as that face twice, wound alike. That is still the key's surface,
+// and the sequential method it would otherwise fall back to took 116 KB for
+// a key Edgebreaker codes in 19 KB (KeySimplification.AKeyWithAFinStays...).
+// True when the sorted face lists `want` and `got` differ only so: each face
+// only `want` has is one of such a pair there, and `got` has the same faces
+// instead, wound the other way. Any other difference still fails (a wrong
+// guess between coincident vertices can turn a face too).
+bool differ_only_in_fin_windings(const std::vector<std::array<uint32_t, 3>>& want,
+                                 const std::vector<std::array<uint32_t, 3>>& got) {
+  std::vector<std::array<uint32_t, 3>> lost, gained;
+  std::set_difference(want.begin(), want.end(), got.begin(), got.end(), std::back_inserter(lost));
+  std::set_difference(got.begin(), got.end(), want.begin(), want.end(), std::back_inserter(gained));
+  if (lost.size() != gained.size()) return false;
+  for (std::array<uint32_t, 3>& f : lost) {
+    if (!std::binary_search(want.begin(), want.end(), reversed(f))) return false;
+    f = reversed(f);
+  }
+  std::sort(lost.begin(), lost.end());
+  return lost == gained;
+}
+
 // The UVs Draco carries are its own values for each point: through `source`
 // they must be the source vertex's, within Draco's quantization error.
 // Without this a wrong guess between coincident vertices that the faces cannot
@@ -118,9 +144,10 @@ Status verify_uvs(const Mesh& key, const KeyFrameContent& content, const Decoded
 }
 
 // Checks that the decoded key frame, read through `source`, is the key frame:
-// the same faces (as a multiset, orientation kept), each point on the grid
-// cell of its source vertex (Draco's float quantization may round the other way
-// at a cell boundary) and carrying its UVs.
+// the same faces (as a multiset, orientation kept but for fins wound both
+// ways, above), each point on the grid cell of its source vertex (Draco's
+// float quantization may round the other way at a cell boundary) and
+// carrying its UVs.
 Status verify_mapping(const Mesh& key, const SegmentGrid& grid, const KeyFrameContent& content, const DracoMesh& d,
                       const DecodedKeyFrame& decoded, const std::vector<uint32_t>& source) {
   if (source.size() != decoded.point_count()) return corrupt("key frame: point map has the wrong size");
@@ -139,7 +166,8 @@ Status verify_mapping(const Mesh& key, const SegmentGrid& grid, const KeyFrameCo
     got.push_back(canonical(source[decoded.triangles[t]], source[decoded.triangles[t + 1]], source[decoded.triangles[t + 2]]));
   std::sort(want.begin(), want.end());
   std::sort(got.begin(), got.end());
-  if (want != got) return corrupt("key frame: decoded faces differ from the source faces");
+  if (want != got && !differ_only_in_fin_windings(want, got))
+    return corrupt("key frame: decoded faces differ from the source faces");
   return verify_uvs(key, content, decoded, source);
 }
 

@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+
+#include "ultron/codec.h"
 #include "ultron/metrics.h"
 #include "ultron/sample.h"
 
@@ -24,6 +28,40 @@ void add_attributes(Mesh* m) {
     m->colors.push_back(uint8_t(v)), m->colors.push_back(uint8_t(v >> 8)), m->colors.push_back(uint8_t(v >> 16));
     m->uvs.push_back(float(v) / float(n)), m->uvs.push_back(float(n - v) / float(n));
     m->normals.push_back(0), m->normals.push_back(0), m->normals.push_back(1);
+  }
+}
+
+// Simplification can close a small pocket into a zero-volume fin: two faces
+// on the same three vertices, wound both ways, on an edge of four faces.
+// Draco's Edgebreaker decodes such a pair wound alike. The varying sample's
+// frames 3 and 10 at the bound --tolerance 0.0002 gives (1e-4) have one;
+// their keys fell back to Draco's sequential method, 116 KB against 19 KB.
+TEST(KeySimplification, AKeyWithAFinStaysEdgebreakerCoded) {
+  for (size_t index : {3, 10}) {
+    const Mesh frame = sample_frame(SampleKind::kVarying, index, 1.0);
+    const SimplifiedKey key = simplify_key(frame, 0.0001);
+    auto e = encode_segment({&key.mesh}, CodecOptions{});
+    ASSERT_TRUE(e.ok()) << e.status().message();
+    auto drc = extract_key_frame(e->payload.data(), e->payload.size());
+    ASSERT_TRUE(drc.ok()) << drc.status().message();
+    ASSERT_GT(drc->size(), 8u);
+    EXPECT_EQ((*drc)[8], 1) << "frame " << index << ": Draco's method byte, 1 Edgebreaker, 0 sequential";
+    EXPECT_LT(e->payload.size(), 3 * key.mesh.vertex_count()) << "frame " << index;
+    auto d = decode_segment(e->payload.data(), e->payload.size(), 1);
+    ASSERT_TRUE(d.ok()) << d.status().message();
+    // The same faces, up to how each is wound.
+    auto unwound = [](const std::vector<uint32_t>& tris, const std::vector<uint32_t>* map) {
+      std::vector<std::array<uint32_t, 3>> out;
+      for (size_t t = 0; t < tris.size(); t += 3) {
+        std::array<uint32_t, 3> f;
+        for (int k = 0; k < 3; ++k) f[k] = map ? (*map)[tris[t + k]] : tris[t + k];
+        std::sort(f.begin(), f.end());
+        out.push_back(f);
+      }
+      std::sort(out.begin(), out.end());
+      return out;
+    };
+    EXPECT_EQ(unwound((*d)[0].triangles, &e->source_vertex), unwound(key.mesh.triangles, nullptr)) << "frame " << index;
   }
 }
 
