@@ -44,6 +44,10 @@ struct StreamEncoder::Impl {
   // With key_error: which vertices of its frame the key kept, so that later
   // frames of that connectivity are measured on them.
   std::optional<KeyReduction> reduction;
+  // A simplified key's frame, whole, until the frame after the key is
+  // decided: if that frame is over the tolerance on the simplified key, the
+  // segment starts again on this (retry_whole_key).
+  std::optional<Mesh> whole_key;
   std::vector<int64_t> open_ticks;
   uint64_t open_first_frame = 0;
   int64_t last_ticks = INT64_MIN;
@@ -89,8 +93,22 @@ struct StreamEncoder::Impl {
                     attempt ? ", bound lowered: over tolerance" : "");
       reduction = KeyReduction{frame.vertex_count(), frame.triangles, std::move(simplified.source_vertices)};
       key = std::move(simplified.mesh);
+      if (bound > 0) whole_key = frame;
       return std::string(note);
     }
+  }
+
+  // The open segment's key coded whole instead of simplified: its
+  // simplified coding is dropped and the segment starts again on the key's
+  // frame (the tracker must be on it already).
+  Status restart_on_whole_key() {
+    ULTRON_RETURN_IF_ERROR(wait_for_segment());
+    segment.reset();
+    key = std::move(*whole_key);
+    whole_key.reset();
+    reduction.reset();
+    starting = std::async(std::launch::async, [key = key, codec = options.codec] { return SegmentEncoder::start(key, codec); });
+    return ok_status();
   }
 
   Status wait_for_segment() {
@@ -186,6 +204,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   DecisionRecord record;
   record.frame = s.totals.frames;
   std::optional<FrameTracker::Tracked> tracked;
+  std::string retry_note;  // a simplified key coded whole after all
   if (s.segment_open()) {
     // A frame of the connectivity a simplified key came from is the key's
     // vertices already, but not its surface: measured, not registered.
@@ -199,15 +218,48 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
     }
     if (!facts.same_connectivity && facts.compatible && tracking &&
         s.machine.has_room(time_seconds)) {
+      const bool measured = known.has_value();
       auto t = known ? s.tracker->measure(frame, std::move(*known)) : s.tracker->track(frame);
       if (!t.ok()) return t.status().with_context("frame " + std::to_string(s.totals.frames) + ": tracking");
-      facts.distortion = t->distortion;
+      // A key simplified so far that the very next frame cannot be held to
+      // the tolerance on it (near the tolerance, a simplified key's first
+      // tracked frame starts closer to it) is not worth a segment of one
+      // frame: the key is coded whole instead when that takes the frame. On
+      // the varying sample at --tolerance 0.0002 every frame had become a key
+      // (562922 bytes, 30 keys, against 485853 and 14 with whole keys).
+      if (s.whole_key && s.machine.open_length() == 1 && t->distortion > *s.options.machine.tolerance) {
+        const double on_simplified = t->distortion;
+        s.tracker->start_segment(*s.whole_key, s.whole_key->vertex_count());
+        bool whole_takes_it = measured;  // the frame is then the key's own connectivity: it joins as such
+        Result<FrameTracker::Tracked> again = FrameTracker::Tracked{};
+        if (!measured) {
+          again = s.tracker->track(frame);
+          if (!again.ok()) return again.status().with_context("frame " + std::to_string(s.totals.frames) + ": tracking");
+          whole_takes_it = again->distortion <= *s.options.machine.tolerance;
+        }
+        if (whole_takes_it) {
+          ULTRON_RETURN_IF_ERROR(s.restart_on_whole_key());
+          facts.same_connectivity = measured;
+          t = std::move(again);
+          char note[128];
+          std::snprintf(note, sizeof note, "; key (frame %llu) coded whole: on its simplified key %.6g",
+                        (unsigned long long)s.starting_frame, on_simplified);
+          retry_note = note;
+        }
+        // Otherwise the frame is a key of its own and the tracker starts on it.
+      }
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
-      facts.on_grid = s.segment->accepts(t->deformed).ok();
-      record.distortion = t->distortion;
-      record.registration_iterations = t->iterations;
-      tracked = std::move(*t);
+      if (facts.same_connectivity) {
+        facts.on_grid = s.segment->accepts(frame).ok();
+      } else {
+        facts.distortion = t->distortion;
+        facts.on_grid = s.segment->accepts(t->deformed).ok();
+        record.distortion = t->distortion;
+        record.registration_iterations = t->iterations;
+        tracked = std::move(*t);
+      }
     }
+    s.whole_key.reset();  // the frame after the key is decided now
   }
   const Decision d = s.machine.on_frame(facts);
   if (d.closes_previous) ULTRON_RETURN_IF_ERROR(s.close_segment());
@@ -227,6 +279,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
       } else {
         s.key = frame;
         s.reduction.reset();
+        s.whole_key.reset();
       }
       s.starting_frame = s.totals.frames;
       s.starting = std::async(std::launch::async, [key = s.key, codec = s.options.codec] {
@@ -253,7 +306,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
 
   record.segment = s.totals.segments;
   record.role = d.role;
-  record.reason = d.reason + key_note;
+  record.reason = d.reason + retry_note + key_note;
   record.milliseconds = milliseconds_since(t0);
   if (s.on_decision) s.on_decision(record);
   if (s.last_time && time_seconds > *s.last_time) s.last_interval = time_seconds - *s.last_time;

@@ -113,6 +113,89 @@ TEST(StreamEncoder, KeyErrorNeedsTrackingAndAModestBound) {
   EXPECT_FALSE(StreamEncoder::create(sink, o).ok());
 }
 
+// A tracker whose answer depends only on whether its key is a whole frame
+// or simplified: what the encoder does with the answers is under test, not
+// the tracking. The deformed frame is the key as it is.
+class WholeOrSimplifiedTracker : public FrameTracker {
+ public:
+  WholeOrSimplifiedTracker(double on_simplified, double on_whole) : on_simplified_(on_simplified), on_whole_(on_whole) {}
+  void start_segment(const Mesh& key, size_t frame_vertices) override {
+    key_ = key;
+    whole_ = key.vertex_count() == frame_vertices;
+  }
+  Result<Tracked> track(const Mesh&) override { return Tracked{key_, whole_ ? on_whole_ : on_simplified_, 1}; }
+  Result<Tracked> measure(const Mesh&, Mesh known) override { return Tracked{std::move(known), on_simplified_, 0}; }
+  Result<double> key_distortion(const Mesh&, const std::vector<uint32_t>&) override { return 0.0; }
+
+ private:
+  double on_simplified_, on_whole_;
+  Mesh key_;
+  bool whole_ = false;
+};
+
+std::vector<uint8_t> encode_simplified(const std::vector<Mesh>& frames, FrameTracker* tracker, std::vector<DecisionRecord>* log) {
+  MemoryByteSink sink;
+  StreamEncoderOptions o;
+  o.machine.tolerance = 0.001;
+  o.key_error = 0.01;
+  auto enc = StreamEncoder::create(sink, o, tracker);
+  EXPECT_TRUE(enc.ok()) << enc.status().message();
+  (*enc)->on_decision([log](const DecisionRecord& r) { log->push_back(r); });
+  for (size_t i = 0; i < frames.size(); ++i) EXPECT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
+  EXPECT_TRUE((*enc)->finish().ok());
+  return sink.bytes;
+}
+
+// A simplified key the frame after it cannot take, whole, takes it: the
+// segment goes on with the key coded whole (the varying sample at
+// --tolerance 0.0002 had made every frame a key).
+TEST(StreamEncoder, ASimplifiedKeyTheNextFrameMissesIsCodedWholeWhenThatTakesIt) {
+  const std::vector<Mesh> frames = sample(SampleKind::kVarying, 3, 0.1);
+  WholeOrSimplifiedTracker tracker(0.002, 0.0005);
+  std::vector<DecisionRecord> log;
+  const std::vector<DecodedFrame> decoded = stream_decode(encode_simplified(frames, &tracker, &log), 4096);
+  ASSERT_EQ(log.size(), 3u);
+  EXPECT_EQ(log[0].role, FrameRole::kKey);
+  EXPECT_NE(log[0].reason.find("simplified to"), std::string::npos) << log[0].reason;
+  EXPECT_EQ(log[1].role, FrameRole::kTracked);
+  EXPECT_NE(log[1].reason.find("key (frame 0) coded whole: on its simplified key 0.002"), std::string::npos) << log[1].reason;
+  EXPECT_EQ(log[2].role, FrameRole::kTracked);
+  EXPECT_EQ(log[2].reason.find("coded whole"), std::string::npos) << "only the frame after the key retries";
+  EXPECT_EQ(log[2].segment, 0u);
+  ASSERT_EQ(decoded.size(), 3u);
+  for (const DecodedFrame& f : decoded) EXPECT_EQ(f.mesh.vertex_count(), frames[0].vertex_count());
+}
+
+// When the whole key misses the frame too, the frame is a key of its own and
+// the segment before it keeps its simplified key.
+TEST(StreamEncoder, ASimplifiedKeyStaysWhenTheWholeOneMissesTheFrameToo) {
+  const std::vector<Mesh> frames = sample(SampleKind::kVarying, 2, 0.1);
+  WholeOrSimplifiedTracker tracker(0.002, 0.002);
+  std::vector<DecisionRecord> log;
+  const std::vector<DecodedFrame> decoded = stream_decode(encode_simplified(frames, &tracker, &log), 4096);
+  ASSERT_EQ(log.size(), 2u);
+  EXPECT_EQ(log[1].role, FrameRole::kKey);
+  EXPECT_EQ(log[1].reason.find("coded whole"), std::string::npos) << log[1].reason;
+  ASSERT_EQ(decoded.size(), 2u);
+  EXPECT_LT(decoded[0].mesh.vertex_count(), frames[0].vertex_count());
+  EXPECT_LT(decoded[1].mesh.vertex_count(), frames[1].vertex_count());
+}
+
+// Frames of the key's own connectivity (constant-connectivity input) that
+// miss the tolerance on the simplified key join the whole key exactly.
+TEST(StreamEncoder, FramesOfTheKeysConnectivityJoinTheWholeKeyWhenTheSimplifiedOneMisses) {
+  const std::vector<Mesh> frames = sample(SampleKind::kConstant, 3, 0.1);
+  WholeOrSimplifiedTracker tracker(0.002, 0.002);
+  std::vector<DecisionRecord> log;
+  const std::vector<DecodedFrame> decoded = stream_decode(encode_simplified(frames, &tracker, &log), 4096);
+  ASSERT_EQ(log.size(), 3u);
+  EXPECT_EQ(log[1].role, FrameRole::kSameConnectivity);
+  EXPECT_NE(log[1].reason.find("coded whole"), std::string::npos) << log[1].reason;
+  EXPECT_EQ(log[2].role, FrameRole::kSameConnectivity);
+  const double step = compute_bounds(frames[0]).max_extent() / 1023;
+  expect_close(frames, decoded, step);
+}
+
 TEST(StreamEncoder, AnyChunkingGivesTheSameFrames) {
   std::vector<Mesh> frames = sample(SampleKind::kConstant, 6, 0.05);
   std::vector<uint8_t> bytes = encode_all(frames, 4);

@@ -425,7 +425,7 @@ Mesh bent_sheet(double bend) {
 TEST(Tracking, AFlatKeyCannotStandForTheSheetBent) {
   // The flat sheet's key keeps a handful of vertices; the bent frames on
   // those vertices are far from their own surface (frame 1 measures 0.026
-  // of the diagonal) and become keys of their own.
+  // of the diagonal), so the key is coded whole and they join it exactly.
   std::vector<Mesh> frames;
   for (double bend : {0.0, 0.1, 0.2, 0.3}) frames.push_back(bent_sheet(bend));
   StreamEncoderOptions o;
@@ -436,12 +436,16 @@ TEST(Tracking, AFlatKeyCannotStandForTheSheetBent) {
   auto bytes = test::encode_logged(frames, o, &tracker, &log);
   ASSERT_TRUE(bytes.ok()) << bytes.status().message();
   ASSERT_EQ(log.size(), 4u);
-  EXPECT_EQ(log[1].role, FrameRole::kKey) << log[1].reason;
-  ASSERT_TRUE(log[1].distortion.has_value());
-  EXPECT_GT(*log[1].distortion, 10 * *o.machine.tolerance);
+  EXPECT_NE(log[0].reason.find("simplified to"), std::string::npos) << log[0].reason;
+  EXPECT_EQ(log[1].role, FrameRole::kSameConnectivity) << log[1].reason;
+  const std::string said = "coded whole: on its simplified key ";
+  const size_t at = log[1].reason.find(said);
+  ASSERT_NE(at, std::string::npos) << log[1].reason;
+  EXPECT_GT(std::stod(log[1].reason.substr(at + said.size())), 10 * *o.machine.tolerance) << log[1].reason;
+  for (size_t f = 2; f < frames.size(); ++f) EXPECT_EQ(log[f].role, FrameRole::kSameConnectivity) << f;
   const std::vector<Mesh> decoded = decode_all(*bytes);
   ASSERT_EQ(decoded.size(), frames.size());
-  EXPECT_LT(decoded[0].vertex_count(), 50u);
+  EXPECT_EQ(decoded[0].vertex_count(), frames[0].vertex_count());
   const std::vector<double> errors = decoded_errors(frames, decoded);
   for (size_t f = 0; f < frames.size(); ++f) EXPECT_LT(errors[f], o.key_error) << f;
 }

@@ -59,7 +59,7 @@ Result<double> parse_tolerance(const std::string& text) {
 // "auto" or a distance relative to the bounding-box diagonal. Auto is half
 // the tolerance, whole keys without one: on the six varying captures at
 // --tolerance 0.00025, 0.0003 and 0.0005 all 18 encodes came out smaller
-// than with whole keys (3-50%), at most 0.84 dB lower (README, "Results").
+// than with whole keys (8-50%, a key the next frame misses retried whole), at most 0.84 dB lower (README, "Results").
 Result<double> parse_key_error(const std::string& text, std::optional<double> tolerance) {
   if (text == "auto") return tolerance ? std::min(*tolerance / 2, kMaxKeyError) : 0.0;
   char* end = nullptr;
