@@ -46,8 +46,17 @@ struct StreamEncoder::Impl {
   std::optional<KeyReduction> reduction;
   // A simplified key's frame, whole, until the frame after the key is
   // decided: if that frame is over the tolerance on the simplified key, the
-  // segment starts again on this (retry_whole_key).
+  // segment starts again on this (restart_on_whole_key).
   std::optional<Mesh> whole_key;
+  // The simplified key's segment while that frame is tried on the whole key:
+  // back in place if the frame still ends up a key of its own (it may leave
+  // the whole key's grid), so that the segment written is the smaller one.
+  struct SetAside {
+    std::unique_ptr<SegmentEncoder> segment;
+    Mesh key;
+    std::optional<KeyReduction> reduction;
+  };
+  std::optional<SetAside> set_aside;
   std::vector<int64_t> open_ticks;
   uint64_t open_first_frame = 0;
   int64_t last_ticks = INT64_MIN;
@@ -77,6 +86,7 @@ struct StreamEncoder::Impl {
   // that the key, like every other frame of its segment, stays within it),
   // then whole; the tracker is started on it. Returns the log's note.
   Result<std::string> start_simplified_key(const Mesh& frame) {
+    whole_key.reset();
     double bound = options.key_error;
     for (int attempt = 0;; ++attempt) {
       if (attempt == kSimplifyAttempts) bound = 0;
@@ -98,17 +108,32 @@ struct StreamEncoder::Impl {
     }
   }
 
-  // The open segment's key coded whole instead of simplified: its
-  // simplified coding is dropped and the segment starts again on the key's
-  // frame (the tracker must be on it already).
+  // Codes `key` as the new segment's key on the other core.
+  void start_coding() {
+    starting = std::async(std::launch::async, [key = key, codec = options.codec] { return SegmentEncoder::start(key, codec); });
+  }
+
+  // The open segment starts again on its key's whole frame (the tracker must
+  // be on it already); the simplified one is set aside.
   Status restart_on_whole_key() {
     ULTRON_RETURN_IF_ERROR(wait_for_segment());
+    set_aside = SetAside{std::move(segment), std::move(key), std::move(reduction)};
     segment.reset();
+    reduction.reset();
     key = std::move(*whole_key);
     whole_key.reset();
-    reduction.reset();
-    starting = std::async(std::launch::async, [key = key, codec = options.codec] { return SegmentEncoder::start(key, codec); });
+    start_coding();
     return ok_status();
+  }
+
+  // The set-aside simplified segment back in place; the whole key's coding
+  // is dropped, errors and all (nothing of it is written).
+  void restore_simplified_key() {
+    if (starting.valid()) (void)starting.get();
+    segment = std::move(set_aside->segment);
+    key = std::move(set_aside->key);
+    reduction = std::move(set_aside->reduction);
+    set_aside.reset();
   }
 
   Status wait_for_segment() {
@@ -120,6 +145,7 @@ struct StreamEncoder::Impl {
   }
 
   Status close_segment() {
+    whole_key.reset();
     ULTRON_RETURN_IF_ERROR(wait_for_segment());
     if (!segment) return ok_status();
     const auto t0 = std::chrono::steady_clock::now();
@@ -230,12 +256,13 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
       if (s.whole_key && s.machine.open_length() == 1 && t->distortion > *s.options.machine.tolerance) {
         const double on_simplified = t->distortion;
         s.tracker->start_segment(*s.whole_key, s.whole_key->vertex_count());
-        bool whole_takes_it = measured;  // the frame is then the key's own connectivity: it joins as such
+        // A frame of the key's own connectivity is the whole key's vertices:
+        // it joins as such when its attributes do too.
+        bool whole_takes_it = measured && same_attribute_layout(*s.whole_key, frame);
         Result<FrameTracker::Tracked> again = FrameTracker::Tracked{};
         if (!measured) {
-          again = s.tracker->track(frame);
-          if (!again.ok()) return again.status().with_context("frame " + std::to_string(s.totals.frames) + ": tracking");
-          whole_takes_it = again->distortion <= *s.options.machine.tolerance;
+          again = s.tracker->track(frame);  // a try: when it fails the frame is a key, as without it
+          whole_takes_it = again.ok() && again->distortion <= *s.options.machine.tolerance;
         }
         if (whole_takes_it) {
           ULTRON_RETURN_IF_ERROR(s.restart_on_whole_key());
@@ -262,6 +289,14 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
     s.whole_key.reset();  // the frame after the key is decided now
   }
   const Decision d = s.machine.on_frame(facts);
+  if (s.set_aside) {
+    if (d.role == FrameRole::kKey) {
+      s.restore_simplified_key();
+      retry_note.clear();
+    } else {
+      s.set_aside.reset();
+    }
+  }
   if (d.closes_previous) ULTRON_RETURN_IF_ERROR(s.close_segment());
 
   int64_t ticks = std::llround(time_seconds * s.ticks_per_second);
@@ -282,9 +317,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
         s.whole_key.reset();
       }
       s.starting_frame = s.totals.frames;
-      s.starting = std::async(std::launch::async, [key = s.key, codec = s.options.codec] {
-        return SegmentEncoder::start(key, codec);
-      });
+      s.start_coding();
       if (s.tracker && !s.reduction) s.tracker->start_segment(s.key, frame.vertex_count());
       ++s.totals.key_frames;
       break;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 
 #include "encoder/encode_logged.h"
 #include "ultron/decoder.h"
@@ -113,32 +114,56 @@ TEST(StreamEncoder, KeyErrorNeedsTrackingAndAModestBound) {
   EXPECT_FALSE(StreamEncoder::create(sink, o).ok());
 }
 
-// A tracker whose answer depends only on whether its key is a whole frame
-// or simplified: what the encoder does with the answers is under test, not
-// the tracking. The deformed frame is the key as it is.
-class WholeOrSimplifiedTracker : public FrameTracker {
+// A tracker whose answers are scripted by the key it was started on (its
+// vertex count, and whether it is a whole frame or simplified): what the
+// encoder does with the answers is under test, not the tracking. The
+// deformed frame is the key as it is, scaled by `whole_scale` on a whole key
+// (to send it off the key's grid).
+class ScriptedTracker : public FrameTracker {
  public:
-  WholeOrSimplifiedTracker(double on_simplified, double on_whole) : on_simplified_(on_simplified), on_whole_(on_whole) {}
+  explicit ScriptedTracker(std::function<double(size_t key_vertices, bool whole)> distortion)
+      : distortion_(std::move(distortion)) {}
+  std::function<double(size_t frame_vertices)> key_distortion_of = [](size_t) { return 0.0; };
+  float whole_scale = 1;
+
   void start_segment(const Mesh& key, size_t frame_vertices) override {
     key_ = key;
     whole_ = key.vertex_count() == frame_vertices;
   }
-  Result<Tracked> track(const Mesh&) override { return Tracked{key_, whole_ ? on_whole_ : on_simplified_, 1}; }
-  Result<Tracked> measure(const Mesh&, Mesh known) override { return Tracked{std::move(known), on_simplified_, 0}; }
-  Result<double> key_distortion(const Mesh&, const std::vector<uint32_t>&) override { return 0.0; }
+  Result<Tracked> track(const Mesh&) override {
+    Mesh deformed = key_;
+    if (whole_)
+      for (float& p : deformed.positions) p *= whole_scale;
+    return Tracked{std::move(deformed), distortion_(key_.vertex_count(), whole_), 1};
+  }
+  Result<Tracked> measure(const Mesh&, Mesh known) override {
+    return Tracked{std::move(known), distortion_(key_.vertex_count(), whole_), 0};
+  }
+  Result<double> key_distortion(const Mesh& frame, const std::vector<uint32_t>&) override {
+    return key_distortion_of(frame.vertex_count());
+  }
 
  private:
-  double on_simplified_, on_whole_;
+  std::function<double(size_t, bool)> distortion_;
   Mesh key_;
   bool whole_ = false;
 };
 
-std::vector<uint8_t> encode_simplified(const std::vector<Mesh>& frames, FrameTracker* tracker, std::vector<DecisionRecord>* log) {
-  MemoryByteSink sink;
+// A tracker that finds `on_simplified` on a simplified key and `on_whole` on a whole one.
+ScriptedTracker whole_or_simplified(double on_simplified, double on_whole) {
+  return ScriptedTracker([=](size_t, bool whole) { return whole ? on_whole : on_simplified; });
+}
+
+StreamEncoderOptions simplifying_options() {
   StreamEncoderOptions o;
   o.machine.tolerance = 0.001;
   o.key_error = 0.01;
-  auto enc = StreamEncoder::create(sink, o, tracker);
+  return o;
+}
+
+std::vector<uint8_t> encode_simplified(const std::vector<Mesh>& frames, FrameTracker* tracker, std::vector<DecisionRecord>* log) {
+  MemoryByteSink sink;
+  auto enc = StreamEncoder::create(sink, simplifying_options(), tracker);
   EXPECT_TRUE(enc.ok()) << enc.status().message();
   (*enc)->on_decision([log](const DecisionRecord& r) { log->push_back(r); });
   for (size_t i = 0; i < frames.size(); ++i) EXPECT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
@@ -151,7 +176,7 @@ std::vector<uint8_t> encode_simplified(const std::vector<Mesh>& frames, FrameTra
 // --tolerance 0.0002 had made every frame a key).
 TEST(StreamEncoder, ASimplifiedKeyTheNextFrameMissesIsCodedWholeWhenThatTakesIt) {
   const std::vector<Mesh> frames = sample(SampleKind::kVarying, 3, 0.1);
-  WholeOrSimplifiedTracker tracker(0.002, 0.0005);
+  ScriptedTracker tracker = whole_or_simplified(0.002, 0.0005);
   std::vector<DecisionRecord> log;
   const std::vector<DecodedFrame> decoded = stream_decode(encode_simplified(frames, &tracker, &log), 4096);
   ASSERT_EQ(log.size(), 3u);
@@ -170,7 +195,7 @@ TEST(StreamEncoder, ASimplifiedKeyTheNextFrameMissesIsCodedWholeWhenThatTakesIt)
 // the segment before it keeps its simplified key.
 TEST(StreamEncoder, ASimplifiedKeyStaysWhenTheWholeOneMissesTheFrameToo) {
   const std::vector<Mesh> frames = sample(SampleKind::kVarying, 2, 0.1);
-  WholeOrSimplifiedTracker tracker(0.002, 0.002);
+  ScriptedTracker tracker = whole_or_simplified(0.002, 0.002);
   std::vector<DecisionRecord> log;
   const std::vector<DecodedFrame> decoded = stream_decode(encode_simplified(frames, &tracker, &log), 4096);
   ASSERT_EQ(log.size(), 2u);
@@ -185,7 +210,7 @@ TEST(StreamEncoder, ASimplifiedKeyStaysWhenTheWholeOneMissesTheFrameToo) {
 // miss the tolerance on the simplified key join the whole key exactly.
 TEST(StreamEncoder, FramesOfTheKeysConnectivityJoinTheWholeKeyWhenTheSimplifiedOneMisses) {
   const std::vector<Mesh> frames = sample(SampleKind::kConstant, 3, 0.1);
-  WholeOrSimplifiedTracker tracker(0.002, 0.002);
+  ScriptedTracker tracker = whole_or_simplified(0.002, 0.002);
   std::vector<DecisionRecord> log;
   const std::vector<DecodedFrame> decoded = stream_decode(encode_simplified(frames, &tracker, &log), 4096);
   ASSERT_EQ(log.size(), 3u);
@@ -194,6 +219,50 @@ TEST(StreamEncoder, FramesOfTheKeysConnectivityJoinTheWholeKeyWhenTheSimplifiedO
   EXPECT_EQ(log[2].role, FrameRole::kSameConnectivity);
   const double step = compute_bounds(frames[0]).max_extent() / 1023;
   expect_close(frames, decoded, step);
+}
+
+// The whole key takes the frame but the frame leaves the whole key's grid:
+// it is a key of its own, and the segment written is the simplified key's.
+TEST(StreamEncoder, ASimplifiedKeyComesBackWhenTheFrameStillBecomesAKey) {
+  const std::vector<Mesh> frames = sample(SampleKind::kVarying, 2, 0.1);
+  ScriptedTracker tracker = whole_or_simplified(0.002, 0.0005);
+  tracker.whole_scale = 3;
+  std::vector<DecisionRecord> log;
+  const std::vector<DecodedFrame> decoded = stream_decode(encode_simplified(frames, &tracker, &log), 4096);
+  ASSERT_EQ(log.size(), 2u);
+  EXPECT_EQ(log[1].role, FrameRole::kKey) << log[1].reason;
+  EXPECT_EQ(log[1].reason.find("coded whole"), std::string::npos) << log[1].reason;
+  ASSERT_EQ(decoded.size(), 2u);
+  EXPECT_LT(decoded[0].mesh.vertex_count(), frames[0].vertex_count());
+}
+
+// Only the open segment's own key is retried whole: a key that closed
+// before another frame came (a live stream's time bound) is not the one to
+// restart on when the next key, kept whole, misses its next frame.
+TEST(StreamEncoder, OnlyTheOpenSegmentsKeyIsRetriedWhole) {
+  const std::vector<Mesh> frames = sample(SampleKind::kVarying, 3, 0.1);
+  const size_t first = frames[0].vertex_count(), second = frames[1].vertex_count();
+  ASSERT_NE(first, second);
+  // Frame 2 misses every key but frame 0's, whole; frame 1's key measures
+  // over the tolerance at every bound, so it is kept whole.
+  ScriptedTracker tracker([=](size_t key_vertices, bool whole) { return whole && key_vertices == first ? 0.0005 : 0.002; });
+  tracker.key_distortion_of = [=](size_t frame_vertices) { return frame_vertices == second ? 1.0 : 0.0; };
+  MemoryByteSink sink;
+  auto enc = StreamEncoder::create(sink, simplifying_options(), &tracker);
+  ASSERT_TRUE(enc.ok()) << enc.status().message();
+  std::vector<DecisionRecord> log;
+  (*enc)->on_decision([&log](const DecisionRecord& r) { log.push_back(r); });
+  ASSERT_TRUE((*enc)->add_frame(frames[0], 0).ok());
+  ASSERT_TRUE((*enc)->close_segment().ok());
+  for (size_t i = 1; i < 3; ++i) ASSERT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
+  ASSERT_TRUE((*enc)->finish().ok());
+  ASSERT_EQ(log.size(), 3u);
+  EXPECT_NE(log[1].reason.find("simplified to " + std::to_string(second) + " of"), std::string::npos) << log[1].reason;
+  EXPECT_EQ(log[2].role, FrameRole::kKey) << log[2].reason;
+  EXPECT_EQ(log[2].reason.find("coded whole"), std::string::npos) << log[2].reason;
+  const std::vector<DecodedFrame> decoded = stream_decode(sink.bytes, 4096);
+  ASSERT_EQ(decoded.size(), 3u);
+  EXPECT_EQ(decoded[1].mesh.vertex_count(), second);
 }
 
 TEST(StreamEncoder, AnyChunkingGivesTheSameFrames) {

@@ -450,6 +450,30 @@ TEST(Tracking, AFlatKeyCannotStandForTheSheetBent) {
   for (size_t f = 0; f < frames.size(); ++f) EXPECT_LT(errors[f], o.key_error) << f;
 }
 
+TEST(Tracking, ASheetBentLaterInTheSegmentBecomesAKey) {
+  // The flat frame after the flat key measures within the tolerance on the
+  // simplified key and joins it; the bent one after that is over it and,
+  // past the frame after the key, is a key of its own (only that frame is
+  // retried on the key whole).
+  std::vector<Mesh> frames;
+  for (double bend : {0.0, 0.0, 0.3}) frames.push_back(bent_sheet(bend));
+  StreamEncoderOptions o;
+  o.machine.tolerance = 3e-4;
+  o.key_error = 1e-3;
+  MeshTracker tracker;
+  std::vector<DecisionRecord> log;
+  auto bytes = test::encode_logged(frames, o, &tracker, &log);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().message();
+  ASSERT_EQ(log.size(), 3u);
+  EXPECT_EQ(log[1].role, FrameRole::kTracked) << log[1].reason;
+  EXPECT_EQ(log[2].role, FrameRole::kKey) << log[2].reason;
+  ASSERT_TRUE(log[2].distortion.has_value());
+  EXPECT_GT(*log[2].distortion, 10 * *o.machine.tolerance);
+  const std::vector<Mesh> decoded = decode_all(*bytes);
+  ASSERT_EQ(decoded.size(), frames.size());
+  EXPECT_LT(decoded[1].vertex_count(), frames[1].vertex_count());
+}
+
 TEST(Tracking, TrackedFramesAreCodedAlongTheSurface) {
   // The default codes tracked frames on the surface (a neighbouring grid
   // value where it saves bits and does not move the vertex across the
