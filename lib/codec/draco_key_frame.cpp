@@ -3,10 +3,10 @@
 #include "point_matching.h"
 
 #include <algorithm>
-#include <iterator>
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <iterator>
 #include <memory>
 
 #include "draco/compression/config/compression_shared.h"
@@ -100,29 +100,6 @@ std::array<uint32_t, 3> canonical(uint32_t a, uint32_t b, uint32_t c) {
 
 std::array<uint32_t, 3> reversed(const std::array<uint32_t, 3>& t) { return canonical(t[0], t[2], t[1]); }
 
-// Edgebreaker decodes two faces on the same three vertices wound both ways (a
-// zero-volume fin, which simplification leaves where it closes a small
-// pocket) as that face twice, wound alike. That is still the key's surface,
-// and the sequential method it would otherwise fall back to took 116 KB for
-// a key Edgebreaker codes in 19 KB (KeySimplification.AKeyWithAFinStays...).
-// True when the sorted face lists `want` and `got` differ only so: each face
-// only `want` has is one of such a pair there, and `got` has the same faces
-// instead, wound the other way. Any other difference still fails (a wrong
-// guess between coincident vertices can turn a face too).
-bool differ_only_in_fin_windings(const std::vector<std::array<uint32_t, 3>>& want,
-                                 const std::vector<std::array<uint32_t, 3>>& got) {
-  std::vector<std::array<uint32_t, 3>> lost, gained;
-  std::set_difference(want.begin(), want.end(), got.begin(), got.end(), std::back_inserter(lost));
-  std::set_difference(got.begin(), got.end(), want.begin(), want.end(), std::back_inserter(gained));
-  if (lost.size() != gained.size()) return false;
-  for (std::array<uint32_t, 3>& f : lost) {
-    if (!std::binary_search(want.begin(), want.end(), reversed(f))) return false;
-    f = reversed(f);
-  }
-  std::sort(lost.begin(), lost.end());
-  return lost == gained;
-}
-
 // The UVs Draco carries are its own values for each point: through `source`
 // they must be the source vertex's, within Draco's quantization error.
 // Without this a wrong guess between coincident vertices that the faces cannot
@@ -159,19 +136,44 @@ Status verify_mapping(const Mesh& key, const SegmentGrid& grid, const KeyFrameCo
     }
   }
   if (decoded.triangles.size() != d.kept_triangles.size()) return corrupt("key frame: Draco changed the face count");
-  std::vector<std::array<uint32_t, 3>> want, got;
-  for (size_t t = 0; t < d.kept_triangles.size(); t += 3)
-    want.push_back(canonical(d.kept_triangles[t], d.kept_triangles[t + 1], d.kept_triangles[t + 2]));
-  for (size_t t = 0; t < decoded.triangles.size(); t += 3)
-    got.push_back(canonical(source[decoded.triangles[t]], source[decoded.triangles[t + 1]], source[decoded.triangles[t + 2]]));
-  std::sort(want.begin(), want.end());
-  std::sort(got.begin(), got.end());
-  if (want != got && !differ_only_in_fin_windings(want, got))
+  std::vector<uint32_t> got(decoded.triangles.size());
+  for (size_t i = 0; i < got.size(); ++i) got[i] = source[decoded.triangles[i]];
+  if (!same_faces_but_fin_windings(d.kept_triangles, got))
     return corrupt("key frame: decoded faces differ from the source faces");
   return verify_uvs(key, content, decoded, source);
 }
 
 }  // namespace
+
+// Edgebreaker decodes two faces on the same three vertices wound both ways (a
+// zero-volume fin, which simplification leaves where it closes a small
+// pocket) as that face twice, wound alike. That is still the key's surface,
+// and the sequential method it would otherwise fall back to took 116 KB for
+// a key Edgebreaker codes in 19 KB (KeySimplification.AKeyWithAFinStays...).
+// Any other difference in winding still fails: a wrong guess between
+// coincident vertices can turn a face too.
+bool same_faces_but_fin_windings(const std::vector<uint32_t>& want_triangles, const std::vector<uint32_t>& got_triangles) {
+  auto faces = [](const std::vector<uint32_t>& tris) {
+    std::vector<std::array<uint32_t, 3>> out;
+    for (size_t t = 0; t + 2 < tris.size(); t += 3) out.push_back(canonical(tris[t], tris[t + 1], tris[t + 2]));
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  const std::vector<std::array<uint32_t, 3>> want = faces(want_triangles), got = faces(got_triangles);
+  if (want == got) return true;
+  if (want.size() != got.size()) return false;
+  // Multisets: each face `got` lacks must have its reverse in `want` (a fin),
+  // and `got` must hold those reverses instead, as many times.
+  std::vector<std::array<uint32_t, 3>> lost, gained;
+  std::set_difference(want.begin(), want.end(), got.begin(), got.end(), std::back_inserter(lost));
+  std::set_difference(got.begin(), got.end(), want.begin(), want.end(), std::back_inserter(gained));
+  for (std::array<uint32_t, 3>& f : lost) {
+    if (!std::binary_search(want.begin(), want.end(), reversed(f))) return false;
+    f = reversed(f);
+  }
+  std::sort(lost.begin(), lost.end());
+  return lost == gained;
+}
 
 Result<EncodedKeyFrame> encode_key_frame(const Mesh& key, const SegmentGrid& grid, const KeyFrameContent& content,
                                          int compression_level) {

@@ -46,4 +46,10 @@ struct KeyFrameLimits {
 Result<DecodedKeyFrame> decode_key_frame(const uint8_t* data, size_t size, const SegmentGrid& grid,
                                          const KeyFrameContent& content, const KeyFrameLimits& limits);
 
+// True when the triangle lists (3 indices a face, wound in corner order) hold
+// the same faces, as multisets with their winding, except that two faces on
+// the same three vertices wound both ways in `want` (a zero-volume fin) may
+// come back in `got` wound alike: what Edgebreaker does to such a pair.
+bool same_faces_but_fin_windings(const std::vector<uint32_t>& want, const std::vector<uint32_t>& got);
+
 }  // namespace ultron::codec

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 
+#include "draco_key_frame.h"
 #include "mesh/test_meshes.h"
 #include "segment_format.h"
 #include "ultron/codec.h"
@@ -249,6 +250,27 @@ TEST(SegmentCodec, DegenerateDuplicateAndNonManifoldFacesAndUnusedVertices) {
   EXPECT_EQ((*d)[0].triangle_count(), frames[0].triangle_count() - 1);
   const uint32_t unused = static_cast<uint32_t>(frames[0].vertex_count() - 1);
   EXPECT_EQ(std::count(e->source_vertex.begin(), e->source_vertex.end(), unused), 0);
+}
+
+// Which of Draco's decoded face lists are the key frame's faces: the same
+// faces in any order and rotation, and a fin (two faces on the same three
+// vertices wound both ways) wound alike, but no other face turned.
+TEST(KeyFrameFaces, OnlyAFinWoundBothWaysMayComeBackWoundAlike) {
+  auto same = [](const std::vector<uint32_t>& want, const std::vector<uint32_t>& got) {
+    return codec::same_faces_but_fin_windings(want, got);
+  };
+  const std::vector<uint32_t> sheet = {0, 1, 2, 1, 3, 2};
+  EXPECT_TRUE(same(sheet, {3, 2, 1, 2, 0, 1}));
+  EXPECT_FALSE(same(sheet, {0, 2, 1, 1, 3, 2})) << "a face turned";
+  EXPECT_FALSE(same(sheet, {0, 1, 2, 1, 3, 0})) << "another face";
+  const std::vector<uint32_t> fin = {0, 1, 2, 1, 3, 2, 1, 2, 4, 2, 1, 4};
+  EXPECT_TRUE(same(fin, {0, 1, 2, 1, 3, 2, 1, 2, 4, 1, 2, 4}));
+  EXPECT_TRUE(same(fin, {0, 1, 2, 1, 3, 2, 4, 2, 1, 2, 1, 4}));
+  EXPECT_FALSE(same(fin, {0, 2, 1, 1, 3, 2, 1, 2, 4, 1, 2, 4})) << "the fin wound alike and a face turned";
+  EXPECT_FALSE(same(fin, {0, 1, 2, 1, 3, 2, 1, 2, 4})) << "a face missing";
+  const std::vector<uint32_t> twice = {0, 1, 2, 0, 1, 2};  // a face twice, not a fin
+  EXPECT_FALSE(same(twice, {0, 2, 1, 0, 2, 1}));
+  EXPECT_FALSE(same(twice, {0, 1, 2, 0, 2, 1}));
 }
 
 // A wavy grid with per-frame normals and colours and constant UVs.

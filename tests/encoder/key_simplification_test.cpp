@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 
+#include "draco_key_frame.h"
 #include "ultron/codec.h"
 #include "ultron/metrics.h"
 #include "ultron/sample.h"
@@ -40,6 +41,17 @@ TEST(KeySimplification, AKeyWithAFinStaysEdgebreakerCoded) {
   for (size_t index : {3, 10}) {
     const Mesh frame = sample_frame(SampleKind::kVarying, index, 1.0);
     const SimplifiedKey key = simplify_key(frame, 0.0001);
+    // The case itself: some face and the same face wound the other way.
+    std::vector<std::array<uint32_t, 3>> faces;
+    const std::vector<uint32_t>& t = key.mesh.triangles;
+    for (size_t i = 0; i < t.size(); i += 3) faces.push_back({t[i], t[i + 1], t[i + 2]});
+    std::sort(faces.begin(), faces.end());
+    size_t fins = 0;
+    for (const auto& f : faces)
+      for (const std::array<uint32_t, 3>& r : {std::array<uint32_t, 3>{f[0], f[2], f[1]}, std::array<uint32_t, 3>{f[2], f[1], f[0]},
+                                              std::array<uint32_t, 3>{f[1], f[0], f[2]}})
+        fins += std::binary_search(faces.begin(), faces.end(), r);
+    ASSERT_GT(fins, 0u) << "frame " << index << ": no fin left to test with";
     auto e = encode_segment({&key.mesh}, CodecOptions{});
     ASSERT_TRUE(e.ok()) << e.status().message();
     auto drc = extract_key_frame(e->payload.data(), e->payload.size());
@@ -49,19 +61,10 @@ TEST(KeySimplification, AKeyWithAFinStaysEdgebreakerCoded) {
     EXPECT_LT(e->payload.size(), 3 * key.mesh.vertex_count()) << "frame " << index;
     auto d = decode_segment(e->payload.data(), e->payload.size(), 1);
     ASSERT_TRUE(d.ok()) << d.status().message();
-    // The same faces, up to how each is wound.
-    auto unwound = [](const std::vector<uint32_t>& tris, const std::vector<uint32_t>* map) {
-      std::vector<std::array<uint32_t, 3>> out;
-      for (size_t t = 0; t < tris.size(); t += 3) {
-        std::array<uint32_t, 3> f;
-        for (int k = 0; k < 3; ++k) f[k] = map ? (*map)[tris[t + k]] : tris[t + k];
-        std::sort(f.begin(), f.end());
-        out.push_back(f);
-      }
-      std::sort(out.begin(), out.end());
-      return out;
-    };
-    EXPECT_EQ(unwound((*d)[0].triangles, &e->source_vertex), unwound(key.mesh.triangles, nullptr)) << "frame " << index;
+    // The same faces, each wound as it was but for the fins.
+    std::vector<uint32_t> decoded_faces((*d)[0].triangles.size());
+    for (size_t i = 0; i < decoded_faces.size(); ++i) decoded_faces[i] = e->source_vertex[(*d)[0].triangles[i]];
+    EXPECT_TRUE(codec::same_faces_but_fin_windings(key.mesh.triangles, decoded_faces)) << "frame " << index;
   }
 }
 
