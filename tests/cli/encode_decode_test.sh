@@ -114,9 +114,9 @@ grep -q 'simplified' track2.tsv || fail "the default simplified no key: $(cat tr
 cmp -s half.ult track2.ult || fail "the default key error is not half the tolerance"
 "$ultron" encode -i var4 -o auto.ult --tolerance 0.002 --key-error auto -q
 cmp -s auto.ult track2.ult || fail "--key-error auto is not the default"
-for bad in 0.9 -0.1 abc; do
+for bad in 0.9 -0.1 abc ' 0.01' 0x1p-10 1e-400 nan; do
   set +e
-  "$ultron" encode -i var4 -o x.ult --tolerance 0.002 --key-error $bad 2> keyerr.err
+  "$ultron" encode -i var4 -o x.ult --tolerance 0.002 --key-error "$bad" 2> keyerr.err
   code=$?
   set -e
   [ $code = 2 ] && grep -q "^ultron: --key-error is auto or a distance" keyerr.err || fail "--key-error $bad: exit $code, $(cat keyerr.err)"

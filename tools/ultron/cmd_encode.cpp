@@ -2,6 +2,7 @@
 // The input is read on a thread of its own (FramePump) while this thread
 // encodes, so a live producer's frames are time-stamped when they arrive.
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -41,36 +42,47 @@ struct EncodeOptions {
   bool quiet = false;
 };
 
+// A finite number at the start of `text`, written plainly (no spaces, '+'
+// or hex, not out of double's range: strtod took " 0.01", "0x1p-10" and
+// turned "1e-400" into 0); `rest` is what follows it.
+std::optional<double> leading_number(const std::string& text, std::string* rest) {
+  double v = 0;
+  const char* end = text.data() + text.size();
+  const std::from_chars_result r = std::from_chars(text.data(), end, v, std::chars_format::general);
+  if (r.ec != std::errc() || !std::isfinite(v)) return std::nullopt;
+  *rest = std::string(r.ptr, end);
+  return v;
+}
+
 // "0.0005" (RMS distance relative to the frame's bounding-box diagonal) or
 // "72dB" (a PSNR floor, the same as 10^(-72/20)).
 Result<double> parse_tolerance(const std::string& text) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  const std::string unit = end ? std::string(end) : "";
-  if (unit == "dB" || unit == "db") {
-    if (!(v > 0 && v < 400)) return invalid_argument("--tolerance in dB must be a PSNR floor such as 70dB");
-    return std::pow(10.0, -v / 20.0);
+  std::string unit;
+  const std::optional<double> v = leading_number(text, &unit);
+  if (v && (unit == "dB" || unit == "db")) {
+    if (!(*v > 0 && *v < 400)) return invalid_argument("--tolerance in dB must be a PSNR floor such as 70dB");
+    return std::pow(10.0, -*v / 20.0);
   }
-  if (!unit.empty() || !(v > 0 && v < 1))
+  if (!v || !unit.empty() || !(*v > 0 && *v < 1))
     return invalid_argument("--tolerance is a distance relative to the bounding-box diagonal (0.0005) or a PSNR floor (70dB), not '" + text + "'");
-  return v;
+  return *v;
 }
 
 // "auto" or a distance relative to the bounding-box diagonal. Auto is half
 // the tolerance, whole keys without one: on the six varying captures at
 // --tolerance 0.00025, 0.0003 and 0.0005 all 18 encodes came out smaller
-// than with whole keys (8-50%, a key the next frame misses retried whole), at most 0.84 dB lower (README, "Results").
+// than with whole keys (8-50%; README, "Results"), at most 0.84 dB lower.
 Result<double> parse_key_error(const std::string& text, std::optional<double> tolerance) {
   if (text == "auto") return tolerance ? std::min(*tolerance / 2, kMaxKeyError) : 0.0;
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || (end && *end) || !(v >= 0 && v <= kMaxKeyError)) {
+  std::string rest;
+  const std::optional<double> v = leading_number(text, &rest);
+  if (!v || !rest.empty() || !(*v >= 0 && *v <= kMaxKeyError)) {
     char limit[32];
     std::snprintf(limit, sizeof limit, "%g", kMaxKeyError);
     return invalid_argument("--key-error is auto or a distance from 0 to " + std::string(limit) +
                             " relative to the bounding-box diagonal, not '" + text + "'");
   }
-  return v;
+  return *v;
 }
 
 // "30" (frames) or "1.5s" (seconds).
