@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <array>
 
+#include "draco_key_frame.h"
 #include "fuzz_util.h"
 #include "segment_format.h"
 #include "surface_rounding.h"
@@ -29,12 +30,6 @@ int32_t quantize_normal(float n, int bits) {
 }
 float dequantize_normal(int32_t q, int bits) {
   return static_cast<float>(double(q) / double((1 << bits) - 1) * 2.0 - 1.0);
-}
-
-std::array<uint32_t, 3> canonical(uint32_t a, uint32_t b, uint32_t c) {
-  if (b < a && b < c) return {b, c, a};
-  if (c < a && c < b) return {c, a, b};
-  return {a, b, c};
 }
 
 struct Sequence {
@@ -169,20 +164,21 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     uv_tolerance = 0.51 * range / double((1u << s.options.uv_bits) - 1) + 1e-5;
   }
 
-  // Faces: the input's non-degenerate faces, as a multiset, orientation kept.
-  std::vector<std::array<uint32_t, 3>> want, got;
+  // Faces: the input's non-degenerate faces, as a multiset, orientation kept
+  // but for a fin wound both ways, which Draco's Edgebreaker decodes wound
+  // alike (codec.md, key_frame; the check itself is tested in
+  // KeyFrameFaces.OnlyAFinWoundBothWaysMayComeBackWoundAlike).
+  std::vector<uint32_t> want, got;
   for (size_t t = 0; t < input[0].triangles.size(); t += 3) {
     const uint32_t* f = &input[0].triangles[t];
-    if (f[0] != f[1] && f[1] != f[2] && f[0] != f[2]) want.push_back(canonical(f[0], f[1], f[2]));
+    if (f[0] != f[1] && f[1] != f[2] && f[0] != f[2]) want.insert(want.end(), f, f + 3);
   }
   const Mesh& d0 = d->front();
-  for (size_t t = 0; t < d0.triangles.size(); t += 3) {
-    for (int k = 0; k < 3; ++k) FUZZ_CHECK(d0.triangles[t + k] < source.size());
-    got.push_back(canonical(source[d0.triangles[t]], source[d0.triangles[t + 1]], source[d0.triangles[t + 2]]));
+  for (size_t t = 0; t < d0.triangles.size(); ++t) {
+    FUZZ_CHECK(d0.triangles[t] < source.size());
+    got.push_back(source[d0.triangles[t]]);
   }
-  std::sort(want.begin(), want.end());
-  std::sort(got.begin(), got.end());
-  FUZZ_CHECK(want == got, "decoded faces are not the input's");
+  FUZZ_CHECK(codec::same_faces_but_fin_windings(want, got), "decoded faces are not the input's");
 
   for (uint32_t f = 0; f < frame_count; ++f) {
     const Mesh& m = (*d)[f];
