@@ -28,11 +28,12 @@ int main(int argc, char** argv) {
   // Tracking makes and frees buffers of a few MB for every frame. glibc
   // serves those from fresh mmaps and hands freed heap tops back, so each
   // frame faulted its pages in again: encoding tvm-basketball with
-  // --tolerance took 108k minor faults and 0.34 s of system time, about 23k
-  // and 0.07 s with these (README, "Results"). 32 MiB is the largest mmap
-  // threshold glibc documents (older ones refuse more); the trim threshold
-  // alone would pin the mmap one at its 128 KiB start, so it goes only with it.
-  if (mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1) mallopt(M_TRIM_THRESHOLD, 64 << 20);
+  // --tolerance took 108k minor faults and 0.34 s of system time, 24k and
+  // 0.11 s with these, for about 25 MB more peak RSS (README, "Results").
+  // 32 MiB is the largest mmap threshold glibc documents (older ones refuse
+  // more); the trim threshold alone would pin the mmap one at its 128 KiB
+  // start, so it goes only with it.
+  if (mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1) mallopt(M_TRIM_THRESHOLD, 32 << 20);
 #endif
   CLI::App app{"Ultron: streaming codec for 3D mesh sequences", "ultron"};
   app.set_version_flag("--version", std::string("ultron ") + ULTRON_VERSION);
