@@ -422,18 +422,25 @@ Mesh bent_sheet(double bend) {
   return m;
 }
 
+// The sheet at each bend, encoded with its key simplified (3e-4 tolerance,
+// 1e-3 key error).
+constexpr double kSheetTolerance = 3e-4, kSheetKeyError = 1e-3;
+Result<std::vector<uint8_t>> encode_sheets(const std::vector<Mesh>& frames, std::vector<DecisionRecord>* log) {
+  StreamEncoderOptions o;
+  o.machine.tolerance = kSheetTolerance;
+  o.key_error = kSheetKeyError;
+  MeshTracker tracker;
+  return test::encode_logged(frames, o, &tracker, log);
+}
+
 TEST(Tracking, AFlatKeyCannotStandForTheSheetBent) {
   // The flat sheet's key keeps a handful of vertices; the bent frames on
   // those vertices are far from their own surface (frame 1 measures 0.026
   // of the diagonal), so the key is coded whole and they join it exactly.
   std::vector<Mesh> frames;
   for (double bend : {0.0, 0.1, 0.2, 0.3}) frames.push_back(bent_sheet(bend));
-  StreamEncoderOptions o;
-  o.machine.tolerance = 3e-4;
-  o.key_error = 1e-3;
-  MeshTracker tracker;
   std::vector<DecisionRecord> log;
-  auto bytes = test::encode_logged(frames, o, &tracker, &log);
+  auto bytes = encode_sheets(frames, &log);
   ASSERT_TRUE(bytes.ok()) << bytes.status().message();
   ASSERT_EQ(log.size(), 4u);
   EXPECT_NE(log[0].reason.find("simplified to"), std::string::npos) << log[0].reason;
@@ -441,13 +448,13 @@ TEST(Tracking, AFlatKeyCannotStandForTheSheetBent) {
   const std::string said = "coded whole: on its simplified key ";
   const size_t at = log[1].reason.find(said);
   ASSERT_NE(at, std::string::npos) << log[1].reason;
-  EXPECT_GT(std::stod(log[1].reason.substr(at + said.size())), 10 * *o.machine.tolerance) << log[1].reason;
+  EXPECT_GT(std::stod(log[1].reason.substr(at + said.size())), 10 * kSheetTolerance) << log[1].reason;
   for (size_t f = 2; f < frames.size(); ++f) EXPECT_EQ(log[f].role, FrameRole::kSameConnectivity) << f;
   const std::vector<Mesh> decoded = decode_all(*bytes);
   ASSERT_EQ(decoded.size(), frames.size());
   EXPECT_EQ(decoded[0].vertex_count(), frames[0].vertex_count());
   const std::vector<double> errors = decoded_errors(frames, decoded);
-  for (size_t f = 0; f < frames.size(); ++f) EXPECT_LT(errors[f], o.key_error) << f;
+  for (size_t f = 0; f < frames.size(); ++f) EXPECT_LT(errors[f], kSheetKeyError) << f;
 }
 
 TEST(Tracking, ASheetBentLaterInTheSegmentBecomesAKey) {
@@ -457,18 +464,14 @@ TEST(Tracking, ASheetBentLaterInTheSegmentBecomesAKey) {
   // retried on the key whole).
   std::vector<Mesh> frames;
   for (double bend : {0.0, 0.0, 0.3}) frames.push_back(bent_sheet(bend));
-  StreamEncoderOptions o;
-  o.machine.tolerance = 3e-4;
-  o.key_error = 1e-3;
-  MeshTracker tracker;
   std::vector<DecisionRecord> log;
-  auto bytes = test::encode_logged(frames, o, &tracker, &log);
+  auto bytes = encode_sheets(frames, &log);
   ASSERT_TRUE(bytes.ok()) << bytes.status().message();
   ASSERT_EQ(log.size(), 3u);
   EXPECT_EQ(log[1].role, FrameRole::kTracked) << log[1].reason;
   EXPECT_EQ(log[2].role, FrameRole::kKey) << log[2].reason;
   ASSERT_TRUE(log[2].distortion.has_value());
-  EXPECT_GT(*log[2].distortion, 10 * *o.machine.tolerance);
+  EXPECT_GT(*log[2].distortion, 10 * kSheetTolerance);
   const std::vector<Mesh> decoded = decode_all(*bytes);
   ASSERT_EQ(decoded.size(), frames.size());
   EXPECT_LT(decoded[1].vertex_count(), frames[1].vertex_count());
