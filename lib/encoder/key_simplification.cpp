@@ -2,6 +2,9 @@
 
 #include <meshoptimizer.h>
 
+#include <algorithm>
+#include <array>
+#include <map>
 #include <type_traits>
 
 namespace ultron {
@@ -34,6 +37,41 @@ void restore_vanished_pieces(const Mesh& frame, std::vector<uint32_t>* kept_tria
     if (!piece_kept[find_root(parent, all[t])]) kept_triangles->insert(kept_triangles->end(), &all[t], &all[t] + 3);
 }
 
+// A triangle rotated so that its smallest index comes first (winding kept).
+std::array<uint32_t, 3> rotated(uint32_t a, uint32_t b, uint32_t c) {
+  if (b < a && b < c) return {b, c, a};
+  if (c < a && c < b) return {c, a, b};
+  return {a, b, c};
+}
+
+// Collapses that close a small pocket can leave a fin: two faces on the same
+// three vertices wound both ways, a sheet of no volume. Draco's Edgebreaker
+// cannot keep one as it is: it decodes the pair wound alike, or maps a
+// corner beside it to the neighbouring point, and the key then fell back to
+// Draco's sequential method (151 KB for a key of 20 KB on the varying
+// sample). The surface is the same without it: both faces go.
+void drop_fins(std::vector<uint32_t>* triangles) {
+  std::map<std::array<uint32_t, 3>, int> count;
+  for (size_t t = 0; t < triangles->size(); t += 3) ++count[rotated((*triangles)[t], (*triangles)[t + 1], (*triangles)[t + 2])];
+  std::map<std::array<uint32_t, 3>, int> to_drop;
+  for (const auto& [face, n] : count) {
+    const auto reverse = count.find(rotated(face[0], face[2], face[1]));
+    if (reverse != count.end()) to_drop[face] = std::min(n, reverse->second);
+  }
+  if (to_drop.empty()) return;
+  std::vector<uint32_t> kept;
+  kept.reserve(triangles->size());
+  for (size_t t = 0; t < triangles->size(); t += 3) {
+    const auto drop = to_drop.find(rotated((*triangles)[t], (*triangles)[t + 1], (*triangles)[t + 2]));
+    if (drop != to_drop.end() && drop->second > 0) {
+      --drop->second;
+      continue;
+    }
+    kept.insert(kept.end(), triangles->begin() + t, triangles->begin() + t + 3);
+  }
+  *triangles = std::move(kept);
+}
+
 }  // namespace
 
 SimplifiedKey simplify_key(const Mesh& frame, double max_error) {
@@ -58,6 +96,7 @@ SimplifiedKey simplify_key(const Mesh& frame, double max_error) {
     return out;
   }
   triangles.resize(count);
+  drop_fins(&triangles);
   restore_vanished_pieces(frame, &triangles);
   // The kept vertices in their frame order: the key stays a subset of the
   // frame, in the same order, whatever order the collapses took.

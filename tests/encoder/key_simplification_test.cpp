@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <utility>
 
 #include "draco_key_frame.h"
 #include "ultron/codec.h"
@@ -34,14 +35,16 @@ void add_attributes(Mesh* m) {
 
 // Simplification can close a small pocket into a zero-volume fin: two faces
 // on the same three vertices, wound both ways, on an edge of four faces.
-// Draco's Edgebreaker decodes such a pair wound alike. The varying sample's
-// frames 3 and 10 at the bound --tolerance 0.0002 gives (1e-4) have one;
-// their keys fell back to Draco's sequential method, 116 KB against 19 KB.
-TEST(KeySimplification, AKeyWithAFinStaysEdgebreakerCoded) {
-  for (size_t index : {3, 10}) {
+// Draco's Edgebreaker cannot keep one as it is: it decodes the pair wound
+// alike, or maps a corner beside it to the neighbouring point, and the key
+// fell back to Draco's sequential method (the varying sample's frames 3 and
+// 10 at 1e-4, what --tolerance 0.0002 gives: 116 KB against 19 KB; frame 22
+// at 7.5e-5: 151 KB against 20 KB). The fins go: no key keeps one, and each
+// stays Edgebreaker-coded with its faces wound as they were.
+TEST(KeySimplification, KeysKeepNoFinAndStayEdgebreakerCoded) {
+  for (auto [index, bound] : {std::pair<size_t, double>{3, 1e-4}, {10, 1e-4}, {22, 7.5e-5}}) {
     const Mesh frame = sample_frame(SampleKind::kVarying, index, 1.0);
-    const SimplifiedKey key = simplify_key(frame, 0.0001);
-    // The case itself: some face and the same face wound the other way.
+    const SimplifiedKey key = simplify_key(frame, bound);
     std::vector<std::array<uint32_t, 3>> faces;
     const std::vector<uint32_t>& t = key.mesh.triangles;
     for (size_t i = 0; i < t.size(); i += 3) faces.push_back({t[i], t[i + 1], t[i + 2]});
@@ -51,7 +54,7 @@ TEST(KeySimplification, AKeyWithAFinStaysEdgebreakerCoded) {
       for (const std::array<uint32_t, 3>& r : {std::array<uint32_t, 3>{f[0], f[2], f[1]}, std::array<uint32_t, 3>{f[2], f[1], f[0]},
                                               std::array<uint32_t, 3>{f[1], f[0], f[2]}})
         fins += std::binary_search(faces.begin(), faces.end(), r);
-    ASSERT_GT(fins, 0u) << "frame " << index << ": no fin left to test with";
+    EXPECT_EQ(fins, 0u) << "frame " << index;
     auto e = encode_segment({&key.mesh}, CodecOptions{});
     ASSERT_TRUE(e.ok()) << e.status().message();
     auto drc = extract_key_frame(e->payload.data(), e->payload.size());
@@ -61,7 +64,6 @@ TEST(KeySimplification, AKeyWithAFinStaysEdgebreakerCoded) {
     EXPECT_LT(e->payload.size(), 3 * key.mesh.vertex_count()) << "frame " << index;
     auto d = decode_segment(e->payload.data(), e->payload.size(), 1);
     ASSERT_TRUE(d.ok()) << d.status().message();
-    // The same faces, each wound as it was but for the fins.
     std::vector<uint32_t> decoded_faces((*d)[0].triangles.size());
     for (size_t i = 0; i < decoded_faces.size(); ++i) decoded_faces[i] = e->source_vertex[(*d)[0].triangles[i]];
     EXPECT_TRUE(codec::same_faces_but_fin_windings(key.mesh.triangles, decoded_faces)) << "frame " << index;
