@@ -91,14 +91,7 @@ draco::EncoderOptions encoder_options(const DracoMesh& d, const SegmentGrid& gri
   return o;
 }
 
-// A triangle rotated so that its smallest index comes first (orientation kept).
-std::array<uint32_t, 3> canonical(uint32_t a, uint32_t b, uint32_t c) {
-  if (b < a && b < c) return {b, c, a};
-  if (c < a && c < b) return {c, a, b};
-  return {a, b, c};
-}
-
-std::array<uint32_t, 3> reversed(const std::array<uint32_t, 3>& t) { return canonical(t[0], t[2], t[1]); }
+std::array<uint32_t, 3> reversed(const std::array<uint32_t, 3>& t) { return rotated_triangle(t[0], t[2], t[1]); }
 
 // The UVs Draco carries are its own values for each point: through `source`
 // they must be the source vertex's, within Draco's quantization error.
@@ -155,7 +148,7 @@ Status verify_mapping(const Mesh& key, const SegmentGrid& grid, const KeyFrameCo
 bool same_faces_but_fin_windings(const std::vector<uint32_t>& want_triangles, const std::vector<uint32_t>& got_triangles) {
   auto faces = [](const std::vector<uint32_t>& tris) {
     std::vector<std::array<uint32_t, 3>> out;
-    for (size_t t = 0; t + 2 < tris.size(); t += 3) out.push_back(canonical(tris[t], tris[t + 1], tris[t + 2]));
+    for (size_t t = 0; t + 2 < tris.size(); t += 3) out.push_back(rotated_triangle(tris[t], tris[t + 1], tris[t + 2]));
     std::sort(out.begin(), out.end());
     return out;
   };

@@ -37,13 +37,6 @@ void restore_vanished_pieces(const Mesh& frame, std::vector<uint32_t>* kept_tria
     if (!piece_kept[find_root(parent, all[t])]) kept_triangles->insert(kept_triangles->end(), &all[t], &all[t] + 3);
 }
 
-// A triangle rotated so that its smallest index comes first (winding kept).
-std::array<uint32_t, 3> rotated(uint32_t a, uint32_t b, uint32_t c) {
-  if (b < a && b < c) return {b, c, a};
-  if (c < a && c < b) return {c, a, b};
-  return {a, b, c};
-}
-
 // Collapses that close a small pocket can leave a fin: two faces on the same
 // three vertices wound both ways, a sheet of no volume. Draco's Edgebreaker
 // cannot keep one as it is: it decodes the pair wound alike, or maps a
@@ -52,17 +45,17 @@ std::array<uint32_t, 3> rotated(uint32_t a, uint32_t b, uint32_t c) {
 // sample). The surface is the same without it: both faces go.
 void drop_fins(std::vector<uint32_t>* triangles) {
   std::map<std::array<uint32_t, 3>, int> count;
-  for (size_t t = 0; t < triangles->size(); t += 3) ++count[rotated((*triangles)[t], (*triangles)[t + 1], (*triangles)[t + 2])];
+  for (size_t t = 0; t < triangles->size(); t += 3) ++count[rotated_triangle((*triangles)[t], (*triangles)[t + 1], (*triangles)[t + 2])];
   std::map<std::array<uint32_t, 3>, int> to_drop;
   for (const auto& [face, n] : count) {
-    const auto reverse = count.find(rotated(face[0], face[2], face[1]));
+    const auto reverse = count.find(rotated_triangle(face[0], face[2], face[1]));
     if (reverse != count.end()) to_drop[face] = std::min(n, reverse->second);
   }
   if (to_drop.empty()) return;
   std::vector<uint32_t> kept;
   kept.reserve(triangles->size());
   for (size_t t = 0; t < triangles->size(); t += 3) {
-    const auto drop = to_drop.find(rotated((*triangles)[t], (*triangles)[t + 1], (*triangles)[t + 2]));
+    const auto drop = to_drop.find(rotated_triangle((*triangles)[t], (*triangles)[t + 1], (*triangles)[t + 2]));
     if (drop != to_drop.end() && drop->second > 0) {
       --drop->second;
       continue;

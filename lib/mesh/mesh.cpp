@@ -65,6 +65,12 @@ Bounds compute_bounds(const Mesh& mesh) {
   return b;
 }
 
+std::array<uint32_t, 3> rotated_triangle(uint32_t a, uint32_t b, uint32_t c) {
+  if (b < a && b < c) return {b, c, a};
+  if (c < a && c < b) return {c, a, b};
+  return {a, b, c};
+}
+
 Mesh gather_vertices(const Mesh& mesh, const std::vector<uint32_t>& which) {
   Mesh out;
   out.color_channels = mesh.color_channels;

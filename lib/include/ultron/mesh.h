@@ -67,6 +67,11 @@ std::vector<std::array<double, 3>> vertex_normals(const std::vector<double>& pos
 
 bool same_connectivity(const Mesh& a, const Mesh& b);
 
+// A triangle's corners rotated so that its smallest index comes first: two
+// faces on the same corners wound the same way rotate to the same triple,
+// wound the other way to (first, third, second).
+std::array<uint32_t, 3> rotated_triangle(uint32_t a, uint32_t b, uint32_t c);
+
 // The per-vertex values (`per_vertex` of them each, as in Mesh's arrays) of
 // the vertices `which`, in that order.
 template <class T>
