@@ -86,7 +86,6 @@ struct StreamEncoder::Impl {
   // that the key, like every other frame of its segment, stays within it),
   // then whole; the tracker is started on it. Returns the log's note.
   Result<std::string> start_simplified_key(const Mesh& frame) {
-    whole_key.reset();
     double bound = options.key_error;
     for (int attempt = 0;; ++attempt) {
       if (attempt == kSimplifyAttempts) bound = 0;
@@ -124,6 +123,25 @@ struct StreamEncoder::Impl {
     whole_key.reset();
     start_coding();
     return ok_status();
+  }
+
+  // The frame after a simplified key, over the tolerance on it, tried on the
+  // key's whole frame. When that takes it the segment starts again on the
+  // whole key, and what the whole key made of the frame is returned (empty
+  // for a frame of the key's own connectivity, `measured`: it joins as
+  // such); otherwise nothing, and the frame becomes a key of its own.
+  Result<std::optional<FrameTracker::Tracked>> try_whole_key(const Mesh& frame, bool measured) {
+    tracker->start_segment(*whole_key, whole_key->vertex_count());
+    std::optional<FrameTracker::Tracked> taken;
+    if (measured) {
+      if (same_attribute_layout(*whole_key, frame)) taken = FrameTracker::Tracked{};
+    } else {
+      // A try: when it fails the frame is a key, as without it.
+      Result<FrameTracker::Tracked> again = tracker->track(frame);
+      if (again.ok() && again->distortion <= *options.machine.tolerance) taken = std::move(*again);
+    }
+    if (taken) ULTRON_RETURN_IF_ERROR(restart_on_whole_key());
+    return taken;
   }
 
   // The set-aside simplified segment back in place; the whole key's coding
@@ -254,26 +272,15 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
       // the varying sample at --tolerance 0.0002 every frame had become a key
       // (562922 bytes, 30 keys, against 485853 and 14 with whole keys).
       if (s.whole_key && s.machine.open_length() == 1 && t->distortion > *s.options.machine.tolerance) {
-        const double on_simplified = t->distortion;
-        s.tracker->start_segment(*s.whole_key, s.whole_key->vertex_count());
-        // A frame of the key's own connectivity is the whole key's vertices:
-        // it joins as such when its attributes do too.
-        bool whole_takes_it = measured && same_attribute_layout(*s.whole_key, frame);
-        Result<FrameTracker::Tracked> again = FrameTracker::Tracked{};
-        if (!measured) {
-          again = s.tracker->track(frame);  // a try: when it fails the frame is a key, as without it
-          whole_takes_it = again.ok() && again->distortion <= *s.options.machine.tolerance;
-        }
-        if (whole_takes_it) {
-          ULTRON_RETURN_IF_ERROR(s.restart_on_whole_key());
-          facts.same_connectivity = measured;
-          t = std::move(again);
+        ULTRON_ASSIGN_OR_RETURN(std::optional<FrameTracker::Tracked> taken, s.try_whole_key(frame, measured));
+        if (taken) {
           char note[128];
           std::snprintf(note, sizeof note, "; key (frame %llu) coded whole: on its simplified key %.6g",
-                        (unsigned long long)s.starting_frame, on_simplified);
+                        (unsigned long long)s.starting_frame, t->distortion);
           retry_note = note;
+          facts.same_connectivity = measured;
+          t = std::move(*taken);
         }
-        // Otherwise the frame is a key of its own and the tracker starts on it.
       }
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
       if (facts.same_connectivity) {
@@ -314,7 +321,6 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
       } else {
         s.key = frame;
         s.reduction.reset();
-        s.whole_key.reset();
       }
       s.starting_frame = s.totals.frames;
       s.start_coding();
