@@ -85,6 +85,12 @@ struct MeshTracker::Impl {
   // against `target`, as track() measures.
   Result<double> measure_known(const Mesh& target, const Mesh& known, const std::vector<double>& positions);
 
+  // A frame's report starts from nothing but the segment's graph.
+  void new_report() {
+    report = TrackingReport{};
+    report.graph_nodes = graph.size();
+  }
+
   // The key's vertices in an accepted frame: the next frames' motion prior.
   void follow(std::vector<double> positions) {
     before_last = std::move(last);
@@ -143,8 +149,7 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
   out.iterations = reg.iterations;
   Mesh deformed = s.key;
   std::vector<double> positions = reg.positions;
-  s.report = TrackingReport{};
-  s.report.graph_nodes = s.graph.size();
+  s.new_report();
   s.report.registration_rms = reg.data_rms;
   // Every vertex starts its projection search from the closest point of the
   // nearest registration sample on the mesh: a few edges away, so the search
@@ -257,8 +262,7 @@ Result<double> MeshTracker::Impl::measure_known(const Mesh& target, const Mesh& 
         }
       });
   ULTRON_RETURN_IF_ERROR(known_surface.status());
-  report = TrackingReport{};
-  report.graph_nodes = graph.size();
+  new_report();
   return measure_distortion(target, t.diagonal, **known_surface, positions, distance, key_vertices_near(target, landed));
 }
 
@@ -294,8 +298,7 @@ Result<double> MeshTracker::key_distortion(const Mesh& frame, const std::vector<
   }
   ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> key_surface, SurfaceQuery::build(s.key, false));
   const std::vector<double> positions(s.key.positions.begin(), s.key.positions.end());
-  s.report = TrackingReport{};
-  s.report.graph_nodes = s.graph.size();
+  s.new_report();
   return s.measure_distortion(frame, compute_bounds(frame).diagonal(), *key_surface, positions,
                               std::vector<double>(s.key.vertex_count(), 0.0), key_vertices_near(frame, landed));
 }
