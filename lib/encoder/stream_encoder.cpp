@@ -1,5 +1,6 @@
 #include "ultron/stream_encoder.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,6 +25,13 @@ uint64_t ply_size_estimate(const Mesh& m) {
 // Bounds tried for a simplified key (each half the one before) before it is
 // kept whole.
 constexpr int kSimplifyAttempts = 3;
+// A key alone in its segment is simplified again, from twice the tolerance
+// down by a factor of sqrt(2) while it measures over the tolerance (none at or
+// below the bound it has). From 2.83 times the tolerance tvm-collision at
+// 0.0003 was 3% smaller again but 0.35 dB lower, below what lowering the
+// tolerance buys for those bytes.
+constexpr double kLoneKeyFirstBound = 2.0;
+constexpr int kLoneKeyAttempts = 4;
 
 struct StreamEncoder::Impl {
   StreamEncoderOptions options;
@@ -44,10 +52,13 @@ struct StreamEncoder::Impl {
   // With key_error: which vertices of its frame the key kept, so that later
   // frames of that connectivity are measured on them.
   std::optional<KeyReduction> reduction;
-  // A simplified key's frame, whole, until the frame after the key is
-  // decided: if that frame is over the tolerance on the simplified key, the
-  // segment starts again on this (restart_on_whole_key).
+  // A simplified key's frame, whole, while the key is alone in its segment:
+  // if the next frame is over the tolerance on the simplified key, the
+  // segment starts again on this (restart_on_whole_key); if the segment
+  // closes with the key alone, the key is simplified further from this
+  // (smaller_lone_key).
   std::optional<Mesh> whole_key;
+  double key_bound = 0;  // the bound the open segment's key was simplified within
   // The simplified key's segment while that frame is tried on the whole key:
   // back in place if the frame still ends up a key of its own (it may leave
   // the whole key's grid), so that the segment written is the smaller one.
@@ -102,7 +113,9 @@ struct StreamEncoder::Impl {
                     attempt ? ", bound lowered: over tolerance" : "");
       reduction = KeyReduction{frame.vertex_count(), frame.triangles, std::move(simplified.source_vertices)};
       key = std::move(simplified.mesh);
+      whole_key.reset();
       if (bound > 0) whole_key = frame;
+      key_bound = bound;
       return std::string(note);
     }
   }
@@ -149,6 +162,7 @@ struct StreamEncoder::Impl {
   void restore_simplified_key() {
     if (starting.valid()) (void)starting.get();
     segment = std::move(set_aside->segment);
+    whole_key = std::move(key);
     key = std::move(set_aside->key);
     reduction = std::move(set_aside->reduction);
     set_aside.reset();
@@ -162,15 +176,55 @@ struct StreamEncoder::Impl {
     return ok_status();
   }
 
-  Status close_segment() {
-    whole_key.reset();
+  // A segment that closes with its simplified key alone held no other frame
+  // to the tolerance on that key, so the key may use all of it, not just
+  // key_error: simplified again within larger bounds while it measures
+  // within the tolerance against its frame, and kept when it codes smaller.
+  // On tvm-collision at --tolerance 0.0003 (14 such keys) 130138 -> 107279
+  // bytes, 74.89 -> 74.45 dB. Returns the log's note, empty if nothing changed;
+  // a step that fails leaves the segment as it was coded, which is valid.
+  std::string smaller_lone_key(EncodedSegment* encoded) {
+    const double tolerance = *options.machine.tolerance;
+    double bound = kLoneKeyFirstBound * tolerance;
+    for (int attempt = 0; attempt < kLoneKeyAttempts && bound > key_bound; ++attempt, bound /= std::sqrt(2.0)) {
+      SimplifiedKey simplified = simplify_key(*whole_key, std::min(bound, kMaxKeyError));
+      if (simplified.mesh.vertex_count() >= encoded->stats.key_vertices) return std::string();
+      tracker->start_segment(simplified.mesh, whole_key->vertex_count());
+      const Result<double> distortion = tracker->key_distortion(*whole_key, simplified.source_vertices);
+      if (!distortion.ok()) return std::string();
+      if (*distortion > tolerance) continue;
+      Result<std::unique_ptr<SegmentEncoder>> alone = SegmentEncoder::start(simplified.mesh, options.codec);
+      if (!alone.ok()) return std::string();
+      Result<EncodedSegment> smaller = (*alone)->finish();
+      if (!smaller.ok() || smaller->payload.size() >= encoded->payload.size()) return std::string();
+      char note[192];
+      std::snprintf(note, sizeof note,
+                    "; key (frame %llu) alone in its segment: simplified to %zu of %zu vertices (error %.3g, measured %.3g)",
+                    (unsigned long long)starting_frame, simplified.mesh.vertex_count(), whole_key->vertex_count(),
+                    simplified.error, *distortion);
+      *encoded = std::move(*smaller);
+      return std::string(note);
+    }
+    return std::string();
+  }
+
+  // `note`, when given, gets what smaller_lone_key did.
+  Status close_segment(std::string* note = nullptr) {
     ULTRON_RETURN_IF_ERROR(wait_for_segment());
-    if (!segment) return ok_status();
+    if (!segment) {
+      whole_key.reset();
+      return ok_status();
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const uint32_t frames = segment->frames();
     auto encoded = segment->finish();
     segment.reset();
     if (!encoded.ok()) return encoded.status().with_context("segment " + std::to_string(totals.segments));
+    if (whole_key && frames == 1) {
+      const std::string shrunk = smaller_lone_key(&*encoded);
+      if (note) *note += shrunk;
+    }
+    whole_key.reset();
     SegmentPacket packet;
     packet.info.number = totals.segments;
     packet.info.first_frame = open_first_frame;
@@ -293,7 +347,6 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
         tracked = std::move(*t);
       }
     }
-    s.whole_key.reset();  // the frame after the key is decided now
   }
   const Decision d = s.machine.on_frame(facts);
   if (s.set_aside) {
@@ -304,7 +357,8 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
       s.set_aside.reset();
     }
   }
-  if (d.closes_previous) ULTRON_RETURN_IF_ERROR(s.close_segment());
+  std::string lone_note;  // what the previous segment's lone key became
+  if (d.closes_previous) ULTRON_RETURN_IF_ERROR(s.close_segment(&lone_note));
 
   int64_t ticks = std::llround(time_seconds * s.ticks_per_second);
   if (ticks < s.last_ticks) ticks = s.last_ticks;  // times never go back
@@ -329,10 +383,12 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
       break;
     }
     case FrameRole::kSameConnectivity:
+      s.whole_key.reset();  // the key is no longer alone
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
       ULTRON_RETURN_IF_ERROR(s.segment->add(frame).with_context(where));
       break;
     case FrameRole::kTracked:
+      s.whole_key.reset();
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
       ULTRON_RETURN_IF_ERROR(s.segment->add(tracked->deformed, PositionCoding::kOnSurface).with_context(where));
       ++s.totals.tracked_frames;
@@ -345,7 +401,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
 
   record.segment = s.totals.segments;
   record.role = d.role;
-  record.reason = d.reason + retry_note + key_note;
+  record.reason = d.reason + retry_note + key_note + lone_note;
   record.milliseconds = milliseconds_since(t0);
   if (s.on_decision) s.on_decision(record);
   if (s.last_time && time_seconds > *s.last_time) s.last_interval = time_seconds - *s.last_time;

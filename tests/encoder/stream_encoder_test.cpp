@@ -123,7 +123,7 @@ class ScriptedTracker : public FrameTracker {
  public:
   explicit ScriptedTracker(std::function<double(size_t key_vertices, bool whole)> distortion)
       : distortion_(std::move(distortion)) {}
-  std::function<double(size_t frame_vertices)> key_distortion_of = [](size_t) { return 0.0; };
+  std::function<double(size_t frame_vertices, size_t kept)> key_distortion_of = [](size_t, size_t) { return 0.0; };
   float whole_scale = 1;
 
   void start_segment(const Mesh& key, size_t frame_vertices) override {
@@ -139,8 +139,8 @@ class ScriptedTracker : public FrameTracker {
   Result<Tracked> measure(const Mesh&, Mesh known) override {
     return Tracked{std::move(known), distortion_(key_.vertex_count(), whole_), 0};
   }
-  Result<double> key_distortion(const Mesh& frame, const std::vector<uint32_t>&) override {
-    return key_distortion_of(frame.vertex_count());
+  Result<double> key_distortion(const Mesh& frame, const std::vector<uint32_t>& kept) override {
+    return key_distortion_of(frame.vertex_count(), kept.size());
   }
 
  private:
@@ -246,7 +246,7 @@ TEST(StreamEncoder, OnlyTheOpenSegmentsKeyIsRetriedWhole) {
   // Frame 2 misses every key but frame 0's, whole; frame 1's key measures
   // over the tolerance at every bound, so it is kept whole.
   ScriptedTracker tracker([=](size_t key_vertices, bool whole) { return whole && key_vertices == first ? 0.0005 : 0.002; });
-  tracker.key_distortion_of = [=](size_t frame_vertices) { return frame_vertices == second ? 1.0 : 0.0; };
+  tracker.key_distortion_of = [=](size_t frame_vertices, size_t) { return frame_vertices == second ? 1.0 : 0.0; };
   MemoryByteSink sink;
   auto enc = StreamEncoder::create(sink, simplifying_options(), &tracker);
   ASSERT_TRUE(enc.ok()) << enc.status().message();
@@ -263,6 +263,87 @@ TEST(StreamEncoder, OnlyTheOpenSegmentsKeyIsRetriedWhole) {
   const std::vector<DecodedFrame> decoded = stream_decode(sink.bytes, 4096);
   ASSERT_EQ(decoded.size(), 3u);
   EXPECT_EQ(decoded[1].mesh.vertex_count(), second);
+}
+
+// The vertex count a key's log line says it was simplified to.
+size_t simplified_to(const std::string& reason) {
+  const size_t at = reason.find("simplified to ");
+  return at == std::string::npos ? 0 : std::stoul(reason.substr(at + 14));
+}
+
+StreamEncoderOptions lone_key_options() {
+  StreamEncoderOptions o;
+  o.machine.tolerance = 0.001;
+  o.key_error = 0.0005;
+  return o;
+}
+
+// A key no other frame joins is simplified again within the whole tolerance,
+// the segment closed on the next key's arrival and the last one at the end.
+TEST(StreamEncoder, AKeyAloneInItsSegmentIsSimplifiedFurther) {
+  const std::vector<Mesh> frames = sample(SampleKind::kVarying, 3, 0.1);
+  ScriptedTracker tracker = whole_or_simplified(0.002, 0.002);
+  MemoryByteSink sink;
+  auto enc = StreamEncoder::create(sink, lone_key_options(), &tracker);
+  ASSERT_TRUE(enc.ok()) << enc.status().message();
+  std::vector<DecisionRecord> log;
+  (*enc)->on_decision([&log](const DecisionRecord& r) { log.push_back(r); });
+  for (size_t i = 0; i < frames.size(); ++i) ASSERT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
+  ASSERT_TRUE((*enc)->finish().ok());
+  ASSERT_EQ(log.size(), 3u);
+  const std::vector<DecodedFrame> decoded = stream_decode(sink.bytes, 4096);
+  ASSERT_EQ(decoded.size(), 3u);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(log[i].role, FrameRole::kKey);
+    const size_t first = simplified_to(log[i].reason);
+    ASSERT_GT(first, 0u) << log[i].reason;
+    EXPECT_LT(decoded[i].mesh.vertex_count(), first) << "frame " << i;
+  }
+  const std::string note = "key (frame 0) alone in its segment: simplified to " + std::to_string(decoded[0].mesh.vertex_count()) + " of";
+  EXPECT_NE(log[1].reason.find(note), std::string::npos) << log[1].reason;
+}
+
+// ...but only as far as it measures within the tolerance against its frame.
+TEST(StreamEncoder, ALoneKeyOverTheToleranceWhenSimplifiedFurtherStaysAsItWas) {
+  const std::vector<Mesh> frames = sample(SampleKind::kVarying, 2, 0.1);
+  ScriptedTracker tracker = whole_or_simplified(0.002, 0.002);
+  size_t first_kept = 0;
+  tracker.key_distortion_of = [&first_kept](size_t, size_t kept) {
+    if (first_kept == 0) first_kept = kept;
+    return kept < first_kept ? 0.0011 : 0.0;
+  };
+  MemoryByteSink sink;
+  auto enc = StreamEncoder::create(sink, lone_key_options(), &tracker);
+  ASSERT_TRUE(enc.ok()) << enc.status().message();
+  std::vector<DecisionRecord> log;
+  (*enc)->on_decision([&log](const DecisionRecord& r) { log.push_back(r); });
+  for (size_t i = 0; i < frames.size(); ++i) ASSERT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
+  ASSERT_TRUE((*enc)->finish().ok());
+  ASSERT_EQ(log.size(), 2u);
+  EXPECT_EQ(log[1].reason.find("alone in its segment"), std::string::npos) << log[1].reason;
+  const std::vector<DecodedFrame> decoded = stream_decode(sink.bytes, 4096);
+  ASSERT_EQ(decoded.size(), 2u);
+  EXPECT_EQ(decoded[0].mesh.vertex_count(), first_kept);
+  EXPECT_EQ(decoded[0].mesh.vertex_count(), simplified_to(log[0].reason));
+}
+
+// A key with a tracked frame keeps the simplification that frame was held to.
+TEST(StreamEncoder, AKeyWithATrackedFrameIsNotSimplifiedFurther) {
+  const std::vector<Mesh> frames = sample(SampleKind::kVarying, 2, 0.1);
+  ScriptedTracker tracker = whole_or_simplified(0.0005, 0.0005);
+  std::vector<DecisionRecord> log;
+  MemoryByteSink sink;
+  auto enc = StreamEncoder::create(sink, lone_key_options(), &tracker);
+  ASSERT_TRUE(enc.ok()) << enc.status().message();
+  (*enc)->on_decision([&log](const DecisionRecord& r) { log.push_back(r); });
+  for (size_t i = 0; i < frames.size(); ++i) ASSERT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
+  ASSERT_TRUE((*enc)->finish().ok());
+  ASSERT_EQ(log.size(), 2u);
+  EXPECT_EQ(log[1].role, FrameRole::kTracked);
+  const std::vector<DecodedFrame> decoded = stream_decode(sink.bytes, 4096);
+  ASSERT_EQ(decoded.size(), 2u);
+  EXPECT_EQ(decoded[0].mesh.vertex_count(), simplified_to(log[0].reason));
+  EXPECT_EQ(decoded[1].mesh.vertex_count(), decoded[0].mesh.vertex_count());
 }
 
 TEST(StreamEncoder, AnyChunkingGivesTheSameFrames) {
