@@ -22,6 +22,7 @@ struct StreamingDecoder::Impl {
           if (event->header.codec_id != kSegmentCodecId)
             return unsupported("segments use codec " + fourcc_name(event->header.codec_id) + ", this decoder reads USC1");
           header = event->header;
+          ended = false;  // a chained stream: its own footer ends it
           break;
         case Demuxer::Event::Kind::kSegment: {
           if (!header) return corrupt("segment before the stream header");

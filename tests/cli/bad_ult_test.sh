@@ -259,6 +259,21 @@ check(rc == 0 and sorted(os.listdir("out")) == ["frame_%05d.ply" % (n - 1), "fra
       f"concatenated.ult (stdin, --frames {n - 1}:{n}): exit {rc}, wrote {sorted(os.listdir('out'))}")
 check(open("out/frame_%05d.ply" % n, "rb").read() == open("intact/frame_00000.ply", "rb").read(),
       "concatenated.ult (stdin, --frames): the second stream's first frame is not written as frame n")
+# The second stream arriving in a later read than the first one's footer (a
+# live source that restarted; the pipe split inside the second signature):
+# decode used to stop at the first footer and exit 0 with half the frames.
+import time
+for split in (0, 4):
+    shutil.rmtree("out", ignore_errors=True)
+    p = subprocess.Popen([ultron, "decode", "-i", "-", "-o", "out"], stdin=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=False)
+    p.stdin.write(a + a[:split]); p.stdin.flush()
+    time.sleep(0.5)
+    p.stdin.write(a[split:]); p.stdin.close()
+    err = p.stderr.read().decode().splitlines(); rc = p.wait()
+    expect(f"two streams, the second {split} bytes into a later write (stdin)", rc, err, 0,
+           [f"ultron decode: another stream begins (chained streams): its frame 0 is frame {n} here",
+            f"ultron decode: wrote {2 * n} frames to out"], "decode")
 
 print("%d truncations and %d damaged files checked" % (len(cuts), len(cases)))
 sys.exit(1 if failures else 0)

@@ -111,8 +111,11 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   FdByteSource in(fd, o.input == "-" ? "stdin" : o.input, false, &stop);
   std::vector<uint8_t> buf(1 << 16);
   auto last_growth = std::chrono::steady_clock::now();
-  bool ended = false, fatal = false;
-  while (!stop.requested() && !ended) {
+  bool fatal = false;
+  // Input is read to its end, past a stream's footer: another stream may
+  // follow (concatenated files, a live source that restarted). Only a
+  // followed file ends at its footer, when no more bytes come.
+  while (!stop.requested()) {
     auto got = in.read(buf.data(), buf.size());
     if (!got.ok()) {
       if (got.status().code() != ErrorCode::kCancelled) w.problem(got.status());
@@ -120,7 +123,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
     }
     const size_t n = *got;
     if (n == 0) {
-      if (!o.follow) break;
+      if (!o.follow || decoder.ended()) break;
       if (o.idle_timeout > 0 &&
           std::chrono::duration<double>(std::chrono::steady_clock::now() - last_growth).count() > o.idle_timeout) {
         w.problem(truncated(o.input + ": no new bytes for " + std::to_string(o.idle_timeout) + " s"));
@@ -141,7 +144,6 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
       fatal = true;
       break;
     }
-    ended = decoder.ended();
   }
   if (fd != STDIN_FILENO) ::close(fd);
   Status end = decoder.finish();

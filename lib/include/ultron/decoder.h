@@ -51,7 +51,8 @@ class StreamingDecoder {
   void seek(uint64_t segment);
   const StreamHeader* header() const;
   uint64_t segments_decoded() const;
-  // The stream's footer has arrived: its writer closed it.
+  // The footer of the last stream begun has arrived: its writer closed it
+  // (false again when a chained stream's header follows).
   bool ended() const;
 
  private:
