@@ -140,7 +140,8 @@ Result<std::vector<std::string>> list_mesh_files(const std::string& directory) {
   ::closedir(dir);
   std::sort(names.begin(), names.end(), natural_less);
   std::vector<std::string> paths;
-  for (const auto& n : names) paths.push_back(directory + "/" + n);
+  const std::string prefix = !directory.empty() && directory.back() == '/' ? directory : directory + "/";
+  for (const auto& n : names) paths.push_back(prefix + n);
   return paths;
 }
 
@@ -148,29 +149,32 @@ std::unique_ptr<FrameSource> make_ply_stream_source(std::unique_ptr<ByteSource> 
   return std::make_unique<PlyStreamSource>(std::move(bytes), limits);
 }
 
-Result<std::unique_ptr<FrameSource>> open_frame_source(const std::vector<std::string>& inputs, MeshLimits limits) {
+Result<std::vector<std::string>> frame_files(const std::vector<std::string>& inputs) {
   if (inputs.empty()) return invalid_argument("no input given");
   if (inputs.size() == 1) {
     const std::string& in = inputs[0];
-    if (in == "-") {
-      return std::unique_ptr<FrameSource>(
-          make_ply_stream_source(std::make_unique<FdByteSource>(STDIN_FILENO, "stdin"), limits));
-    }
+    if (in == "-") return std::vector<std::string>();
     if (is_directory(in)) {
       ULTRON_ASSIGN_OR_RETURN(std::vector<std::string> files, list_mesh_files(in));
       if (files.empty()) return invalid_argument(in + ": no .ply or .obj files in the directory");
-      return std::unique_ptr<FrameSource>(std::make_unique<FileListSource>(std::move(files), in, limits));
+      return files;
     }
-    if (in.find('%') != std::string::npos && !file_exists(in)) {
-      ULTRON_ASSIGN_OR_RETURN(std::vector<std::string> files, expand_pattern(in));
-      return std::unique_ptr<FrameSource>(std::make_unique<FileListSource>(std::move(files), in, limits));
-    }
+    if (in.find('%') != std::string::npos && !file_exists(in)) return expand_pattern(in);
   }
   for (const auto& f : inputs) {
     if (!file_exists(f)) return invalid_argument(f + ": no such file");
   }
-  std::string description = inputs.size() == 1 ? inputs[0] : std::to_string(inputs.size()) + " files";
-  return std::unique_ptr<FrameSource>(std::make_unique<FileListSource>(inputs, description, limits));
+  return inputs;
+}
+
+Result<std::unique_ptr<FrameSource>> open_frame_source(const std::vector<std::string>& inputs, MeshLimits limits) {
+  ULTRON_ASSIGN_OR_RETURN(std::vector<std::string> files, frame_files(inputs));
+  if (inputs.size() == 1 && inputs[0] == "-") {
+    return std::unique_ptr<FrameSource>(
+        make_ply_stream_source(std::make_unique<FdByteSource>(STDIN_FILENO, "stdin"), limits));
+  }
+  const std::string description = inputs.size() == 1 ? inputs[0] : std::to_string(inputs.size()) + " files";
+  return std::unique_ptr<FrameSource>(std::make_unique<FileListSource>(std::move(files), description, limits));
 }
 
 }  // namespace ultron

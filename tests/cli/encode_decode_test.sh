@@ -133,4 +133,31 @@ if "$ultron" encode -i badin -o bad.ult --max-segment 5 -q 2> bad.err; then fail
 [ "$(wc -l < bad.err)" = 1 ] || fail "not one line: $(cat bad.err)"
 "$ultron" info bad.ult --json > bad.json
 python3 -c "import json; d=json.load(open('bad.json')); assert d['frames'] == 6 and d['has_footer'], d"
+
+# A run that fails before it has taken a frame leaves an existing output as it
+# was (it used to be truncated first), and encode never writes over its input.
+cp seq.ult keep.ult
+expect_kept() {  # expected exit, what the one-line error says, encode arguments...
+  local want=$1 says=$2; shift 2
+  set +e; "$ultron" encode "$@" 2> kept.err; local rc=$?; set -e
+  [ "$rc" = "$want" ] || fail "encode $*: exit $rc, not $want: $(cat kept.err)"
+  grep -q "$says" kept.err || fail "encode $*: said $(cat kept.err)"
+  cmp -s seq.ult keep.ult || fail "encode $*: keep.ult changed"
+}
+mkdir -p bad && echo garbage > bad/garbage.ply
+expect_kept 2 "no such file" -i nonexistent/ -o keep.ult
+expect_kept 2 "no file matches the pattern" -i 'nonexistent_%d.ply' -o keep.ult
+expect_kept 2 "needs --tolerance" -i input -o keep.ult --key-error 0.001
+expect_kept 1 "expected the PLY magic" -i bad/garbage.ply -o keep.ult
+cp -r input own
+expect_kept 2 "is one of the input frames" -i own -o own/frame_00003.ply
+expect_kept 2 "is one of the input frames" -i 'own/frame_%05d.ply' -o own/frame_00000.ply
+expect_kept 2 "is one of the input frames" -i own/frame_00001.ply -o own/frame_00001.ply
+for f in input/*.ply; do cmp -s "$f" "own/$(basename "$f")" || fail "own/$(basename "$f") was written over"; done
+set +e; "$ultron" encode -i nonexistent/ -o never.ult 2> /dev/null; set -e
+[ ! -e never.ult ] || fail "a failed encode created never.ult"
+"$ultron" encode -q -i input -o keep.ult --max-segment 6
+cmp -s seq.ult keep.ult && fail "a good encode did not replace keep.ult"
+"$ultron" verify keep.ult > /dev/null || fail "keep.ult after a good encode does not verify"
+
 echo PASS

@@ -1,9 +1,16 @@
 #include "cli_util.h"
 
+#include <sys/stat.h>
+
 #include <charconv>
 #include <cstdio>
 
 namespace ultron::cli {
+
+bool same_file(const std::string& a, const std::string& b) {
+  struct stat sa, sb;
+  return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
 
 int report(const Status& status) {
   if (status.ok()) return 0;

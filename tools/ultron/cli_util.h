@@ -22,6 +22,9 @@ struct Range {
 };
 Result<Range> parse_range(const std::string& text);
 
+// Both paths name one existing file (hard links and ./a against a too).
+bool same_file(const std::string& a, const std::string& b);
+
 // Exit codes: 0 ok, 1 the work failed (bad input, I/O), 2 bad command line.
 constexpr int kExitFailure = 1;
 constexpr int kExitUsage = 2;

@@ -14,11 +14,6 @@ struct CutOptions {
   std::string output;
 };
 
-bool same_file(const std::string& a, const std::string& b) {
-  struct stat sa, sb;
-  return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
-}
-
 // Positions in reader.segments() of the segments numbered range.first..range.last.
 Result<std::pair<size_t, size_t>> positions(const UltReader& r, const Range& range, const std::string& text) {
   const std::vector<IndexEntry>& s = r.segments();

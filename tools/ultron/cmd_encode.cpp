@@ -133,7 +133,9 @@ struct Timing {
 // segments with a seconds bound are closed when the bound has passed since
 // their first frame arrived, even if no frame comes: a later frame could not
 // have joined them anyway, and the viewer gets the segment now.
-Status encode_stream(FramePump& pump, StreamEncoder& enc, Timing& timing, std::optional<double> seconds_bound) {
+// The output file is created once the first frame is in (EncodeOutput).
+Status encode_stream(FramePump& pump, StreamEncoder& enc, EncodeOutput& out, Timing& timing,
+                     std::optional<double> seconds_bound) {
   std::optional<Clock::time_point> close_at;
   for (;;) {
     PumpedFrame f;
@@ -150,6 +152,7 @@ Status encode_stream(FramePump& pump, StreamEncoder& enc, Timing& timing, std::o
     bool by_arrival = false;
     const double t = timing.of(f, &by_arrival);
     ULTRON_RETURN_IF_ERROR(as_data_error(enc.add_frame(f.frame.mesh, t)).with_context(f.frame.name));
+    ULTRON_RETURN_IF_ERROR(out.open());
     if (enc.open_frames() == 0) close_at.reset();
     else if (enc.open_frames() == 1 && by_arrival && seconds_bound)
       close_at = f.arrival + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(*seconds_bound));
@@ -207,16 +210,17 @@ int run_encode(const EncodeOptions& o) {
   };
 
   StopSignal& stop = stop_on_signals();
+  auto input = open_encode_input(o.inputs, stop);
+  if (!input.ok()) return report(input.status());
+  if (Status s = check_output_is_not_input(o.output, o.inputs); !s.ok()) return report(s);
+  auto sink = EncodeOutput::open_spec(o.output);
+  if (!sink.ok()) return report(sink.status());
   std::unique_ptr<std::ofstream> log;
   if (!o.log_decisions.empty()) {
     log = std::make_unique<std::ofstream>(o.log_decisions);
     if (!*log) return report(io_error(o.log_decisions + ": cannot create"));
     *log << "frame\tsegment\trole\treason\tdistortion\titerations\tms\n";
   }
-  auto sink = open_encode_output(o.output);
-  if (!sink.ok()) return report(sink.status());
-  auto input = open_encode_input(o.inputs, stop);
-  if (!input.ok()) return report(input.status());
 
   auto encoder = StreamEncoder::create(**sink, options, tracker.get());
   if (!encoder.ok()) return report(encoder.status());
@@ -245,12 +249,12 @@ int run_encode(const EncodeOptions& o) {
   timing.fps = fps;
   timing.fixed_rate = o.fps > 0 || !input->live;
   FramePump pump(std::move(input->frames), pumping, stop);
-  const Status failure = encode_stream(pump, enc, timing, options.machine.max_segment_seconds);
+  const Status failure = encode_stream(pump, enc, **sink, timing, options.machine.max_segment_seconds);
   // Whatever stopped the input, what was read is closed and indexed.
   Status closed = enc.finish();
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   const EncoderTotals& t = enc.totals();
-  if (!o.quiet) print_summary(t, pump, seconds, stopped_by_signal());
+  if (!o.quiet && t.frames > 0) print_summary(t, pump, seconds, stopped_by_signal());
   if (!failure.ok()) return report(failure);
   if (!closed.ok()) return report(as_data_error(closed));
   if (t.frames == 0) return report_error("no frames in the input");

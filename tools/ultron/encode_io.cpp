@@ -1,9 +1,11 @@
 #include "encode_io.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
 
+#include "cli_util.h"
 #include "ultron/net.h"
 
 namespace ultron::cli {
@@ -31,17 +33,57 @@ Result<EncodeInput> open_encode_input(const std::vector<std::string>& inputs, St
   return in;
 }
 
-Result<std::unique_ptr<ByteSink>> open_encode_output(const std::string& spec) {
+Result<std::unique_ptr<EncodeOutput>> EncodeOutput::open_spec(const std::string& spec) {
+  auto out = std::unique_ptr<EncodeOutput>(new EncodeOutput());
   if (spec == "-") {
     if (isatty(STDOUT_FILENO)) return invalid_argument("refusing to write a .ult to a terminal; use -o FILE");
-    return std::unique_ptr<ByteSink>(std::make_unique<FdByteSink>(STDOUT_FILENO, "stdout"));
+    out->sink_ = std::make_unique<FdByteSink>(STDOUT_FILENO, "stdout");
+    return out;
   }
   if (is_tcp_url(spec)) {
     ULTRON_ASSIGN_OR_RETURN(TcpEndpoint endpoint, parse_tcp_url(spec));
-    return connect_tcp_sink(endpoint);
+    ULTRON_ASSIGN_OR_RETURN(out->sink_, connect_tcp_sink(endpoint));
+    return out;
   }
-  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<FdByteSink> file, create_file_sink(spec));
-  return std::unique_ptr<ByteSink>(std::move(file));
+  // What creating it later would refuse, said now, before any frame is read.
+  struct stat st;
+  if (::stat(spec.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) return invalid_argument(spec + ": is a directory; -o takes a .ult file");
+    if (::access(spec.c_str(), W_OK) != 0) return io_error("cannot write " + spec);
+  } else {
+    const size_t slash = spec.find_last_of('/');
+    const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : spec.substr(0, slash);
+    if (::access(dir.c_str(), W_OK | X_OK) != 0) return io_error("cannot create " + spec);
+  }
+  out->path_ = spec;
+  return out;
+}
+
+Status EncodeOutput::open() {
+  if (sink_) return ok_status();
+  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<FdByteSink> file, create_file_sink(path_));
+  sink_ = std::move(file);
+  std::vector<uint8_t> waiting;
+  waiting.swap(waiting_);
+  return waiting.empty() ? ok_status() : sink_->write(waiting.data(), waiting.size());
+}
+
+Status EncodeOutput::write(const uint8_t* data, size_t size) {
+  if (sink_) return sink_->write(data, size);
+  waiting_.insert(waiting_.end(), data, data + size);
+  return ok_status();
+}
+
+Status EncodeOutput::flush() { return sink_ ? sink_->flush() : ok_status(); }
+
+Status check_output_is_not_input(const std::string& output, const std::vector<std::string>& inputs) {
+  if (output == "-" || is_tcp_url(output)) return ok_status();
+  if (inputs.size() == 1 && (inputs[0] == "-" || is_tcp_url(inputs[0]))) return ok_status();
+  if (::access(output.c_str(), F_OK) != 0) return ok_status();
+  ULTRON_ASSIGN_OR_RETURN(const std::vector<std::string> files, frame_files(inputs));
+  for (const std::string& f : files)
+    if (same_file(f, output)) return invalid_argument("-o " + output + " is one of the input frames (" + f + ")");
+  return ok_status();
 }
 
 }  // namespace ultron::cli

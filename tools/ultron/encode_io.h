@@ -21,6 +21,27 @@ struct EncodeInput {
 
 // Blocking reads of a live input return kCancelled once `stop` is raised.
 Result<EncodeInput> open_encode_input(const std::vector<std::string>& inputs, StopSignal& stop);
-Result<std::unique_ptr<ByteSink>> open_encode_output(const std::string& spec);
+
+// Where the .ult goes. A file is created (truncated) only by open(), which
+// the encoder calls once it has taken the first frame: a run that fails
+// before (no such input, a bad first frame, a refused option) leaves a file
+// that was there as it was. Until then what is written waits in memory.
+// Streams (stdout, TCP) are open from the start: they hold nothing to lose,
+// and a listener that is not there is said at once.
+class EncodeOutput : public ByteSink {
+ public:
+  static Result<std::unique_ptr<EncodeOutput>> open_spec(const std::string& spec);
+  Status open();
+  Status write(const uint8_t* data, size_t size) override;
+  Status flush() override;
+
+ private:
+  std::string path_;
+  std::unique_ptr<ByteSink> sink_;
+  std::vector<uint8_t> waiting_;
+};
+
+// Refuses an output that is one of the input frames (-i cc/ -o cc/frame_00000.ply).
+Status check_output_is_not_input(const std::string& output, const std::vector<std::string>& inputs);
 
 }  // namespace ultron::cli

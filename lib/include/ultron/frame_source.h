@@ -25,6 +25,9 @@ class FrameSource {
 // inputs: one directory, one pattern containing '%', "-", or one or more files.
 Result<std::unique_ptr<FrameSource>> open_frame_source(const std::vector<std::string>& inputs,
                                                        MeshLimits limits = {});
+// The files open_frame_source(inputs) reads, in order (none for "-"), so that
+// a command can refuse to write over one of them.
+Result<std::vector<std::string>> frame_files(const std::vector<std::string>& inputs);
 // A PLY stream from any byte source (a socket, a pipe); takes ownership.
 std::unique_ptr<FrameSource> make_ply_stream_source(std::unique_ptr<ByteSource> bytes, MeshLimits limits = {});
 
