@@ -86,11 +86,26 @@ std::unique_ptr<FrameSink> make_ply_stream_sink(int fd, std::string name, FrameS
 
 Result<std::unique_ptr<FrameSink>> open_frame_sink(const std::string& spec, FrameSinkOptions options) {
   if (spec == "-") return make_ply_stream_sink(STDOUT_FILENO, "stdout", options);
+  struct stat st;
   if (spec.find('%') != std::string::npos) {
     ULTRON_ASSIGN_OR_RETURN(std::string pattern, widen_pattern(spec));
+    // The extension says the format: anything else would be PLY bytes in a
+    // file that claims to be something else.
+    const std::string ext = spec.size() >= 4 ? spec.substr(spec.size() - 4) : "";
+    if (ext != ".ply" && ext != ".PLY" && ext != ".obj" && ext != ".OBJ")
+      return invalid_argument(spec + ": an output pattern ends in .ply or .obj (the format of its files)");
+    // Its directory is made as a directory output's is (one level).
+    const size_t slash = spec.find_last_of('/');
+    if (slash != std::string::npos && slash > 0) {
+      const std::string dir = spec.substr(0, slash);
+      if (dir.find('%') != std::string::npos)
+        return invalid_argument(spec + ": the frame number goes in the file name, not a directory");
+      errno = 0;
+      if (::stat(dir.c_str(), &st) != 0 && ::mkdir(dir.c_str(), 0755) != 0)
+        return io_error(dir + ": cannot create directory");
+    }
     return std::unique_ptr<FrameSink>(std::make_unique<PatternSink>(pattern, options));
   }
-  struct stat st;
   if (::stat(spec.c_str(), &st) != 0) {
     errno = 0;
     if (::mkdir(spec.c_str(), 0755) != 0) return io_error(spec + ": cannot create directory");

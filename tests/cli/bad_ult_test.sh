@@ -86,11 +86,11 @@ for cut in sorted(cuts):
     complete = [i for i, (o, s) in enumerate(segs) if o + s <= cut]
     check(written == frames(*complete), f"{name}: wrote {len(written)} frames, want those of segments {complete}")
     if cut < 8:
-        want = (1, [f"ultron: the file has {cut} bytes, fewer than the 8-byte .ult signature"])
+        want = (1, [f"ultron: {name}: the file has {cut} bytes, fewer than the 8-byte .ult signature"])
     elif cut < 16:
-        want = (1, [f"ultron: stream header at byte 8: incomplete (the file ends at byte {cut})"])
+        want = (1, [f"ultron: {name}: stream header at byte 8: incomplete (the file ends at byte {cut})"])
     elif cut < shdr[0] + shdr[1]:
-        want = (1, [f"ultron: stream header at byte 8: incomplete ({cut - 8} of {shdr[1]} bytes)"])
+        want = (1, [f"ultron: {name}: stream header at byte 8: incomplete ({cut - 8} of {shdr[1]} bytes)"])
     elif cut in boundaries:
         want = (0, [f"ultron decode: wrote {len(written)} frames to out"])
     else:
@@ -120,7 +120,7 @@ def flipped(chunk, delta):
     return bytes(b)
 s1 = segs[1][0]
 cases = {
-    "flip_shdr": (flipped(shdr, 10), (1, ["ultron: stream header at byte 8: checksum mismatch"]), [],
+    "flip_shdr": (flipped(shdr, 10), (1, ["ultron: flip_shdr.ult: stream header at byte 8: checksum mismatch"]), [],
                   (1, [], ["ultron: flip_shdr.ult: stream header at byte 8: checksum mismatch"])),
     "flip_meta": (flipped(meta, 2),
                   (1, [f"ultron: flip_meta.ult: metadata at byte {meta[0]}: checksum mismatch; "
@@ -168,7 +168,7 @@ huge = {
              "ultron decode: wrote 5 frames to out"]), frames(0, 2),
         (1, [f"huge_frame_count.ult: segment 1 at byte {s1}: frame count 4294967295 exceeds the limit 1048576 (segment skipped)"], [])),
     "huge_config_size": (forged([(8 + 8 + 28, u32(0xFFFFFFFF))], [8]),
-        (1, ["ultron: stream header at byte 8: codec config size 4294967295 exceeds the limit 16777216"]), [],
+        (1, ["ultron: huge_config_size.ult: stream header at byte 8: codec config size 4294967295 exceeds the limit 16777216"]), [],
         (1, [], ["ultron: huge_config_size.ult: stream header at byte 8: codec config size 4294967295 exceeds the limit 16777216"])),
     "huge_index_count": (forged([(sidx[0] + 8, b"\xff\xff\xff\xff\x0f")], [sidx[0]]),
         (1, [f"ultron: huge_index_count.ult: index at byte {sidx[0]}: entry count 68719476735 exceeds the limit 4294967296",
@@ -198,7 +198,7 @@ for name, ((data, sums), want_decode, want_frames, want_verify) in huge.items():
     cases[name] = (data, want_decode, want_frames, want_verify, sums)
 critical = u32(5) + b"XBAD" + b"hello" + bytes(8)
 cases["unknown_critical"] = (a[:s1] + critical + a[s1:],
-    (1, [f"ultron: chunk 'XBAD' at byte {s1}: unknown critical chunk (a later version of the format; it cannot be skipped)"]), [],
+    (1, [f"ultron: unknown_critical.ult: chunk 'XBAD' at byte {s1}: unknown critical chunk (a later version of the format; it cannot be skipped)"]), [],
     (1, [], [f"ultron: unknown_critical.ult: chunk 'XBAD' at byte {s1}: unknown critical chunk (a later version of the format; it cannot be skipped)"]),
     [s1])
 cases["concatenated"] = (a + a,

@@ -160,4 +160,27 @@ set +e; "$ultron" encode -i nonexistent/ -o never.ult 2> /dev/null; set -e
 cmp -s seq.ult keep.ult && fail "a good encode did not replace keep.ult"
 "$ultron" verify keep.ult > /dev/null || fail "keep.ult after a good encode does not verify"
 
+# Small promises of the README, each once: a pattern output makes its
+# directory; --fps and --metadata are checked (exit 2); a selection past the
+# end is an error, not an empty success; extract-key -o - writes stdout.
+"$ultron" decode -i seq.ult -o 'patdir/f_%03d.obj' --frames 0:1 2> /dev/null
+[ "$(ls patdir | tr '\n' ' ')" = "f_000.obj f_001.obj " ] || fail "pattern output wrote $(ls patdir 2>&1)"
+set +e; "$ultron" decode -i seq.ult -o 'patdir/f_%03d.stl' 2> stl.err; rc=$?; set -e
+[ "$rc" = 2 ] && grep -q "ends in .ply or .obj" stl.err || fail "a .stl pattern: exit $rc, $(cat stl.err)"
+for fps in 0 -5 nan inf 1e-300 1e9; do
+  set +e; "$ultron" encode -q -i input -o fps.ult --fps "$fps" 2> fps.err; rc=$?; set -e
+  [ "$rc" = 2 ] && grep -q "frame rate from" fps.err || fail "--fps $fps: exit $rc, $(cat fps.err)"
+done
+for metadata in '{bad' '5' '[1]'; do
+  set +e; "$ultron" encode -q -i input -o meta.ult --metadata "$metadata" 2> meta.err; rc=$?; set -e
+  [ "$rc" = 2 ] && grep -q "one JSON object" meta.err || fail "--metadata $metadata: exit $rc, $(cat meta.err)"
+done
+"$ultron" encode -q -i input -o meta.ult --metadata '{"source": "synth"}' || fail "a JSON object as --metadata refused"
+set +e; "$ultron" decode -i seq.ult -o past --frames 60:70 2> past.err; rc=$?; set -e
+[ "$rc" = 1 ] && grep -q "^ultron: --frames 60:70: no frame of seq.ult is selected$" past.err ||
+  fail "--frames past the end: exit $rc, $(cat past.err)"
+"$ultron" extract-key seq.ult --segment 1 -o - > key_stdout.drc
+cmp -s key.drc key_stdout.drc || fail "extract-key -o - differs from -o key.drc"
+[ ! -e ./- ] || fail "extract-key -o - wrote a file named -"
+
 echo PASS

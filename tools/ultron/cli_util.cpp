@@ -7,6 +7,10 @@
 
 namespace ultron::cli {
 
+Status about_file(const std::string& path, const Status& s) {
+  return s.ok() || s.message().find(path) != std::string::npos ? s : s.with_context(path);
+}
+
 bool same_file(const std::string& a, const std::string& b) {
   struct stat sa, sb;
   return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;

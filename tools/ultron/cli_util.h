@@ -22,8 +22,15 @@ struct Range {
 };
 Result<Range> parse_range(const std::string& text);
 
+// `s` prefixed with the file it is about, unless its message names it already
+// ("cannot open PATH").
+Status about_file(const std::string& path, const Status& s);
+
 // Both paths name one existing file (hard links and ./a against a too).
 bool same_file(const std::string& a, const std::string& b);
+
+// --fps of encode and synth: a second's frames from a thousandth to a million.
+constexpr double kMinFps = 0.001, kMaxFps = 1e6;
 
 // Exit codes: 0 ok, 1 the work failed (bad input, I/O), 2 bad command line.
 constexpr int kExitFailure = 1;

@@ -76,7 +76,7 @@ struct Writer {
 int decode_file(const DecodeOptions& o, Writer& w) {
   DecoderOptions options;
   auto reader = SegmentReader::open(o.input, options);
-  if (!reader.ok()) return report(reader.status());
+  if (!reader.ok()) return report(about_file(o.input, reader.status()));
   for (const ChunkProblem& p : (*reader)->container().problems()) w.problem(corrupt(o.input + ": " + p.message));
   const auto& segs = (*reader)->container().segments();
   for (size_t i = 0; i < segs.size(); ++i) {
@@ -223,6 +223,14 @@ int run_decode(const DecodeOptions& o) {
   if (code != 0) return code;
   if (o.output != "-") std::fprintf(stderr, "ultron decode: wrote %llu frames to %s\n", (unsigned long long)w.written, o.output.c_str());
   if (!w.first_problem.ok()) return kExitFailure;  // already printed
+  if (w.written == 0 && !stopped_by_signal()) {
+    // A selection past the end is a mistake to say, not an empty success.
+    std::string what;
+    if (!o.segments.empty()) what += " --segments " + o.segments;
+    if (!o.frames.empty()) what += " --frames " + o.frames;
+    if (o.from_segment > 0) what += " --from-segment " + std::to_string(o.from_segment);
+    if (!what.empty()) return report_error(what.substr(1) + ": no frame of " + o.input + " is selected");
+  }
   return 0;
 }
 

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <optional>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_util.h"
 #include "encode_io.h"
 #include "stop_on_signals.h"
@@ -30,7 +32,8 @@ struct EncodeOptions {
   int qp = 10, qt = 11, qn = 8, cl = 7;
   std::string grid = "frame";
   std::string max_segment;
-  double fps = 0;
+  double fps = 0;  // 0 when not given
+  bool fps_given = false;
   std::string log_decisions;
   std::string metadata;
   std::string tolerance;
@@ -183,9 +186,17 @@ int run_encode(const EncodeOptions& o) {
   options.codec.surface_lambda = o.tracked_lambda;
   if (o.grid == "segment") options.codec.grid = GridMode::kSegmentBox;
   else if (o.grid != "frame") return report(invalid_argument("--grid is frame or segment, not '" + o.grid + "'"));
+  if (o.fps_given && !(std::isfinite(o.fps) && o.fps >= kMinFps && o.fps <= kMaxFps))
+    return report(invalid_argument("--fps is a frame rate from 0.001 to 1000000"));
   const double fps = o.fps > 0 ? o.fps : 30.0;
   if (Status s = parse_max_segment(o.max_segment, fps, &options.machine); !s.ok()) return report(s);
   if (o.fps > 0) options.frame_interval_seconds = 1.0 / o.fps;
+  if (!o.metadata.empty()) {
+    // format-spec/ult.md §7: a writer should write one JSON object per chunk.
+    const nlohmann::json metadata = nlohmann::json::parse(o.metadata, nullptr, false);
+    if (metadata.is_discarded() || !metadata.is_object())
+      return report(invalid_argument("--metadata is one JSON object, e.g. '{\"source\": \"rig 2\"}'"));
+  }
   options.metadata_json = o.metadata;
   std::unique_ptr<MeshTracker> tracker;
   if (!o.tolerance.empty()) {
@@ -278,7 +289,7 @@ void register_encode(CLI::App& root, int& exit_code) {
   c->add_option("--grid", o->grid, "frame: step of per-frame Draco at --qp (finest frame); segment: --qp bits over the segment's box")
       ->capture_default_str();
   c->add_option("--max-segment", o->max_segment, "Longest segment: frames (30) or seconds (1.5s); default one second of frames");
-  c->add_option("--fps", o->fps, "Frame rate for frames without a time (default 30; streams default to arrival time)");
+  CLI::Option* fps = c->add_option("--fps", o->fps, "Frame rate for frames without a time (default 30; streams default to arrival time)");
   c->add_option("--tolerance", o->tolerance,
                 "Track frames of other connectivity: accept the deformed key frame when its error is at most this "
                 "(relative to the bounding-box diagonal, e.g. 0.0005, or a PSNR floor, e.g. 70dB)");
@@ -302,7 +313,10 @@ void register_encode(CLI::App& root, int& exit_code) {
   c->add_option("--on-overflow", o->on_overflow, "When the queue is full: block (slow the producer down) or drop (count and warn)")
       ->capture_default_str();
   c->add_flag("-q,--quiet", o->quiet, "No progress or summary on stderr");
-  c->callback([o, &exit_code] { exit_code = run_encode(*o); });
+  c->callback([o, fps, &exit_code] {
+    o->fps_given = fps->count() > 0;
+    exit_code = run_encode(*o);
+  });
 }
 
 }  // namespace ultron::cli

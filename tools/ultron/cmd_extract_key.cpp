@@ -1,4 +1,6 @@
 // ultron extract-key: a segment's key frame as a plain Draco file.
+#include <unistd.h>
+
 #include "cli_util.h"
 #include "ultron/byte_source.h"
 #include "ultron/codec.h"
@@ -23,6 +25,13 @@ int run_extract(const ExtractOptions& o) {
     if (!packet.ok()) return report(packet.status());
     auto key = extract_key_frame(packet->payload.data(), packet->payload.size());
     if (!key.ok()) return report(key.status().with_context(o.input + ": segment " + std::to_string(o.segment)));
+    if (o.output == "-") {
+      if (isatty(STDOUT_FILENO)) return report(invalid_argument("refusing to write a .drc to a terminal; use -o FILE"));
+      FdByteSink out(STDOUT_FILENO, "stdout");
+      Status s = out.write(key->data(), key->size());
+      if (s.ok()) s = out.flush();
+      return s.ok() ? 0 : report(s);
+    }
     Status s = write_file_bytes(o.output, key->data(), key->size());
     if (!s.ok()) return report(s);
     return 0;
@@ -38,7 +47,7 @@ void register_extract_key(CLI::App& root, int& exit_code) {
   CLI::App* c = root.add_subcommand("extract-key", "Write a segment's key frame as a Draco file (.drc) for draco_decoder");
   c->add_option("FILE", o->input, "The .ult")->required();
   c->add_option("--segment", o->segment, "Segment number")->required();
-  c->add_option("-o,--output", o->output, "Output .drc")->required();
+  c->add_option("-o,--output", o->output, "Output .drc, or - for stdout")->required();
   c->callback([o, &exit_code] { exit_code = run_extract(*o); });
 }
 

@@ -159,7 +159,7 @@ void print_text(const InfoOptions& o, const UltReader& r, const std::vector<Segm
 
 int run_info(const InfoOptions& o) {
   auto reader = UltReader::open_file(o.input);
-  if (!reader.ok()) return report(reader.status().with_context(o.input));
+  if (!reader.ok()) return report(about_file(o.input, reader.status()));
   const std::vector<SegmentRow> rows = read_rows(**reader);
   if (o.json)
     std::printf("%s\n", to_json(o, **reader, rows).dump(1).c_str());

@@ -1,5 +1,6 @@
 // ultron synth: writes the built-in sample.
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 #include "cli_util.h"
@@ -22,7 +23,8 @@ struct SynthOptions {
 int run_synth(const SynthOptions& o) {
   auto kind = parse_sample_kind(o.kind);
   if (!kind.ok()) return report(kind.status());
-  if (!(o.fps > 0)) return report(invalid_argument("--fps must be positive"));
+  if (!(std::isfinite(o.fps) && o.fps >= kMinFps && o.fps <= kMaxFps))
+    return report(invalid_argument("--fps is a frame rate from 0.001 to 1000000"));
   if (!(o.detail > 0 && o.detail <= 16)) return report(invalid_argument("--detail must be in (0, 16]"));
   FrameSinkOptions sink_options;
   sink_options.ascii = o.ascii;
