@@ -88,12 +88,12 @@ set +e
 "$ultron" encode -i var4 -o x.ult --tolerance 0.002 --tracked-lambda -1 2> lambda.err
 code=$?
 set -e
-[ $code = 2 ] && grep -q "^--tracked-lambda" lambda.err || fail "--tracked-lambda -1: exit $code, $(cat lambda.err)"
+[ $code = 2 ] && grep -q "^ultron: --tracked-lambda" lambda.err || fail "--tracked-lambda -1: exit $code, $(cat lambda.err)"
 set +e
 "$ultron" encode -i var4 -o x.ult --tolerance 0.002 --fit-rounds 9 2> rounds.err
 code=$?
 set -e
-[ $code = 2 ] && grep -q "^--fit-rounds: Value 9 not in range 0 to 8" rounds.err || fail "--fit-rounds 9: exit $code, $(cat rounds.err)"
+[ $code = 2 ] && grep -q "^ultron: --fit-rounds: Value 9 not in range 0 to 8" rounds.err || fail "--fit-rounds 9: exit $code, $(cat rounds.err)"
 
 # --key-error: key frames on fewer vertices (the log says how many), smaller,
 # every frame decoded with the key's smaller vertex count. 0 keeps them whole;
@@ -182,5 +182,14 @@ set +e; "$ultron" decode -i seq.ult -o past --frames 60:70 2> past.err; rc=$?; s
 "$ultron" extract-key seq.ult --segment 1 -o - > key_stdout.drc
 cmp -s key.drc key_stdout.drc || fail "extract-key -o - differs from -o key.drc"
 [ ! -e ./- ] || fail "extract-key -o - wrote a file named -"
+
+# A bad command line is one line and exit 2; decode -q writes frames, says nothing.
+set +e; "$ultron" bogus 2> cmd.err; rc=$?; set -e
+[ "$rc" = 2 ] && [ "$(wc -l < cmd.err)" = 1 ] && grep -q "no command 'bogus'; the commands are synth, " cmd.err ||
+  fail "ultron bogus: exit $rc, $(cat cmd.err)"
+set +e; "$ultron" decode -i seq.ult -o quiet --no-such-option 2> cmd.err; rc=$?; set -e
+[ "$rc" = 2 ] && [ "$(wc -l < cmd.err)" = 1 ] || fail "an unknown option: exit $rc, $(cat cmd.err)"
+"$ultron" decode -q -i seq.ult -o quiet 2> quiet.err
+[ "$(ls quiet | wc -l)" = 12 ] && [ ! -s quiet.err ] || fail "decode -q: $(ls quiet | wc -l) frames, said $(cat quiet.err)"
 
 echo PASS

@@ -29,6 +29,7 @@ struct DecodeOptions {
   bool follow = false;
   double idle_timeout = 0;
   bool ascii = false;
+  bool quiet = false;
 };
 
 struct Selection {
@@ -53,11 +54,13 @@ struct Writer {
   // last one written rather than overwrite the first stream's.
   std::optional<uint64_t> last_index;
   uint64_t offset = 0;
+  bool quiet = false;  // errors only on stderr
   Status write(const DecodedFrame& f) {
     if (last_index && f.index + offset <= *last_index) {
       offset = *last_index + 1 - f.index;
-      std::fprintf(stderr, "ultron decode: another stream begins (chained streams): its frame %llu is frame %llu here\n",
-                   static_cast<unsigned long long>(f.index), static_cast<unsigned long long>(f.index + offset));
+      if (!quiet)
+        std::fprintf(stderr, "ultron decode: another stream begins (chained streams): its frame %llu is frame %llu here\n",
+                     static_cast<unsigned long long>(f.index), static_cast<unsigned long long>(f.index + offset));
     }
     // Selected by the number it is written under (segments: each stream's own).
     const uint64_t index = f.index + offset;
@@ -167,7 +170,7 @@ int decode_http(const DecodeOptions& o, Writer& w) {
   std::string how;
   auto source = open_http_ult(o.input, sel, &how);
   if (!source.ok()) return report(source.status());
-  std::fprintf(stderr, "ultron decode: %s: %s\n", o.input.c_str(), how.c_str());
+  if (!o.quiet) std::fprintf(stderr, "ultron decode: %s: %s\n", o.input.c_str(), how.c_str());
   DecoderOptions options;
   options.from_segment = sel.first_segment;
   StreamingDecoder decoder(options);
@@ -217,11 +220,11 @@ int run_decode(const DecodeOptions& o) {
   sink_options.ascii = o.ascii;
   auto sink = open_frame_sink(o.output, sink_options);
   if (!sink.ok()) return report(sink.status());
-  Writer w{**sink, sel, 0, ok_status(), std::nullopt, 0};
+  Writer w{**sink, sel, 0, ok_status(), std::nullopt, 0, o.quiet};
   const bool streaming = o.input == "-" || o.follow;
   const int code = is_http_url(o.input) ? decode_http(o, w) : streaming ? decode_stream(o, w) : decode_file(o, w);
   if (code != 0) return code;
-  if (o.output != "-") std::fprintf(stderr, "ultron decode: wrote %llu frames to %s\n", (unsigned long long)w.written, o.output.c_str());
+  if (o.output != "-" && !o.quiet) std::fprintf(stderr, "ultron decode: wrote %llu frames to %s\n", (unsigned long long)w.written, o.output.c_str());
   if (!w.first_problem.ok()) return kExitFailure;  // already printed
   if (w.written == 0 && !stopped_by_signal()) {
     // A selection past the end is a mistake to say, not an empty success.
@@ -247,6 +250,7 @@ void register_decode(CLI::App& root, int& exit_code) {
   c->add_flag("--follow", o->follow, "The file is still being written: decode segments as they are appended, until its footer");
   c->add_option("--idle-timeout", o->idle_timeout, "With --follow: give up after this many seconds without new bytes");
   c->add_flag("--ascii", o->ascii, "Write ascii PLY");
+  c->add_flag("-q,--quiet", o->quiet, "Errors only on stderr (no progress lines)");
   c->callback([o, &exit_code] { exit_code = run_decode(*o); });
 }
 

@@ -1,6 +1,8 @@
 // ultron: the command-line front end. Each subcommand lives in cmd_<name>.cpp.
 #include <CLI/CLI.hpp>
 #include <csignal>
+#include <cstdio>
+#include <string>
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
@@ -55,8 +57,17 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : ultron::cli::kExitUsage;
+    // --help and --version print as CLI11 does; a bad command line is one
+    // line, like every other error.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::string what = std::string(e.what()) + " (--help lists the options)";
+    if (argc > 1 && argv[1][0] != '-' && app.get_subcommands().empty()) {
+      std::string names;
+      for (const CLI::App* c : app.get_subcommands({})) names += (names.empty() ? "" : ", ") + c->get_name();
+      what = std::string("no command '") + argv[1] + "'; the commands are " + names;
+    }
+    std::fprintf(stderr, "ultron: %s\n", what.c_str());
+    return ultron::cli::kExitUsage;
   }
   return exit_code;
 }
