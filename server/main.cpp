@@ -1,6 +1,7 @@
 // ultron-server --root DIR [--listen 127.0.0.1:8080] [limits...]
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 
 #include "server.h"
 
@@ -32,18 +33,27 @@ int main(int argc, char** argv) {
   CLI::App app{"ultron-server: serves the .ult files under a directory over HTTP/1.1 (ranges, splices from a "
                "segment, index.json, live files as they grow)"};
   app.option_defaults()->always_capture_default();
+  // Durations in seconds: finite and not negative (CLI::Range lets nan through).
+  const CLI::Validator seconds(
+      [](std::string& text) {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        return end != text.c_str() && *end == '\0' && v >= 0 && v <= 1e6 ? std::string()
+                                                                         : "seconds from 0 to 1000000, not " + text;
+      },
+      "SECONDS");
   app.add_option("--root", o.root, "Directory whose .ult files are served")->required();
   app.add_option("--listen", listen, "HOST:PORT, [V6]:PORT or PORT; port 0 picks a free one (printed)");
   app.add_option("--max-connections", o.max_connections, "More connections are answered 503");
-  app.add_option("--header-timeout", o.header_timeout_s, "Seconds from a request's first byte to its last header");
+  app.add_option("--header-timeout", o.header_timeout_s, "Seconds from a request's first byte to its last header")->check(seconds);
   app.add_option("--idle-timeout", o.idle_timeout_s,
-                 "Seconds a kept-alive connection may wait for a request, and a write may make no progress");
-  app.add_option("--refresh-interval", o.refresh_interval_s, "Seconds between catalogue rescans (0: never)");
-  app.add_option("--poll-interval", o.poll_interval_s, "Seconds between checks of live files");
+                 "Seconds a kept-alive connection may wait for a request, and a write may make no progress")->check(seconds);
+  app.add_option("--refresh-interval", o.refresh_interval_s, "Seconds between catalogue rescans (0: never)")->check(seconds);
+  app.add_option("--poll-interval", o.poll_interval_s, "Seconds between checks of live files")->check(seconds);
   app.add_option("--live-timeout", o.live_timeout_s,
                  "A file without footer is live while modified this recently; a live response ends after this long "
-                 "without growth");
-  app.add_option("--shutdown-timeout", o.shutdown_timeout_s, "Seconds responses get to finish after SIGTERM");
+                 "without growth")->check(seconds);
+  app.add_option("--shutdown-timeout", o.shutdown_timeout_s, "Seconds responses get to finish after SIGTERM")->check(seconds);
   app.add_option("--chunk-size", o.chunk_size, "Bytes read and written at a time per connection")
       ->check(CLI::Range(size_t{4096}, size_t{16} << 20));
   app.add_option("--max-target", o.limits.max_target, "Longest request target (414 beyond)");

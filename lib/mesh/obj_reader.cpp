@@ -193,7 +193,9 @@ Result<Frame> read_obj(const char* text, size_t size, const std::string& name, M
   }
 
   // OBJ files without faces are point clouds; ultron codes meshes.
-  if (m.triangles.empty()) return corrupt(name + ": no faces");
+  if (m.triangles.empty())
+    return corrupt(name + ": no faces" +
+                   (frame.faces_skipped ? " (" + std::to_string(frame.faces_skipped) + " with fewer than three corners skipped)" : ""));
   // Number vertices in position order (a position's corner variants in order
   // of first use), keeping unreferenced positions, so that a file whose
   // positions each have one texcoord/normal maps v line i to vertex i.

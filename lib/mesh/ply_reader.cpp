@@ -240,6 +240,13 @@ Result<Header> PlyStreamReader::Impl::parse_header() {
       else if (w[1] == "binary_little_endian") h.format = Format::kBinaryLE;
       else if (w[1] == "binary_big_endian") h.format = Format::kBinaryBE;
       else return where(unsupported("unknown PLY format '" + w[1] + "'"));
+      // 1.0 is the only PLY version there is (written 1.0, 1 or 1.00); another
+      // one is not this format.
+      double version = 0;
+      const auto parsed = w.size() == 3 ? std::from_chars(w[2].data(), w[2].data() + w[2].size(), version)
+                                        : std::from_chars_result{nullptr, std::errc::invalid_argument};
+      if (parsed.ec != std::errc() || parsed.ptr != w[2].data() + w[2].size() || version != 1.0)
+        return where(unsupported("PLY format version '" + (w.size() > 2 ? w[2] : std::string()) + "' (only 1.0 is read)"));
       have_format = true;
       continue;
     }

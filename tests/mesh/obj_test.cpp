@@ -65,6 +65,7 @@ TEST(Obj, Errors) {
       {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", "bad face"},
       {"v 0 0 0\n", "no faces"},
       {"", "no faces"},
+      {"v 0 0 0\nv 1 0 0\nf 1 2\n", "no faces (1 with fewer than three corners skipped)"},
   };
   for (const auto& c : cases) {
     auto f = parse(c.text);

@@ -153,6 +153,26 @@ TEST(Ply, SkipsFacesWithFewerThanThreeCornersAndCountsThem) {
   EXPECT_EQ(f->faces_skipped, 2u);
 }
 
+// 1.0 is the only PLY version (also written 1 or 1.00); 2.0 is not this format.
+TEST(Ply, ReadsVersionOneOnly) {
+  auto with_version = [](const std::string& version) {
+    return test::bytes_of("ply\nformat ascii " + version +
+                          "\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                          "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  };
+  for (const char* ok : {"1.0", "1", "1.00"}) {
+    std::vector<uint8_t> b = with_version(ok);
+    auto f = read_ply(b.data(), b.size(), "v.ply");
+    EXPECT_TRUE(f.ok()) << ok << ": " << f.status().message();
+  }
+  for (const char* bad : {"2.0", "1.1", "x", ""}) {
+    std::vector<uint8_t> b = with_version(bad);
+    auto f = read_ply(b.data(), b.size(), "v.ply");
+    ASSERT_FALSE(f.ok()) << bad;
+    EXPECT_NE(f.status().message().find("PLY format version"), std::string::npos) << f.status().message();
+  }
+}
+
 TEST(Ply, FileRoundTrip) {
   const std::string dir = test::temp_dir("ply_file");
   Mesh m = test::cube_with_attributes();

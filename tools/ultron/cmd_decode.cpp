@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <thread>
 
@@ -129,7 +130,9 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
       if (!o.follow || decoder.ended()) break;
       if (o.idle_timeout > 0 &&
           std::chrono::duration<double>(std::chrono::steady_clock::now() - last_growth).count() > o.idle_timeout) {
-        w.problem(truncated(o.input + ": no new bytes for " + std::to_string(o.idle_timeout) + " s"));
+        char waited[32];
+        std::snprintf(waited, sizeof waited, "%g", o.idle_timeout);
+        w.problem(truncated(o.input + ": no new bytes for " + waited + " s"));
         break;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -248,7 +251,17 @@ void register_decode(CLI::App& root, int& exit_code) {
   c->add_option("--frames", o->frames, "Only these frames, A:B (0-based, inclusive)");
   c->add_option("--from-segment", o->from_segment, "Start at segment N (skip the earlier ones undecoded)");
   c->add_flag("--follow", o->follow, "The file is still being written: decode segments as they are appended, until its footer");
-  c->add_option("--idle-timeout", o->idle_timeout, "With --follow: give up after this many seconds without new bytes");
+  c->add_option("--idle-timeout", o->idle_timeout,
+                "With --follow or over HTTP: give up after this many seconds without new bytes (HTTP default 30)")
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            // CLI::Range lets nan through: finite and not negative, by hand.
+            char* end = nullptr;
+            const double v = std::strtod(text.c_str(), &end);
+            return end != text.c_str() && *end == '\0' && v >= 0 && v <= 1e6 ? std::string()
+                                                                             : "seconds from 0 to 1000000, not " + text;
+          },
+          "SECONDS"));
   c->add_flag("--ascii", o->ascii, "Write ascii PLY");
   c->add_flag("-q,--quiet", o->quiet, "Errors only on stderr (no progress lines)");
   c->callback([o, &exit_code] { exit_code = run_decode(*o); });
