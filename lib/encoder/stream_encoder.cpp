@@ -185,10 +185,10 @@ struct StreamEncoder::Impl {
   // a step that fails leaves the segment as it was coded, which is valid.
   std::string smaller_lone_key(EncodedSegment* encoded) {
     const double tolerance = *options.machine.tolerance;
-    double bound = kLoneKeyFirstBound * tolerance;
+    double bound = std::min(kLoneKeyFirstBound * tolerance, kMaxKeyError);
     for (int attempt = 0; attempt < kLoneKeyAttempts && bound > key_bound; ++attempt, bound /= std::sqrt(2.0)) {
-      SimplifiedKey simplified = simplify_key(*whole_key, std::min(bound, kMaxKeyError));
-      if (simplified.mesh.vertex_count() >= encoded->stats.key_vertices) return std::string();
+      SimplifiedKey simplified = simplify_key(*whole_key, bound);
+      if (simplified.mesh.vertex_count() >= key.vertex_count()) return std::string();
       tracker->start_segment(simplified.mesh, whole_key->vertex_count());
       const Result<double> distortion = tracker->key_distortion(*whole_key, simplified.source_vertices);
       if (!distortion.ok()) return std::string();

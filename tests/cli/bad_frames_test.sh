@@ -112,12 +112,9 @@ os.kill(os.getpid(), signal.SIGKILL)
 (cat frames/frame_0000[0-1].ply; printf 'garbage!'; cat frames/frame_0000[2-4].ply) > garbage.ply
 expect_failure garbage "ultron: stdin frame 2: byte $((size2 + 12)): expected the PLY magic 'ply', found 'garbage!ply'" 2 \
   bash -c "'$ultron' encode -i - -o garbage.ult --max-segment 2 -q < garbage.ply"
-# An empty stream: no frames, and no file (the output is created with the
-# first frame, so a run that takes none leaves a file that was there alone).
-rc=0; "$ultron" encode -i - -o empty_stream.ult -q < /dev/null 2> empty_stream.err || rc=$?
-[ "$rc" = 1 ] && [ "$(cat empty_stream.err)" = "ultron: no frames in the input" ] ||
-  fail "empty_stream: exit $rc, '$(cat empty_stream.err)'"
-[ ! -e empty_stream.ult ] || fail "empty_stream: an empty input created empty_stream.ult"
+# An empty stream: no frames, still a closed (empty) file (a live input's
+# output is replaced at once, for viewers following it).
+expect_failure empty_stream "ultron: no frames in the input" 0 bash -c "'$ultron' encode -i - -o empty_stream.ult -q < /dev/null"
 
 # Zero-length and tiny writes, with pauses, and whitespace between ascii
 # frames: every frame, exactly the frames of the same files encoded from disk.

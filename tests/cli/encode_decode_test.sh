@@ -192,4 +192,32 @@ set +e; "$ultron" decode -i seq.ult -o quiet --no-such-option 2> cmd.err; rc=$?;
 "$ultron" decode -q -i seq.ult -o quiet 2> quiet.err
 [ "$(ls quiet | wc -l)" = 12 ] && [ ! -s quiet.err ] || fail "decode -q: $(ls quiet | wc -l) frames, said $(cat quiet.err)"
 
+# Live inputs replace the output at once (a follower sees the new stream
+# begin before any frame); decode --follow waits for a file not there yet;
+# on a pipe, --idle-timeout bounds the wait for another stream after a footer.
+mkfifo live.fifo
+exec 3<> live.fifo  # a writer held open, so that the encoder's open does not wait for one
+"$ultron" encode -q -i - -o live_now.ult < live.fifo 3>&- &
+encoder=$!
+for _ in $(seq 100); do [ -s live_now.ult ] && break; sleep 0.1; done
+[ -s live_now.ult ] || fail "encode -i - did not create its output before the first frame"
+"$ultron" synth --kind constant --frames 3 --detail 0.2 -o - 2> /dev/null >&3
+exec 3>&-
+wait $encoder || fail "encode from the fifo failed"
+"$ultron" info live_now.ult --json | python3 -c "import json,sys; d=json.load(sys.stdin); assert d['frames'] == 3 and d['has_footer'], d" ||
+  fail "live_now.ult is not the 3 frames"
+"$ultron" decode --follow -i appears.ult -o appears --idle-timeout 20 2> /dev/null 3>&- &
+follower=$!
+sleep 0.5
+cp seq.ult appears.tmp && mv appears.tmp appears.ult
+wait $follower || fail "decode --follow of a file that appeared later failed"
+[ "$(ls appears | wc -l)" = 12 ] || fail "decode --follow of a late file wrote $(ls appears | wc -l) frames"
+mkfifo idle.fifo
+exec 4<> idle.fifo  # held open past the footer, as a producer that has not gone away
+cat seq.ult >&4
+timeout 20 "$ultron" decode -q -i - -o idle --idle-timeout 1 < idle.fifo 4>&- ||
+  fail "decode -i - --idle-timeout 1 did not stop after the footer"
+exec 4>&-
+[ "$(ls idle | wc -l)" = 12 ] || fail "decode -i - --idle-timeout wrote $(ls idle | wc -l) frames"
+
 echo PASS

@@ -327,6 +327,29 @@ TEST(StreamEncoder, ALoneKeyOverTheToleranceWhenSimplifiedFurtherStaysAsItWas) {
   EXPECT_EQ(decoded[0].mesh.vertex_count(), simplified_to(log[0].reason));
 }
 
+// The simplified key put back after the whole one took the frame but the
+// frame still became a key (it left the whole key's grid) is alone in its
+// segment like any other, and shrinks the same way.
+TEST(StreamEncoder, ASimplifiedKeyPutBackAloneIsSimplifiedFurther) {
+  const std::vector<Mesh> frames = sample(SampleKind::kVarying, 2, 0.1);
+  ScriptedTracker tracker = whole_or_simplified(0.002, 0.0005);
+  tracker.whole_scale = 3;
+  MemoryByteSink sink;
+  auto enc = StreamEncoder::create(sink, lone_key_options(), &tracker);
+  ASSERT_TRUE(enc.ok()) << enc.status().message();
+  std::vector<DecisionRecord> log;
+  (*enc)->on_decision([&log](const DecisionRecord& r) { log.push_back(r); });
+  for (size_t i = 0; i < frames.size(); ++i) ASSERT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
+  ASSERT_TRUE((*enc)->finish().ok());
+  ASSERT_EQ(log.size(), 2u);
+  EXPECT_EQ(log[1].role, FrameRole::kKey) << log[1].reason;
+  EXPECT_EQ(log[1].reason.find("coded whole"), std::string::npos) << log[1].reason;
+  EXPECT_NE(log[1].reason.find("key (frame 0) alone in its segment"), std::string::npos) << log[1].reason;
+  const std::vector<DecodedFrame> decoded = stream_decode(sink.bytes, 4096);
+  ASSERT_EQ(decoded.size(), 2u);
+  EXPECT_LT(decoded[0].mesh.vertex_count(), simplified_to(log[0].reason));
+}
+
 // A key with a tracked frame keeps the simplification that frame was held to.
 TEST(StreamEncoder, AKeyWithATrackedFrameIsNotSimplifiedFurther) {
   const std::vector<Mesh> frames = sample(SampleKind::kVarying, 2, 0.1);

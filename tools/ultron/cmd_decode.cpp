@@ -1,5 +1,6 @@
 // ultron decode: a .ult (file, stdin, or a file still being written) to frames.
 #include <fcntl.h>
+#include <poll.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -101,17 +102,30 @@ int decode_file(const DecodeOptions& o, Writer& w) {
 // A stream (stdin) or a file still growing (--follow): bytes are fed as they
 // come, frames are written as soon as their segment is complete.
 int decode_stream(const DecodeOptions& o, Writer& w) {
+  const StopSignal& stop = stop_on_signals();
   int fd = STDIN_FILENO;
   if (o.input != "-") {
-    errno = 0;
-    fd = ::open(o.input.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) return report(io_error(o.input + ": cannot open"));
+    // A followed file may not be there yet: encode creates its output with
+    // the first frame (from a file input) and a live viewer may start first.
+    const auto since = std::chrono::steady_clock::now();
+    for (;;) {
+      errno = 0;
+      fd = ::open(o.input.c_str(), O_RDONLY | O_CLOEXEC);
+      if (fd >= 0 || errno != ENOENT || !o.follow || stop.requested()) break;
+      if (o.idle_timeout > 0 &&
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count() > o.idle_timeout)
+        break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (fd < 0) {
+      if (stop.requested()) return 0;
+      return report(io_error(o.input + ": cannot open"));
+    }
   }
   DecoderOptions options;
   options.from_segment = w.selection.from_segment;
   StreamingDecoder decoder(options);
   // Reads wait for bytes or Ctrl-C, whichever comes first.
-  const StopSignal& stop = stop_on_signals();
   FdByteSource in(fd, o.input == "-" ? "stdin" : o.input, false, &stop);
   std::vector<uint8_t> buf(1 << 16);
   auto last_growth = std::chrono::steady_clock::now();
@@ -120,6 +134,13 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   // follow (concatenated files, a live source that restarted). Only a
   // followed file ends at its footer, when no more bytes come.
   while (!stop.requested()) {
+    // On a pipe, after a stream's footer, --idle-timeout is how long to wait
+    // for another stream; without it the input is read to its end, as cat does.
+    if (!o.follow && decoder.ended() && o.idle_timeout > 0) {
+      pollfd p{fd, POLLIN, 0};
+      const int ready = ::poll(&p, 1, static_cast<int>(std::min(o.idle_timeout * 1000.0, 2e9)));
+      if (ready == 0) break;
+    }
     auto got = in.read(buf.data(), buf.size());
     if (!got.ok()) {
       if (got.status().code() != ErrorCode::kCancelled) w.problem(got.status());
@@ -252,7 +273,8 @@ void register_decode(CLI::App& root, int& exit_code) {
   c->add_option("--from-segment", o->from_segment, "Start at segment N (skip the earlier ones undecoded)");
   c->add_flag("--follow", o->follow, "The file is still being written: decode segments as they are appended, until its footer");
   c->add_option("--idle-timeout", o->idle_timeout,
-                "With --follow or over HTTP: give up after this many seconds without new bytes (HTTP default 30)")
+                "With --follow or over HTTP: give up after this many seconds without new bytes (HTTP default 30); "
+                "on stdin: how long to wait for another stream after a footer (default: to the end of input)")
       ->check(CLI::Validator(
           [](std::string& text) {
             // CLI::Range lets nan through: finite and not negative, by hand.

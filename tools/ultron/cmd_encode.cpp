@@ -235,6 +235,11 @@ int run_encode(const EncodeOptions& o) {
 
   auto encoder = StreamEncoder::create(**sink, options, tracker.get());
   if (!encoder.ok()) return report(encoder.status());
+  // A live input's stream replaces the file now, header first, as a viewer
+  // following it (decode --follow, ultron-server) expects; only frames read
+  // from files, which come at once, wait for the first one.
+  if (input->live)
+    if (Status s = (*sink)->open(); !s.ok()) return report(s);
   StreamEncoder& enc = **encoder;
   if (log) {
     enc.on_decision([&](const DecisionRecord& r) {

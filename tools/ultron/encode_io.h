@@ -22,12 +22,13 @@ struct EncodeInput {
 // Blocking reads of a live input return kCancelled once `stop` is raised.
 Result<EncodeInput> open_encode_input(const std::vector<std::string>& inputs, StopSignal& stop);
 
-// Where the .ult goes. A file is created (truncated) only by open(), which
-// the encoder calls once it has taken the first frame: a run that fails
-// before (no such input, a bad first frame, a refused option) leaves a file
-// that was there as it was. Until then what is written waits in memory.
-// Streams (stdout, TCP) are open from the start: they hold nothing to lose,
-// and a listener that is not there is said at once.
+// Where the .ult goes. A file is created (truncated) only by open(): from a
+// file input once the first frame is encoded, so that a run that fails
+// before (no such input, a bad first frame) leaves a file that was there as
+// it was; from a live input as soon as the options are known to be good, so
+// that a viewer following the file sees the new stream begin. Until then what
+// is written waits in memory. Streams (stdout, TCP) are open from the start:
+// they hold nothing to lose, and a listener that is not there is said at once.
 class EncodeOutput : public ByteSink {
  public:
   static Result<std::unique_ptr<EncodeOutput>> open_spec(const std::string& spec);
