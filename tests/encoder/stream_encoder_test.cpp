@@ -161,9 +161,10 @@ StreamEncoderOptions simplifying_options() {
   return o;
 }
 
-std::vector<uint8_t> encode_simplified(const std::vector<Mesh>& frames, FrameTracker* tracker, std::vector<DecisionRecord>* log) {
+std::vector<uint8_t> encode_simplified(const std::vector<Mesh>& frames, FrameTracker* tracker, std::vector<DecisionRecord>* log,
+                                       const StreamEncoderOptions& options = simplifying_options()) {
   MemoryByteSink sink;
-  auto enc = StreamEncoder::create(sink, simplifying_options(), tracker);
+  auto enc = StreamEncoder::create(sink, options, tracker);
   EXPECT_TRUE(enc.ok()) << enc.status().message();
   (*enc)->on_decision([log](const DecisionRecord& r) { log->push_back(r); });
   for (size_t i = 0; i < frames.size(); ++i) EXPECT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
@@ -283,15 +284,10 @@ StreamEncoderOptions lone_key_options() {
 TEST(StreamEncoder, AKeyAloneInItsSegmentIsSimplifiedFurther) {
   const std::vector<Mesh> frames = sample(SampleKind::kVarying, 3, 0.1);
   ScriptedTracker tracker = whole_or_simplified(0.002, 0.002);
-  MemoryByteSink sink;
-  auto enc = StreamEncoder::create(sink, lone_key_options(), &tracker);
-  ASSERT_TRUE(enc.ok()) << enc.status().message();
   std::vector<DecisionRecord> log;
-  (*enc)->on_decision([&log](const DecisionRecord& r) { log.push_back(r); });
-  for (size_t i = 0; i < frames.size(); ++i) ASSERT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
-  ASSERT_TRUE((*enc)->finish().ok());
+  const std::vector<uint8_t> bytes = encode_simplified(frames, &tracker, &log, lone_key_options());
   ASSERT_EQ(log.size(), 3u);
-  const std::vector<DecodedFrame> decoded = stream_decode(sink.bytes, 4096);
+  const std::vector<DecodedFrame> decoded = stream_decode(bytes, 4096);
   ASSERT_EQ(decoded.size(), 3u);
   for (size_t i = 0; i < 3; ++i) {
     EXPECT_EQ(log[i].role, FrameRole::kKey);
@@ -312,16 +308,11 @@ TEST(StreamEncoder, ALoneKeyOverTheToleranceWhenSimplifiedFurtherStaysAsItWas) {
     if (first_kept == 0) first_kept = kept;
     return kept < first_kept ? 0.0011 : 0.0;
   };
-  MemoryByteSink sink;
-  auto enc = StreamEncoder::create(sink, lone_key_options(), &tracker);
-  ASSERT_TRUE(enc.ok()) << enc.status().message();
   std::vector<DecisionRecord> log;
-  (*enc)->on_decision([&log](const DecisionRecord& r) { log.push_back(r); });
-  for (size_t i = 0; i < frames.size(); ++i) ASSERT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
-  ASSERT_TRUE((*enc)->finish().ok());
+  const std::vector<uint8_t> bytes = encode_simplified(frames, &tracker, &log, lone_key_options());
   ASSERT_EQ(log.size(), 2u);
   EXPECT_EQ(log[1].reason.find("alone in its segment"), std::string::npos) << log[1].reason;
-  const std::vector<DecodedFrame> decoded = stream_decode(sink.bytes, 4096);
+  const std::vector<DecodedFrame> decoded = stream_decode(bytes, 4096);
   ASSERT_EQ(decoded.size(), 2u);
   EXPECT_EQ(decoded[0].mesh.vertex_count(), first_kept);
   EXPECT_EQ(decoded[0].mesh.vertex_count(), simplified_to(log[0].reason));
@@ -334,18 +325,13 @@ TEST(StreamEncoder, ASimplifiedKeyPutBackAloneIsSimplifiedFurther) {
   const std::vector<Mesh> frames = sample(SampleKind::kVarying, 2, 0.1);
   ScriptedTracker tracker = whole_or_simplified(0.002, 0.0005);
   tracker.whole_scale = 3;
-  MemoryByteSink sink;
-  auto enc = StreamEncoder::create(sink, lone_key_options(), &tracker);
-  ASSERT_TRUE(enc.ok()) << enc.status().message();
   std::vector<DecisionRecord> log;
-  (*enc)->on_decision([&log](const DecisionRecord& r) { log.push_back(r); });
-  for (size_t i = 0; i < frames.size(); ++i) ASSERT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
-  ASSERT_TRUE((*enc)->finish().ok());
+  const std::vector<uint8_t> bytes = encode_simplified(frames, &tracker, &log, lone_key_options());
   ASSERT_EQ(log.size(), 2u);
   EXPECT_EQ(log[1].role, FrameRole::kKey) << log[1].reason;
   EXPECT_EQ(log[1].reason.find("coded whole"), std::string::npos) << log[1].reason;
   EXPECT_NE(log[1].reason.find("key (frame 0) alone in its segment"), std::string::npos) << log[1].reason;
-  const std::vector<DecodedFrame> decoded = stream_decode(sink.bytes, 4096);
+  const std::vector<DecodedFrame> decoded = stream_decode(bytes, 4096);
   ASSERT_EQ(decoded.size(), 2u);
   EXPECT_LT(decoded[0].mesh.vertex_count(), simplified_to(log[0].reason));
 }
@@ -355,15 +341,10 @@ TEST(StreamEncoder, AKeyWithATrackedFrameIsNotSimplifiedFurther) {
   const std::vector<Mesh> frames = sample(SampleKind::kVarying, 2, 0.1);
   ScriptedTracker tracker = whole_or_simplified(0.0005, 0.0005);
   std::vector<DecisionRecord> log;
-  MemoryByteSink sink;
-  auto enc = StreamEncoder::create(sink, lone_key_options(), &tracker);
-  ASSERT_TRUE(enc.ok()) << enc.status().message();
-  (*enc)->on_decision([&log](const DecisionRecord& r) { log.push_back(r); });
-  for (size_t i = 0; i < frames.size(); ++i) ASSERT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
-  ASSERT_TRUE((*enc)->finish().ok());
+  const std::vector<uint8_t> bytes = encode_simplified(frames, &tracker, &log, lone_key_options());
   ASSERT_EQ(log.size(), 2u);
   EXPECT_EQ(log[1].role, FrameRole::kTracked);
-  const std::vector<DecodedFrame> decoded = stream_decode(sink.bytes, 4096);
+  const std::vector<DecodedFrame> decoded = stream_decode(bytes, 4096);
   ASSERT_EQ(decoded.size(), 2u);
   EXPECT_EQ(decoded[0].mesh.vertex_count(), simplified_to(log[0].reason));
   EXPECT_EQ(decoded[1].mesh.vertex_count(), decoded[0].mesh.vertex_count());
