@@ -62,6 +62,9 @@ class PlyStreamSource : public FrameSource {
   Result<std::optional<Frame>> next() override {
     auto frame = reader_.next();
     if (frame.ok() || frame.status().code() == ErrorCode::kCancelled) return frame;
+    // A source that failed before its first byte (a producer that cannot be
+    // reached) has no frame to name.
+    if (frame.status().code() == ErrorCode::kIoError && reader_.bytes_consumed() == 0) return frame.status();
     const std::string name = bytes_->name();
     std::string message = frame.status().message();
     if (message.compare(0, name.size() + 2, name + ": ") == 0) message.erase(0, name.size() + 2);

@@ -22,7 +22,8 @@ Result<std::unique_ptr<ByteSink>> connect_tcp_sink(const TcpEndpoint& endpoint) 
   addrinfo* found = nullptr;
   const std::string port = std::to_string(endpoint.port);
   if (const int r = ::getaddrinfo(endpoint.host.c_str(), port.c_str(), &hints, &found); r != 0)
-    return io_error(endpoint.url + ": cannot resolve " + endpoint.host + ": " + gai_strerror(r));
+    // gai_strerror says it all; errno is not getaddrinfo's answer.
+    return Status(ErrorCode::kIoError, endpoint.url + ": cannot resolve " + endpoint.host + ": " + gai_strerror(r));
   int fd = -1;
   int last_errno = 0;
   for (addrinfo* a = found; a && fd < 0; a = a->ai_next) {

@@ -66,8 +66,9 @@ struct TcpByteSource::Impl {
   Status failure;
   uint64_t pauses = 0;
 
+  // libuv's code says what went wrong; errno is not its answer.
   Status fail_now(const std::string& what, int code) {
-    return io_error(endpoint.url + ": " + what + ": " + uv_strerror(code));
+    return Status(ErrorCode::kIoError, endpoint.url + ": " + what + ": " + uv_strerror(code));
   }
 
   // Loop thread: records a failure the reader will return after the bytes before it.

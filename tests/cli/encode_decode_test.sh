@@ -220,4 +220,13 @@ timeout 20 "$ultron" decode -q -i - -o idle --idle-timeout 1 < idle.fifo 4>&- ||
 exec 4>&-
 [ "$(ls idle | wc -l)" = 12 ] || fail "decode -i - --idle-timeout wrote $(ls idle | wc -l) frames"
 
+# Network errors say what failed, once: no frame before the first byte, no
+# stale errno after a resolver's or libuv's own message.
+set +e; "$ultron" encode -q -i tcp-connect://127.0.0.1:1 -o net.ult 2> net.err; rc=$?; set -e
+[ "$rc" = 1 ] && [ "$(cat net.err)" = "ultron: tcp-connect://127.0.0.1:1: cannot connect: connection refused" ] ||
+  fail "tcp-connect to a closed port: exit $rc, $(cat net.err)"
+set +e; "$ultron" encode -q -i tcp-connect://999.0.0.1:17011 -o net.ult 2> net.err; rc=$?; set -e
+[ "$rc" = 1 ] && grep -q "^ultron: tcp-connect://999.0.0.1:17011: cannot resolve 999.0.0.1: [^(]*$" net.err ||
+  fail "tcp-connect to a bad address: exit $rc, $(cat net.err)"
+
 echo PASS
