@@ -59,7 +59,15 @@ int main(int argc, char** argv) {
   app.add_option("--max-target", o.limits.max_target, "Longest request target (414 beyond)");
   app.add_option("--max-header-bytes", o.limits.max_header_bytes, "Most header bytes (431 beyond)");
   app.add_option("--log", o.log, "Request log: - (stderr), none, or a file to append to");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help prints as CLI11 does; a bad command line is one line and exit
+    // 2, as for `ultron` (CLI11's own would be two lines and exit 105).
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::fprintf(stderr, "ultron-server: %s (--help lists the options)\n", e.what());
+    return 2;
+  }
   if (!parse_listen(listen, &o.host, &o.port)) {
     std::fprintf(stderr, "ultron-server: --listen %s: want HOST:PORT\n", listen.c_str());
     return 2;

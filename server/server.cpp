@@ -1,5 +1,6 @@
 #include "server.h"
 
+#include <cmath>
 #include <csignal>
 #include <memory>
 
@@ -44,7 +45,8 @@ class Server {
     ULTRON_RETURN_IF_ERROR(listen());
     uv_timer_init(ctx_.loop, &refresh_timer_);
     refresh_timer_.data = this;
-    const auto every = static_cast<uint64_t>(options_.refresh_interval_s * 1000);
+    // Rounded up to libuv's millisecond: only 0 means never.
+    const auto every = static_cast<uint64_t>(std::ceil(options_.refresh_interval_s * 1000));
     if (every > 0) uv_timer_start(&refresh_timer_, on_refresh_timer, every, every);
     uv_timer_init(ctx_.loop, &shutdown_timer_);
     shutdown_timer_.data = this;

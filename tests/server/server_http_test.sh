@@ -25,6 +25,17 @@ echo notes > root/notes.txt
 size=$(stat -c %s root/x.ult)
 "$ultron" decode -i root/x.ult -o ref 2> /dev/null
 
+# ---- a bad command line: one line, exit 2, as for ultron.
+for args in "--root root --no-such-option" "--root root --idle-timeout -1" "--listen 127.0.0.1:0" \
+  "--root root --listen 127.0.0.1:99999"; do
+  rc=0
+  # shellcheck disable=SC2086
+  "$server" $args 2> bad.err || rc=$?
+  [ "$rc" = 2 ] || fail "ultron-server $args: exit $rc, want 2: $(cat bad.err)"
+  [ "$(wc -l < bad.err)" = 1 ] || fail "ultron-server $args: not one line: $(cat bad.err)"
+  grep -q '^ultron-server: ' bad.err || fail "ultron-server $args: $(cat bad.err)"
+done
+
 start_server "$server" root --refresh-interval 0.2 --poll-interval 0.05 --header-timeout 2 --idle-timeout 2 --live-timeout 3 --max-connections 16
 status() { "${curl[@]}" -o /dev/null -w '%{http_code}' "$@"; }
 header() { grep -i "^$1:" | head -1 | cut -d' ' -f2- | tr -d '\r'; }
