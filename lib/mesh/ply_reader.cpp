@@ -379,7 +379,11 @@ Result<std::optional<Frame>> PlyStreamReader::Impl::next() {
   frame.time_seconds = h.time_seconds;
   Mesh& m = frame.mesh;
   bool saw_vertex = false, saw_face = false;
+  // PLY allows the faces before the vertices: their indices are checked
+  // against the header's vertex count, which the vertex element must match.
   uint64_t vertex_count = 0;
+  for (const Element& e : h.elements)
+    if (e.name == "vertex") vertex_count = e.count;
 
   for (const Element& e : h.elements) {
     const bool is_vertex = e.name == "vertex";
@@ -387,7 +391,6 @@ Result<std::optional<Frame>> PlyStreamReader::Impl::next() {
     if (is_vertex) {
       if (saw_vertex) return where(corrupt("two 'vertex' elements in one PLY"));
       saw_vertex = true;
-      vertex_count = e.count;
       bool has[16] = {};
       for (const auto& p : e.properties) has[static_cast<int>(p.role)] = true;
       if (!has[(int)Role::kX] || !has[(int)Role::kY] || !has[(int)Role::kZ])

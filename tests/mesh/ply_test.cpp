@@ -153,6 +153,24 @@ TEST(Ply, SkipsFacesWithFewerThanThreeCornersAndCountsThem) {
   EXPECT_EQ(f->faces_skipped, 2u);
 }
 
+// The format puts no order on elements: faces first index vertices still to
+// come, against the header's count.
+TEST(Ply, ReadsFacesBeforeVertices) {
+  const std::string head =
+      "ply\nformat ascii 1.0\nelement face 2\nproperty list uchar int vertex_indices\nelement vertex 4\n"
+      "property float x\nproperty float y\nproperty float z\nend_header\n";
+  std::vector<uint8_t> b = test::bytes_of(head + "3 0 1 2\n3 0 2 3\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n");
+  auto f = read_ply(b.data(), b.size(), "f.ply");
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  EXPECT_EQ(f->mesh.triangles, (std::vector<uint32_t>{0, 1, 2, 0, 2, 3}));
+  EXPECT_EQ(f->mesh.vertex_count(), 4u);
+  EXPECT_EQ(f->mesh.positions[3 * 2 + 1], 1.0f);
+  b = test::bytes_of(head + "3 0 1 4\n3 0 2 3\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n");
+  f = read_ply(b.data(), b.size(), "f.ply");
+  ASSERT_FALSE(f.ok());
+  EXPECT_NE(f.status().message().find("index 4 out of range (4 vertices)"), std::string::npos) << f.status().message();
+}
+
 // 1.0 is the only PLY version (also written 1 or 1.00); 2.0 is not this format.
 TEST(Ply, ReadsVersionOneOnly) {
   auto with_version = [](const std::string& version) {
