@@ -149,6 +149,9 @@ expect_kept 2 "no such file" -i nonexistent/ -o keep.ult
 expect_kept 2 "no file matches the pattern" -i 'nonexistent_%d.ply' -o keep.ult
 expect_kept 2 "needs --tolerance" -i input -o keep.ult --key-error 0.001
 expect_kept 1 "expected the PLY magic" -i bad/garbage.ply -o keep.ult
+echo "an older log" > keep.tsv && cp keep.tsv keep0.tsv
+expect_kept 1 "expected the PLY magic" -i bad/garbage.ply -o keep.ult --log-decisions keep.tsv
+cmp -s keep.tsv keep0.tsv || fail "a run that failed on its first frame rewrote its --log-decisions file"
 cp -r input own
 expect_kept 2 "is one of the input frames" -i own -o own/frame_00003.ply
 expect_kept 2 "is one of the input frames" -i 'own/frame_%05d.ply' -o own/frame_00000.ply

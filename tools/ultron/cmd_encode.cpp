@@ -6,7 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <functional>
 #include <optional>
 
 #include <nlohmann/json.hpp>
@@ -136,8 +136,8 @@ struct Timing {
 // segments with a seconds bound are closed when the bound has passed since
 // their first frame arrived, even if no frame comes: a later frame could not
 // have joined them anyway, and the viewer gets the segment now.
-// The output file is created once the first frame is in (EncodeOutput).
-Status encode_stream(FramePump& pump, StreamEncoder& enc, EncodeOutput& out, Timing& timing,
+// The output files are created once the first frame is in (EncodeOutput).
+Status encode_stream(FramePump& pump, StreamEncoder& enc, const std::function<Status()>& open_outputs, Timing& timing,
                      std::optional<double> seconds_bound) {
   std::optional<Clock::time_point> close_at;
   for (;;) {
@@ -155,7 +155,7 @@ Status encode_stream(FramePump& pump, StreamEncoder& enc, EncodeOutput& out, Tim
     bool by_arrival = false;
     const double t = timing.of(f, &by_arrival);
     ULTRON_RETURN_IF_ERROR(as_data_error(enc.add_frame(f.frame.mesh, t)).with_context(f.frame.name));
-    ULTRON_RETURN_IF_ERROR(out.open());
+    ULTRON_RETURN_IF_ERROR(open_outputs());
     if (enc.open_frames() == 0) close_at.reset();
     else if (enc.open_frames() == 1 && by_arrival && seconds_bound)
       close_at = f.arrival + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(*seconds_bound));
@@ -226,12 +226,22 @@ int run_encode(const EncodeOptions& o) {
   if (Status s = check_output_is_not_input(o.output, o.inputs); !s.ok()) return report(s);
   auto sink = EncodeOutput::open_spec(o.output);
   if (!sink.ok()) return report(sink.status());
-  std::unique_ptr<std::ofstream> log;
+  // The decision log is created with the .ult, so that a run that fails
+  // before it leaves both as they were.
+  std::unique_ptr<EncodeOutput> log;
   if (!o.log_decisions.empty()) {
-    log = std::make_unique<std::ofstream>(o.log_decisions);
-    if (!*log) return report(io_error(o.log_decisions + ": cannot create"));
-    *log << "frame\tsegment\trole\treason\tdistortion\titerations\tms\n";
+    auto opened = EncodeOutput::open_file(o.log_decisions);
+    if (!opened.ok()) return report(opened.status().with_context("--log-decisions"));
+    log = std::move(*opened);
+    const std::string header = "frame\tsegment\trole\treason\tdistortion\titerations\tms\n";
+    (void)log->write(reinterpret_cast<const uint8_t*>(header.data()), header.size());  // held until open()
   }
+  Status log_failure;  // the first line the log could not take
+  const auto open_outputs = [&]() -> Status {
+    ULTRON_RETURN_IF_ERROR((*sink)->open());
+    if (log) ULTRON_RETURN_IF_ERROR(log->open().with_context("--log-decisions"));
+    return log_failure;
+  };
 
   auto encoder = StreamEncoder::create(**sink, options, tracker.get());
   if (!encoder.ok()) return report(encoder.status());
@@ -239,16 +249,18 @@ int run_encode(const EncodeOptions& o) {
   // following it (decode --follow, ultron-server) expects; only frames read
   // from files, which come at once, wait for the first one.
   if (input->live)
-    if (Status s = (*sink)->open(); !s.ok()) return report(s);
+    if (Status s = open_outputs(); !s.ok()) return report(s);
   StreamEncoder& enc = **encoder;
   if (log) {
     enc.on_decision([&](const DecisionRecord& r) {
-      char line[512];
-      std::snprintf(line, sizeof line, "%llu\t%llu\t%s\t%s\t%s\t%d\t%.3f\n", (unsigned long long)r.frame,
-                    (unsigned long long)r.segment, role_name(r.role), r.reason.c_str(),
-                    r.distortion ? std::to_string(*r.distortion).c_str() : "-", r.registration_iterations,
-                    r.milliseconds);
-      *log << line << std::flush;
+      char ms[32];
+      std::snprintf(ms, sizeof ms, "%.3f", r.milliseconds);
+      // The reason's notes can be long: no fixed buffer to cut the line.
+      const std::string line = std::to_string(r.frame) + '\t' + std::to_string(r.segment) + '\t' + role_name(r.role) +
+                               '\t' + r.reason + '\t' + (r.distortion ? std::to_string(*r.distortion) : "-") + '\t' +
+                               std::to_string(r.registration_iterations) + '\t' + ms + '\n';
+      if (Status w = log->write(reinterpret_cast<const uint8_t*>(line.data()), line.size()); !w.ok() && log_failure.ok())
+        log_failure = w.with_context("--log-decisions");
     });
   }
   if (!o.quiet) {
@@ -265,7 +277,7 @@ int run_encode(const EncodeOptions& o) {
   timing.fps = fps;
   timing.fixed_rate = o.fps > 0 || !input->live;
   FramePump pump(std::move(input->frames), pumping, stop);
-  const Status failure = encode_stream(pump, enc, **sink, timing, options.machine.max_segment_seconds);
+  const Status failure = encode_stream(pump, enc, open_outputs, timing, options.machine.max_segment_seconds);
   // Whatever stopped the input, what was read is closed and indexed.
   Status closed = enc.finish();
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();

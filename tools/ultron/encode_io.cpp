@@ -45,17 +45,22 @@ Result<std::unique_ptr<EncodeOutput>> EncodeOutput::open_spec(const std::string&
     ULTRON_ASSIGN_OR_RETURN(out->sink_, connect_tcp_sink(endpoint));
     return out;
   }
+  return open_file(spec);
+}
+
+Result<std::unique_ptr<EncodeOutput>> EncodeOutput::open_file(const std::string& path) {
   // What creating it later would refuse, said now, before any frame is read.
   struct stat st;
-  if (::stat(spec.c_str(), &st) == 0) {
-    if (S_ISDIR(st.st_mode)) return invalid_argument(spec + ": is a directory; -o takes a .ult file");
-    if (::access(spec.c_str(), W_OK) != 0) return io_error("cannot write " + spec);
+  if (::stat(path.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) return invalid_argument(path + ": is a directory, not a file");
+    if (::access(path.c_str(), W_OK) != 0) return io_error("cannot write " + path);
   } else {
-    const size_t slash = spec.find_last_of('/');
-    const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : spec.substr(0, slash);
-    if (::access(dir.c_str(), W_OK | X_OK) != 0) return io_error("cannot create " + spec);
+    const size_t slash = path.find_last_of('/');
+    const std::string dir = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+    if (::access(dir.c_str(), W_OK | X_OK) != 0) return io_error("cannot create " + path);
   }
-  out->path_ = spec;
+  auto out = std::unique_ptr<EncodeOutput>(new EncodeOutput());
+  out->path_ = path;
   return out;
 }
 

@@ -32,6 +32,8 @@ Result<EncodeInput> open_encode_input(const std::vector<std::string>& inputs, St
 class EncodeOutput : public ByteSink {
  public:
   static Result<std::unique_ptr<EncodeOutput>> open_spec(const std::string& spec);
+  // A file only, whatever its name (the --log-decisions file).
+  static Result<std::unique_ptr<EncodeOutput>> open_file(const std::string& path);
   Status open();
   Status write(const uint8_t* data, size_t size) override;
   Status flush() override;
