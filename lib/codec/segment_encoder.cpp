@@ -73,16 +73,22 @@ SegmentEncoder::SegmentEncoder() : impl_(std::make_unique<Impl>()) {}
 SegmentEncoder::~SegmentEncoder() = default;
 uint32_t SegmentEncoder::frames() const { return impl_->frames; }
 
-Result<std::unique_ptr<SegmentEncoder>> SegmentEncoder::start(const Mesh& key, const CodecOptions& options,
-                                                               const SegmentBounds* bounds) {
+Status check_codec_options(const CodecOptions& options) {
   using namespace codec;
-  ULTRON_RETURN_IF_ERROR(validate_mesh(key).with_context("key frame"));
   if (options.uv_bits < 1 || options.uv_bits > kMaxUvBits)
     return invalid_argument("--qt must be in 1.." + std::to_string(kMaxUvBits));
   if (options.normal_bits < 2 || options.normal_bits > 16) return invalid_argument("--qn must be in 2..16");
   if (!(options.grid_margin >= 0 && options.grid_margin <= 16)) return invalid_argument("grid margin must be in [0, 16]");
   if (!(options.surface_lambda >= 0 && options.surface_lambda <= 1e6))
     return invalid_argument("--tracked-lambda must be in [0, 1e6]");
+  return ok_status();
+}
+
+Result<std::unique_ptr<SegmentEncoder>> SegmentEncoder::start(const Mesh& key, const CodecOptions& options,
+                                                               const SegmentBounds* bounds) {
+  using namespace codec;
+  ULTRON_RETURN_IF_ERROR(validate_mesh(key).with_context("key frame"));
+  ULTRON_RETURN_IF_ERROR(check_codec_options(options));
   std::unique_ptr<SegmentEncoder> e(new SegmentEncoder());
   Impl& s = *e->impl_;
   s.options = options;

@@ -100,7 +100,7 @@ class Scanner {
       st_.skipped = true;
       return true;
     }
-    st_.tail = ChunkProblem{at, what + ": " + reason + "; the file ends at byte " + std::to_string(size())};
+    st_.tail = ChunkProblem{at, what + ": " + reason + "; the file ends at byte " + std::to_string(size()), true};
     return false;
   }
 

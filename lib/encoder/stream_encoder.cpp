@@ -254,6 +254,7 @@ StreamEncoder::~StreamEncoder() = default;
 Result<std::unique_ptr<StreamEncoder>> StreamEncoder::create(ByteSink& sink, const StreamEncoderOptions& options,
                                                              FrameTracker* tracker) {
   if (options.machine.max_segment_frames < 1) return invalid_argument("--max-segment must be at least 1 frame");
+  ULTRON_RETURN_IF_ERROR(check_codec_options(options.codec));
   if (!(options.key_error >= 0 && options.key_error <= kMaxKeyError)) {
     char limit[32];
     std::snprintf(limit, sizeof limit, "%g", kMaxKeyError);
@@ -426,6 +427,11 @@ size_t StreamEncoder::open_frames() const {
   // A segment still starting holds its key frame only.
   if (impl_->starting.valid()) return 1;
   return impl_->segment ? impl_->segment->frames() : 0;
+}
+
+Status StreamEncoder::wait_for_key_frame() {
+  Impl& s = *impl_;
+  return s.wait_for_segment();
 }
 
 Status StreamEncoder::finish() {

@@ -6,12 +6,21 @@
 #include <cerrno>
 #include <cctype>
 #include <cstdio>
+#include <filesystem>
 
 #include "ultron/obj.h"
 #include "ultron/ply.h"
 
 namespace ultron {
 namespace {
+
+// The directory and any parents it lacks, as mkdir -p.
+Status make_directories(const std::string& dir) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) return Status(ErrorCode::kIoError, dir + ": cannot create directory (" + error.message() + ")");
+  return ok_status();
+}
 
 Status write_all(int fd, const uint8_t* data, size_t size, const std::string& name) {
   size_t done = 0;
@@ -94,21 +103,18 @@ Result<std::unique_ptr<FrameSink>> open_frame_sink(const std::string& spec, Fram
     const std::string ext = spec.size() >= 4 ? spec.substr(spec.size() - 4) : "";
     if (ext != ".ply" && ext != ".PLY" && ext != ".obj" && ext != ".OBJ")
       return invalid_argument(spec + ": an output pattern ends in .ply or .obj (the format of its files)");
-    // Its directory is made as a directory output's is (one level).
+    // Its directory is made as a directory output's is.
     const size_t slash = spec.find_last_of('/');
     if (slash != std::string::npos && slash > 0) {
       const std::string dir = spec.substr(0, slash);
       if (dir.find('%') != std::string::npos)
         return invalid_argument(spec + ": the frame number goes in the file name, not a directory");
-      errno = 0;
-      if (::stat(dir.c_str(), &st) != 0 && ::mkdir(dir.c_str(), 0755) != 0)
-        return io_error(dir + ": cannot create directory");
+      ULTRON_RETURN_IF_ERROR(make_directories(dir));
     }
     return std::unique_ptr<FrameSink>(std::make_unique<PatternSink>(pattern, options));
   }
   if (::stat(spec.c_str(), &st) != 0) {
-    errno = 0;
-    if (::mkdir(spec.c_str(), 0755) != 0) return io_error(spec + ": cannot create directory");
+    ULTRON_RETURN_IF_ERROR(make_directories(spec));
   } else if (!S_ISDIR(st.st_mode)) {
     return invalid_argument(spec + ": exists and is not a directory");
   }

@@ -529,7 +529,10 @@ Result<std::optional<Frame>> PlyStreamReader::Impl::next() {
   }
   if (!saw_vertex) return where(corrupt("PLY has no vertex element"));
   if (vertex_count == 0) return where(corrupt("PLY has no vertices"));
-  if (m.triangles.empty()) return where(corrupt("PLY has no triangles"));
+  if (m.triangles.empty())
+    return where(corrupt(frame.faces_skipped ? "PLY has no triangles (" + std::to_string(frame.faces_skipped) +
+                                                   " faces with fewer than three corners skipped)"
+                                             : std::string("PLY has no triangles")));
   ++frames;
   frame.name = source.name() + " frame " + std::to_string(frames - 1) + " (byte " + std::to_string(frame_start) + ")";
   return std::optional<Frame>(std::move(frame));

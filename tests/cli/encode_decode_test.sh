@@ -232,4 +232,46 @@ set +e; "$ultron" encode -q -i tcp-connect://999.0.0.1:17011 -o net.ult 2> net.e
 [ "$rc" = 1 ] && grep -q "^ultron: tcp-connect://999.0.0.1:17011: cannot resolve 999.0.0.1: [^(]*$" net.err ||
   fail "tcp-connect to a bad address: exit $rc, $(cat net.err)"
 
+# A second QA pass, each once: a first frame that fails only in its coding, a
+# nan option and a refused tcp-connect leave an existing output as it was;
+# --log-decisions may not name an input frame or the output; extract-key may
+# not write over its input; a failed cut keeps the file it would replace, and
+# a damaged file is not cut; --follow on a pipe ends with it; output
+# directories are made with their parents; nan and negative numbers are
+# command-line errors; a mesh the metric cannot take is bad data (exit 1).
+printf 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 0 0\n' > bad/degenerate.ply
+cp seq.ult keep.ult
+expect_kept 1 "bad/degenerate.ply: frame 0: key frame has no non-degenerate triangle" -q -i bad/degenerate.ply -o keep.ult
+expect_kept 2 "tracked-lambda: a number from 0 to" -q -i input -o keep.ult --tracked-lambda nan
+expect_kept 1 "cannot connect: connection refused" -q -i tcp-connect://127.0.0.1:1 -o keep.ult
+expect_kept 2 "log-decisions own/frame_00002.ply is one of the input frames" -q -i own -o keep.ult --log-decisions own/frame_00002.ply
+expect_kept 2 "log-decisions keep.ult is the -o file" -q -i own -o keep.ult --log-decisions keep.ult
+for f in input/*.ply; do cmp -s "$f" "own/$(basename "$f")" || fail "own/$(basename "$f") was written over by a log"; done
+expect_code() {  # expected exit, what the one-line error says, command...
+  local want=$1 says=$2; shift 2
+  set +e; timeout 20 "$@" > /dev/null 2> code.err; local rc=$?; set -e
+  [ "$rc" = "$want" ] && [ "$(wc -l < code.err)" = 1 ] && grep -q -- "$says" code.err ||
+    fail "$*: exit $rc (want $want): $(cat code.err)"
+}
+expect_code 2 "must not be the input file" "$ultron" extract-key keep.ult --segment 0 -o keep.ult
+cmp -s seq.ult keep.ult || fail "extract-key -o its input changed it"
+python3 -c "
+b = bytearray(open('seq.ult', 'rb').read()); b[-200] ^= 1; open('late_damage.ult', 'wb').write(b)"
+expect_code 1 "checksum mismatch" "$ultron" cut late_damage.ult --segments 0: -o keep.ult
+cmp -s seq.ult keep.ult || fail "a failed cut changed the file it would have replaced"
+ls keep.ult.partial-* > /dev/null 2>&1 && fail "a failed cut left its partial file"
+last_segment=$("$ultron" info seq.ult --json | python3 -c "import json,sys; print(json.load(sys.stdin)['segments'][-1]['offset'])")
+python3 -c "
+b = bytearray(open('seq.ult', 'rb').read()); b[$last_segment] ^= 1; open('bad_header.ult', 'wb').write(b)"
+expect_code 1 "ultron verify lists every problem" "$ultron" cut bad_header.ult --segments 0: -o bh.ult
+[ ! -e bh.ult ] || fail "a damaged file was cut"
+head -c 1500 seq.ult | expect_code 1 "the stream ends inside a chunk" "$ultron" decode -q -i - -o piped_follow --follow
+"$ultron" decode -q -i seq.ult -o deep/er/dir
+"$ultron" decode -q -i seq.ult -o 'deep2/er/f_%03d.obj'
+[ "$(ls deep/er/dir | wc -l)" = 12 ] && [ "$(ls deep2/er | wc -l)" = 12 ] || fail "nested output directories: $(ls -R deep deep2)"
+expect_code 2 "from-segment: a number from 0 to" "$ultron" decode -i seq.ult -o neg --from-segment -1
+expect_code 2 "segment: a number from 0 to" "$ultron" extract-key seq.ult --segment -1 -o neg.drc
+expect_code 2 "samples-per-triangle: a number from 0 to 64, not nan" "$ultron" eval input out --samples-per-triangle nan
+expect_code 1 "frame 0: test: mesh has no non-degenerate triangle" "$ultron" eval input/frame_00000.ply bad/degenerate.ply
+
 echo PASS

@@ -153,6 +153,18 @@ TEST(Ply, SkipsFacesWithFewerThanThreeCornersAndCountsThem) {
   EXPECT_EQ(f->faces_skipped, 2u);
 }
 
+TEST(Ply, AFileLeftWithoutTrianglesSaysHowManyFacesItSkipped) {
+  const std::string text =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n2 1 2\n";
+  std::vector<uint8_t> b = test::bytes_of(text);
+  auto f = read_ply(b.data(), b.size(), "s.ply");
+  ASSERT_FALSE(f.ok());
+  EXPECT_NE(f.status().message().find("PLY has no triangles (2 faces with fewer than three corners skipped)"),
+            std::string::npos)
+      << f.status().message();
+}
+
 // The format puts no order on elements: faces first index vertices still to
 // come, against the header's count.
 TEST(Ply, ReadsFacesBeforeVertices) {

@@ -4,11 +4,29 @@
 
 #include <charconv>
 #include <cstdio>
+#include <cstdlib>
 
 namespace ultron::cli {
 
 Status about_file(const std::string& path, const Status& s) {
   return s.ok() || s.message().find(path) != std::string::npos ? s : s.with_context(path);
+}
+
+Status as_data_error(const Status& s) {
+  return s.code() == ErrorCode::kInvalidArgument ? Status(ErrorCode::kCorrupt, s.message()) : s;
+}
+
+CLI::Validator number_in(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (end != text.c_str() && *end == '\0' && v >= lo && v <= hi) return std::string();
+        char want[96];
+        std::snprintf(want, sizeof want, "a number from %g to %g, not ", lo, hi);
+        return want + text;
+      },
+      "NUMBER");
 }
 
 bool same_file(const std::string& a, const std::string& b) {

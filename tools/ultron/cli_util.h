@@ -22,12 +22,20 @@ struct Range {
 };
 Result<Range> parse_range(const std::string& text);
 
+// The library's kInvalidArgument (a mesh the codec or the metric cannot take)
+// is bad input data for the command, exit 1, not a bad command line.
+Status as_data_error(const Status& s);
+
 // `s` prefixed with the file it is about, unless its message names it already
 // ("cannot open PATH").
 Status about_file(const std::string& path, const Status& s);
 
 // Both paths name one existing file (hard links and ./a against a too).
 bool same_file(const std::string& a, const std::string& b);
+
+// A number from lo to hi: CLI::Range lets nan through (every comparison with
+// it is false), which then reached the code as a value.
+CLI::Validator number_in(double lo, double hi);
 
 // --fps of encode and synth: a second's frames from a thousandth to a million.
 constexpr double kMinFps = 0.001, kMaxFps = 1e6;

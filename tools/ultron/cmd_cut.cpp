@@ -38,22 +38,33 @@ int run_cut(const CutOptions& o) {
   if (o.output != "-" && same_file(o.input, o.output)) return report(invalid_argument("-o must not be the input file"));
   auto reader = UltReader::open_file(o.input);
   if (!reader.ok()) return report(reader.status().with_context(o.input));
+  // A damaged chunk (not the torn end of a crashed or growing file) would be
+  // left out of the cut without a word: a segment the index lists, metadata.
+  for (const ChunkProblem& p : (*reader)->problems())
+    if (!p.tail) return report(corrupt(o.input + ": " + p.message + " (ultron verify lists every problem)"));
   auto span = positions(**reader, *range, o.segments);
   if (!span.ok()) return report(span.status().with_context(o.input));
   const auto [first, last] = *span;
 
+  // A file is written beside the output and renamed onto it once complete:
+  // a cut that fails leaves a file that was there as it was.
   std::unique_ptr<ByteSink> sink;
+  std::string partial;
   if (o.output == "-") {
     sink = std::make_unique<FdByteSink>(STDOUT_FILENO, "stdout");
   } else {
-    auto file = create_file_sink(o.output);
-    if (!file.ok()) return report(file.status());
+    partial = o.output + ".partial-" + std::to_string(::getpid());
+    auto file = create_file_sink(partial);
+    if (!file.ok()) return report(io_error("cannot create " + o.output));
     sink = std::move(file).value();
   }
-  const Status spliced = splice_segments(**reader, first, last, *sink);
+  Status spliced = splice_segments(**reader, first, last, *sink);
+  if (spliced.ok()) spliced = sink->flush();
   sink.reset();
+  if (spliced.ok() && !partial.empty() && ::rename(partial.c_str(), o.output.c_str()) != 0)
+    spliced = io_error("cannot write " + o.output);  // with rename's errno
   if (!spliced.ok()) {
-    if (o.output != "-") ::unlink(o.output.c_str());  // a partial cut is worse than none
+    if (!partial.empty()) ::unlink(partial.c_str());  // a partial cut is worse than none
     return report(spliced.with_context(o.input));
   }
   uint64_t frames = 0;

@@ -1,6 +1,7 @@
 // ultron decode: a .ult (file, stdin, or a file still being written) to frames.
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -130,6 +131,10 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   std::vector<uint8_t> buf(1 << 16);
   auto last_growth = std::chrono::steady_clock::now();
   bool fatal = false;
+  // A pipe's or socket's end is final, --follow or not: only a file can grow
+  // after it (stdin redirected from one included).
+  struct stat st;
+  const bool can_grow = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
   // Input is read to its end, past a stream's footer: another stream may
   // follow (concatenated files, a live source that restarted). Only a
   // followed file ends at its footer, when no more bytes come.
@@ -148,7 +153,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
     }
     const size_t n = *got;
     if (n == 0) {
-      if (!o.follow || decoder.ended()) break;
+      if (!o.follow || !can_grow || decoder.ended()) break;
       if (o.idle_timeout > 0 &&
           std::chrono::duration<double>(std::chrono::steady_clock::now() - last_growth).count() > o.idle_timeout) {
         char waited[32];
@@ -270,7 +275,9 @@ void register_decode(CLI::App& root, int& exit_code) {
   c->add_option("-o,--output", o->output, "Directory (frame_%05d.ply), pattern (.ply/.obj), or - for a PLY stream")->required();
   c->add_option("--segments", o->segments, "Only these segments, A:B (0-based, inclusive)");
   c->add_option("--frames", o->frames, "Only these frames, A:B (0-based, inclusive)");
-  c->add_option("--from-segment", o->from_segment, "Start at segment N (skip the earlier ones undecoded)");
+  // An unsigned option takes "-1" as 2^64-1: refused here instead.
+  c->add_option("--from-segment", o->from_segment, "Start at segment N (skip the earlier ones undecoded)")
+      ->check(number_in(0, 1e18));
   c->add_flag("--follow", o->follow, "The file is still being written: decode segments as they are appended, until its footer");
   c->add_option("--idle-timeout", o->idle_timeout,
                 "With --follow or over HTTP: give up after this many seconds without new bytes (HTTP default 30); "

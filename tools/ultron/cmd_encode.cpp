@@ -109,13 +109,6 @@ Status parse_max_segment(const std::string& text, double fps, MachineOptions* m)
   return ok_status();
 }
 
-// The encoder says kInvalidArgument of a frame it refuses (a NaN normal, a
-// model too small for the grid): for the command that is bad input data,
-// exit 1, not a bad command line (exit 2).
-Status as_data_error(const Status& s) {
-  return s.code() == ErrorCode::kInvalidArgument ? Status(ErrorCode::kCorrupt, s.message()) : s;
-}
-
 // When a frame happened: its own time, else --fps (and files) give i / fps,
 // else (a live stream) its arrival, counted from the first frame's.
 struct Timing {
@@ -140,6 +133,7 @@ struct Timing {
 Status encode_stream(FramePump& pump, StreamEncoder& enc, const std::function<Status()>& open_outputs, Timing& timing,
                      std::optional<double> seconds_bound) {
   std::optional<Clock::time_point> close_at;
+  bool first = true;
   for (;;) {
     PumpedFrame f;
     const FramePump::Wait w = pump.next(&f, close_at.value_or(Clock::time_point::max()));
@@ -155,6 +149,11 @@ Status encode_stream(FramePump& pump, StreamEncoder& enc, const std::function<St
     bool by_arrival = false;
     const double t = timing.of(f, &by_arrival);
     ULTRON_RETURN_IF_ERROR(as_data_error(enc.add_frame(f.frame.mesh, t)).with_context(f.frame.name));
+    // The first key frame is coded on the other core: the outputs are not
+    // created before it is known to code (a frame whose triangles all fall
+    // together on the grid fails only there).
+    if (first) ULTRON_RETURN_IF_ERROR(as_data_error(enc.wait_for_key_frame()).with_context(f.frame.name));
+    first = false;
     ULTRON_RETURN_IF_ERROR(open_outputs());
     if (enc.open_frames() == 0) close_at.reset();
     else if (enc.open_frames() == 1 && by_arrival && seconds_bound)
@@ -224,6 +223,11 @@ int run_encode(const EncodeOptions& o) {
   auto input = open_encode_input(o.inputs, stop);
   if (!input.ok()) return report(input.status());
   if (Status s = check_output_is_not_input(o.output, o.inputs); !s.ok()) return report(s);
+  if (!o.log_decisions.empty()) {
+    if (Status s = check_output_is_not_input(o.log_decisions, o.inputs, "--log-decisions"); !s.ok()) return report(s);
+    if (o.log_decisions == o.output || same_file(o.log_decisions, o.output))
+      return report(invalid_argument("--log-decisions " + o.log_decisions + " is the -o file"));
+  }
   auto sink = EncodeOutput::open_spec(o.output);
   if (!sink.ok()) return report(sink.status());
   // The decision log is created with the .ult, so that a run that fails
@@ -246,9 +250,9 @@ int run_encode(const EncodeOptions& o) {
   auto encoder = StreamEncoder::create(**sink, options, tracker.get());
   if (!encoder.ok()) return report(encoder.status());
   // A live input's stream replaces the file now, header first, as a viewer
-  // following it (decode --follow, ultron-server) expects; only frames read
-  // from files, which come at once, wait for the first one.
-  if (input->live)
+  // following it (decode --follow, ultron-server) expects; frames read from
+  // files (which come at once) and from tcp-connect wait for the first one.
+  if (input->open_output_at_once)
     if (Status s = open_outputs(); !s.ok()) return report(s);
   StreamEncoder& enc = **encoder;
   if (log) {
@@ -282,7 +286,8 @@ int run_encode(const EncodeOptions& o) {
   Status closed = enc.finish();
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   const EncoderTotals& t = enc.totals();
-  if (!o.quiet && t.frames > 0) print_summary(t, pump, seconds, stopped_by_signal());
+  // Nothing written, nothing to sum up: the error says what happened.
+  if (!o.quiet && t.segments > 0) print_summary(t, pump, seconds, stopped_by_signal());
   if (!failure.ok()) return report(failure);
   if (!closed.ok()) return report(as_data_error(closed));
   if (t.frames == 0) return report_error("no frames in the input");
@@ -323,7 +328,7 @@ void register_encode(CLI::App& root, int& exit_code) {
                 "With --tolerance: coding of tracked frames, bits worth one square grid step of error along the "
                 "surface normal (larger: closer, more bytes; 0: every coordinate on its own grid cell)")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1e6));
+      ->check(number_in(0, 1e6));
   c->add_option("--log-decisions", o->log_decisions, "Write one line per frame: why it is a key frame or not");
   c->add_option("--metadata", o->metadata, "JSON stored in a metadata chunk (source, rig, licence...)");
   c->add_option("--queue", o->queue, "Frames read ahead of the encoder, at most")->capture_default_str()->check(CLI::Range(1, 1024));

@@ -58,7 +58,7 @@ int run_eval(const EvalOptions& o) {
     for (auto& th : threads) th.join();
     for (size_t i = 0; i < refs.size(); ++i) {
       if (!batch[i].ok())
-        return report(batch[i].status().with_context("frame " + std::to_string(errors.size())));
+        return report(as_data_error(batch[i].status()).with_context("frame " + std::to_string(errors.size())));
       errors.push_back(*batch[i]);
       kg.add(refs[i].mesh, tests[i].mesh);
     }
@@ -120,11 +120,11 @@ void register_eval(CLI::App& root, int& exit_code) {
   c->add_option("REF", o->reference, "Reference frames: directory, pattern, or .ult")->required();
   c->add_option("TEST", o->test, "Frames to measure: directory, pattern, or .ult")->required();
   c->add_flag("--json", o->json, "Print JSON instead of a table");
-  c->add_option("-j,--jobs", o->jobs, "Frames measured in parallel (default: one per core)");
+  c->add_option("-j,--jobs", o->jobs, "Frames measured in parallel (default: one per core)")->check(CLI::Range(0, 1024));
   c->add_option("--samples-per-triangle", o->samples_per_triangle,
                 "Area-uniform surface samples per triangle, besides the vertices")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 64.0));
+      ->check(number_in(0, 64));
   c->callback([o, &exit_code] { exit_code = run_eval(*o); });
 }
 

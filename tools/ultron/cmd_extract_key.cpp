@@ -16,13 +16,14 @@ struct ExtractOptions {
 };
 
 int run_extract(const ExtractOptions& o) {
+  if (o.output != "-" && same_file(o.input, o.output)) return report(invalid_argument("-o must not be the input file"));
   auto reader = UltReader::open_file(o.input);
-  if (!reader.ok()) return report(reader.status());
+  if (!reader.ok()) return report(about_file(o.input, reader.status()));
   const auto& segs = (*reader)->segments();
   for (size_t i = 0; i < segs.size(); ++i) {
     if (segs[i].number != o.segment) continue;
     auto packet = (*reader)->read_segment(i);
-    if (!packet.ok()) return report(packet.status());
+    if (!packet.ok()) return report(about_file(o.input, packet.status()));
     auto key = extract_key_frame(packet->payload.data(), packet->payload.size());
     if (!key.ok()) return report(key.status().with_context(o.input + ": segment " + std::to_string(o.segment)));
     if (o.output == "-") {
@@ -46,7 +47,7 @@ void register_extract_key(CLI::App& root, int& exit_code) {
   auto o = std::make_shared<ExtractOptions>();
   CLI::App* c = root.add_subcommand("extract-key", "Write a segment's key frame as a Draco file (.drc) for draco_decoder");
   c->add_option("FILE", o->input, "The .ult")->required();
-  c->add_option("--segment", o->segment, "Segment number")->required();
+  c->add_option("--segment", o->segment, "Segment number")->required()->check(number_in(0, 1e18));
   c->add_option("-o,--output", o->output, "Output .drc, or - for stdout")->required();
   c->callback([o, &exit_code] { exit_code = run_extract(*o); });
 }

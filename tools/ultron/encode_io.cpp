@@ -13,7 +13,7 @@ namespace ultron::cli {
 Result<EncodeInput> open_encode_input(const std::vector<std::string>& inputs, StopSignal& stop) {
   EncodeInput in;
   if (inputs.size() == 1 && inputs[0] == "-") {
-    in.live = true;
+    in.live = in.open_output_at_once = true;
     in.frames = make_ply_stream_source(std::make_unique<FdByteSource>(STDIN_FILENO, "stdin", false, &stop));
     return in;
   }
@@ -26,6 +26,7 @@ Result<EncodeInput> open_encode_input(const std::vector<std::string>& inputs, St
     if (endpoint.mode == TcpEndpoint::Mode::kListen)
       std::fprintf(stderr, "ultron encode: listening on %s\n", tcp->name().c_str());
     in.live = true;
+    in.open_output_at_once = endpoint.mode == TcpEndpoint::Mode::kListen;
     in.frames = make_ply_stream_source(std::move(tcp));
     return in;
   }
@@ -81,13 +82,14 @@ Status EncodeOutput::write(const uint8_t* data, size_t size) {
 
 Status EncodeOutput::flush() { return sink_ ? sink_->flush() : ok_status(); }
 
-Status check_output_is_not_input(const std::string& output, const std::vector<std::string>& inputs) {
+Status check_output_is_not_input(const std::string& output, const std::vector<std::string>& inputs,
+                                 const std::string& option) {
   if (output == "-" || is_tcp_url(output)) return ok_status();
   if (inputs.size() == 1 && (inputs[0] == "-" || is_tcp_url(inputs[0]))) return ok_status();
   if (::access(output.c_str(), F_OK) != 0) return ok_status();
   ULTRON_ASSIGN_OR_RETURN(const std::vector<std::string> files, frame_files(inputs));
   for (const std::string& f : files)
-    if (same_file(f, output)) return invalid_argument("-o " + output + " is one of the input frames (" + f + ")");
+    if (same_file(f, output)) return invalid_argument(option + " " + output + " is one of the input frames (" + f + ")");
   return ok_status();
 }
 

@@ -17,6 +17,10 @@ namespace ultron::cli {
 struct EncodeInput {
   std::unique_ptr<FrameSource> frames;
   bool live = false;  // a stream (stdin, TCP): frames without a time get their arrival time
+  // The output is replaced before the first frame (a viewer following it sees
+  // the stream begin): not for tcp-connect, whose connection may yet be
+  // refused, which would leave nothing where a file was.
+  bool open_output_at_once = false;
 };
 
 // Blocking reads of a live input return kCancelled once `stop` is raised.
@@ -44,7 +48,9 @@ class EncodeOutput : public ByteSink {
   std::vector<uint8_t> waiting_;
 };
 
-// Refuses an output that is one of the input frames (-i cc/ -o cc/frame_00000.ply).
-Status check_output_is_not_input(const std::string& output, const std::vector<std::string>& inputs);
+// Refuses an output that is one of the input frames (-i cc/ -o cc/frame_00000.ply);
+// `option` names it in the error.
+Status check_output_is_not_input(const std::string& output, const std::vector<std::string>& inputs,
+                                 const std::string& option = "-o");
 
 }  // namespace ultron::cli

@@ -95,6 +95,10 @@ struct EncodedSegment {
   std::vector<uint32_t> source_vertex;
 };
 
+// What SegmentEncoder::start refuses of the options whatever the frames:
+// checked by the stream encoder before its first frame, too.
+Status check_codec_options(const CodecOptions& options);
+
 // Codes a segment frame by frame, each frame when it arrives, so that closing
 // the segment only flushes. Holds three frames of predictor state, not the
 // frames.

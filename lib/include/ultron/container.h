@@ -148,6 +148,9 @@ class UltWriter {
 struct ChunkProblem {
   uint64_t offset = 0;
   std::string message;  // names its chunk and byte ("index at byte 620: ..."): printed as it is
+  // The unusable end of the file, with no valid chunk after it: torn by a
+  // crash, or still being written.
+  bool tail = false;
 };
 
 // kFast: use the index when the footer is valid (reads the header, the footer

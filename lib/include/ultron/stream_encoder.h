@@ -115,6 +115,10 @@ class StreamEncoder {
   Status finish();
   // Frames in the open segment (0: none open).
   size_t open_frames() const;
+  // Waits for the open segment's key frame, coded on another core since the
+  // add_frame that made it a key, and returns that coding's error (once: the
+  // segment is then dropped, as the next add_frame or finish() would).
+  Status wait_for_key_frame();
 
   void on_decision(std::function<void(const DecisionRecord&)> callback);
   void on_segment(std::function<void(const SegmentWritten&)> callback);
