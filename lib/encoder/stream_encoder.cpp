@@ -76,6 +76,7 @@ struct StreamEncoder::Impl {
   double ticks_per_second = 1e6;
   EncoderTotals totals;
   bool finished = false;
+  Status stopped;  // a key frame that could not be coded: no frame joins after it
   std::function<void(const DecisionRecord&)> on_decision;
   std::function<void(const SegmentWritten&)> on_segment;
 
@@ -153,7 +154,17 @@ struct StreamEncoder::Impl {
       Result<FrameTracker::Tracked> again = tracker->track(frame);
       if (again.ok() && again->distortion <= *options.machine.tolerance) taken = std::move(*again);
     }
-    if (taken) ULTRON_RETURN_IF_ERROR(restart_on_whole_key());
+    if (!taken) return taken;
+    ULTRON_RETURN_IF_ERROR(restart_on_whole_key());
+    // Should the whole key not code where its simplification did, the
+    // simplified segment stays as it was and the frame is a key, as without
+    // the try.
+    Result<std::unique_ptr<SegmentEncoder>> whole = starting.get();
+    if (!whole.ok()) {
+      restore_simplified_key();
+      return std::optional<FrameTracker::Tracked>();
+    }
+    segment = std::move(*whole);
     return taken;
   }
 
@@ -171,7 +182,12 @@ struct StreamEncoder::Impl {
   Status wait_for_segment() {
     if (!starting.valid()) return ok_status();
     Result<std::unique_ptr<SegmentEncoder>> started = starting.get();
-    if (!started.ok()) return started.status().with_context("frame " + std::to_string(starting_frame));
+    if (!started.ok()) {
+      // The open segment has no coder: later frames have nothing to join
+      // and the frame numbers would skip its key, so the stream stops here.
+      stopped = started.status().with_context("frame " + std::to_string(starting_frame));
+      return stopped;
+    }
     segment = std::move(*started);
     return ok_status();
   }
@@ -281,6 +297,7 @@ Result<std::unique_ptr<StreamEncoder>> StreamEncoder::create(ByteSink& sink, con
 Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   Impl& s = *impl_;
   if (s.finished) return invalid_argument("stream already finished");
+  if (!s.stopped.ok()) return s.stopped;
   ULTRON_RETURN_IF_ERROR(validate_mesh(mesh).with_context("frame " + std::to_string(s.totals.frames)));
   if (!std::isfinite(time_seconds)) return invalid_argument("frame " + std::to_string(s.totals.frames) + ": time is not finite");
   const auto t0 = std::chrono::steady_clock::now();

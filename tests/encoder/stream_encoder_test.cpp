@@ -492,22 +492,42 @@ TEST(StreamEncoder, BadFrameIsRefusedAndEverythingBeforeItStays) {
 // A key frame's Draco coding runs while the next frame is tracked, so a key
 // that cannot start its segment is reported by the next call at the latest,
 // named by its own frame, and the stream still closes readable.
-TEST(StreamEncoder, KeyThatCannotStartIsReportedWithItsFrame) {
-  std::vector<Mesh> frames = sample(SampleKind::kConstant, 2, 0.05);
+TEST(StreamEncoder, CodecOptionsAreCheckedBeforeTheFirstFrame) {
   MemoryByteSink sink;
   StreamEncoderOptions o;
   o.codec.uv_bits = 0;
   auto enc = StreamEncoder::create(sink, o);
+  ASSERT_FALSE(enc.ok());
+  EXPECT_NE(enc.status().message().find("--qt must be in 1.."), std::string::npos) << enc.status().message();
+}
+
+// A key frame is coded on another core: its failure (here every triangle
+// repeats a corner, which Draco cannot keep) comes out of
+// wait_for_key_frame() or the next add_frame, names its frame, and stops the
+// stream after what was written before it.
+TEST(StreamEncoder, KeyThatCannotBeCodedIsReportedWithItsFrameAndStopsTheStream) {
+  std::vector<Mesh> frames = sample(SampleKind::kConstant, 2, 0.05);
+  Mesh collapsed;
+  collapsed.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  collapsed.triangles = {0, 0, 1, 1, 2, 2};
+  MemoryByteSink sink;
+  auto enc = StreamEncoder::create(sink, StreamEncoderOptions{});
   ASSERT_TRUE(enc.ok());
-  Status s = (*enc)->add_frame(frames[0], 0);
-  if (s.ok()) s = (*enc)->add_frame(frames[1], 0.1);
+  ASSERT_TRUE((*enc)->add_frame(frames[0], 0).ok());
+  ASSERT_TRUE((*enc)->wait_for_key_frame().ok());
+  ASSERT_TRUE((*enc)->add_frame(collapsed, 0.1).ok());  // a key: frame 0's segment is written
+  Status s = (*enc)->wait_for_key_frame();
   ASSERT_FALSE(s.ok());
-  EXPECT_EQ(s.message().rfind("frame 0: ", 0), 0u) << s.message();
-  EXPECT_NE(s.message().find("--qt must be in 1.."), std::string::npos) << s.message();
+  EXPECT_EQ(s.message().rfind("frame 1: ", 0), 0u) << s.message();
+  EXPECT_NE(s.message().find("no non-degenerate triangle"), std::string::npos) << s.message();
+  Status after = (*enc)->add_frame(frames[1], 0.2);
+  EXPECT_EQ(after.message(), s.message());
   ASSERT_TRUE((*enc)->finish().ok());
   auto reader = UltReader::open_bytes(sink.bytes);
   ASSERT_TRUE(reader.ok()) << reader.status().message();
-  EXPECT_TRUE((*reader)->segments().empty());
+  ASSERT_EQ((*reader)->segments().size(), 1u);
+  EXPECT_EQ((*reader)->segments()[0].frame_count, 1u);
+  EXPECT_TRUE((*reader)->has_footer());
 }
 
 TEST(StreamEncoder, FrameLeavingTheKeysGridStartsASegment) {
