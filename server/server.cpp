@@ -89,7 +89,7 @@ class Server {
     r = uv_tcp_bind(&listener_, reinterpret_cast<const sockaddr*>(&addr), 0);
     if (r == 0) r = uv_listen(reinterpret_cast<uv_stream_t*>(&listener_), 4096, on_connection);
     if (r != 0)
-      return io_error("cannot listen on " + options_.host + ":" + std::to_string(options_.port) + ": " + uv_strerror(r));
+      return Status(ErrorCode::kIoError, "cannot listen on " + options_.host + ":" + std::to_string(options_.port) + ": " + uv_strerror(r));
     sockaddr_storage bound;
     int len = sizeof bound;
     uv_tcp_getsockname(&listener_, reinterpret_cast<sockaddr*>(&bound), &len);

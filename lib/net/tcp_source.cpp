@@ -261,7 +261,7 @@ Result<std::unique_ptr<TcpByteSource>> TcpByteSource::open(const TcpEndpoint& en
   s.name = endpoint.url;
   if (const int r = uv_loop_init(&s.loop); r < 0) {
     source->impl_.reset();  // nothing to close yet
-    return io_error(endpoint.url + ": uv_loop_init: " + uv_strerror(r));
+    return Status(ErrorCode::kIoError, endpoint.url + ": uv_loop_init: " + uv_strerror(r));
   }
   if (Status st = s.start(); !st.ok()) {
     s.abandon();

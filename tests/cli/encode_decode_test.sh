@@ -228,6 +228,9 @@ exec 4>&-
 set +e; "$ultron" encode -q -i tcp-connect://127.0.0.1:1 -o net.ult 2> net.err; rc=$?; set -e
 [ "$rc" = 1 ] && [ "$(cat net.err)" = "ultron: tcp-connect://127.0.0.1:1: cannot connect: connection refused" ] ||
   fail "tcp-connect to a closed port: exit $rc, $(cat net.err)"
+set +e; "$ultron" decode -q -i http://127.0.0.1:1/x.ult -o net 2> net.err; rc=$?; set -e
+[ "$rc" = 1 ] && [ "$(cat net.err)" = "ultron: cannot connect to 127.0.0.1:1: Connection refused" ] ||
+  fail "decode of an http URL nothing serves: exit $rc, $(cat net.err)"
 set +e; "$ultron" encode -q -i tcp-connect://999.0.0.1:17011 -o net.ult 2> net.err; rc=$?; set -e
 [ "$rc" = 1 ] && grep -q "^ultron: tcp-connect://999.0.0.1:17011: cannot resolve 999.0.0.1: [^(]*$" net.err ||
   fail "tcp-connect to a bad address: exit $rc, $(cat net.err)"

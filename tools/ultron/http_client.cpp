@@ -53,7 +53,7 @@ Result<int> connect_to(const HttpUrl& url, double timeout_s) {
   hints.ai_socktype = SOCK_STREAM;
   addrinfo* found = nullptr;
   const int rc = ::getaddrinfo(url.host.c_str(), url.port.c_str(), &hints, &found);
-  if (rc != 0) return io_error(url.host + ": " + ::gai_strerror(rc));
+  if (rc != 0) return Status(ErrorCode::kIoError, url.host + ": " + ::gai_strerror(rc));
   std::string last_error = "no address";
   for (addrinfo* a = found; a; a = a->ai_next) {
     const int fd = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);
@@ -67,7 +67,7 @@ Result<int> connect_to(const HttpUrl& url, double timeout_s) {
     ::close(fd);
   }
   ::freeaddrinfo(found);
-  return io_error("cannot connect to " + url.host + ":" + url.port + ": " + last_error);
+  return Status(ErrorCode::kIoError, "cannot connect to " + url.host + ":" + url.port + ": " + last_error);
 }
 
 Status send_all(int fd, const std::string& s, const std::string& what) {
@@ -75,7 +75,7 @@ Status send_all(int fd, const std::string& s, const std::string& what) {
   while (at < s.size()) {
     const ssize_t n = ::send(fd, s.data() + at, s.size() - at, MSG_NOSIGNAL);
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0) return io_error(what + ": cannot send the request: " + std::strerror(errno));
+    if (n < 0) return Status(ErrorCode::kIoError, what + ": cannot send the request: " + std::strerror(errno));
     at += static_cast<size_t>(n);
   }
   return ok_status();
@@ -248,7 +248,7 @@ Status HttpGet::fill() {
   if (n < 0 && errno == EINTR) return ok_status();
   if (n < 0) {
     const bool timeout = errno == EAGAIN || errno == EWOULDBLOCK;
-    return io_error(url_ + (timeout ? ": timed out waiting for the server" : ": receive failed: ") +
+    return Status(ErrorCode::kIoError, url_ + (timeout ? ": timed out waiting for the server" : ": receive failed: ") +
                     (timeout ? "" : std::strerror(errno)));
   }
   if (n == 0) {
