@@ -299,7 +299,11 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   if (s.finished) return invalid_argument("stream already finished");
   if (!s.stopped.ok()) return s.stopped;
   ULTRON_RETURN_IF_ERROR(validate_mesh(mesh).with_context("frame " + std::to_string(s.totals.frames)));
-  if (!std::isfinite(time_seconds)) return invalid_argument("frame " + std::to_string(s.totals.frames) + ": time is not finite");
+  if (!(std::fabs(time_seconds) <= kMaxFrameSeconds)) {
+    char time[64];
+    std::snprintf(time, sizeof time, ": time %g s is not within +-%g s", time_seconds, kMaxFrameSeconds);
+    return invalid_argument("frame " + std::to_string(s.totals.frames) + time);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   // Tracking follows the surface, so a frame's coincident copies of a vertex
   // (a capture's texture seams) become one vertex: the key frame is that many

@@ -484,6 +484,12 @@ TEST(StreamEncoder, BadFrameIsRefusedAndEverythingBeforeItStays) {
   Status s = (*enc)->add_frame(bad, 0.2);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.message().find("non-finite"), std::string::npos);
+  // A time whose ticks would not fit (a PLY's "comment time 1e300") is refused too.
+  for (double t : {1e300, -2e9, double(NAN)}) {
+    s = (*enc)->add_frame(frames[2], t);
+    ASSERT_FALSE(s.ok()) << t;
+    EXPECT_NE(s.message().find("is not within +-1e+09 s"), std::string::npos) << s.message();
+  }
   ASSERT_TRUE((*enc)->finish().ok());
   std::vector<DecodedFrame> decoded = stream_decode(sink.bytes, 1 << 20);
   EXPECT_EQ(decoded.size(), 2u);

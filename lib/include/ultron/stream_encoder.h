@@ -61,6 +61,9 @@ struct StreamEncoderOptions {
 // The largest --key-error: at 0.1 of the diagonal the sample's key kept 4 of
 // its 4564 vertices; past a few percent a key is no longer the frame's surface.
 constexpr double kMaxKeyError = 0.05;
+// Frame times beyond this many seconds either way (about 31 years) are
+// refused: their ticks would not fit the container's 64-bit timestamps.
+constexpr double kMaxFrameSeconds = 1e9;
 
 // One line of --log-decisions.
 struct DecisionRecord {
