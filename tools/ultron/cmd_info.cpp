@@ -150,10 +150,14 @@ void print_text(const InfoOptions& o, const UltReader& r, const std::vector<Segm
   if (!rows.empty() && rows.back().status.ok())
     std::printf(", %.3f-%.3f s", seconds(h, rows.front().entry.first_timestamp),
                 seconds(h, rows.back().last_timestamp));
+  // The segments' checks; anything else wrong (metadata, index, tail) is a
+  // problem line below, which the total must not contradict.
+  const size_t problems = r.problems().size();
+  const std::string below = problems ? "; " + std::to_string(problems) + " problem(s) below" : "";
   if (bad == 0)
-    std::printf("; checksums ok\n");
+    std::printf("; %s\n", problems ? ("segment checksums ok" + below).c_str() : "checksums ok");
   else
-    std::printf("; %zu segment(s) fail their checks (see above)\n", bad);
+    std::printf("; %zu segment(s) fail their checks (see above)%s\n", bad, below.c_str());
   for (const ChunkProblem& p : r.problems()) std::printf("problem: %s\n", p.message.c_str());
 }
 

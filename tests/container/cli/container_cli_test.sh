@@ -30,6 +30,13 @@ for x in s:
     assert chunk[4:8] == b"SEGM" and int.from_bytes(chunk[:4], "little") + 16 == x["size"], x
 PY
 
+# A torn tail (no footer): the segments' checksums are fine, and the total
+# says there is more below rather than that all is ok.
+head -c $(( $(stat -c %s a.ult) - 100 )) a.ult > torn.ult
+"$ultron" info torn.ult > torn.txt
+grep -q "^total: .*; segment checksums ok; 1 problem(s) below$" torn.txt || fail "info total of a torn file: $(cat torn.txt)"
+grep -q "^problem: " torn.txt || fail "info of a torn file: no problem line: $(cat torn.txt)"
+
 # verify: a valid file passes.
 "$ultron" verify a.ult > v.txt || fail "verify rejected a valid file: $(cat v.txt)"
 grep -q "a.ult: ok: 5 segments, 150 frames" v.txt || fail "verify output: $(cat v.txt)"
