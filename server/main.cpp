@@ -44,7 +44,8 @@ int main(int argc, char** argv) {
       "SECONDS");
   app.add_option("--root", o.root, "Directory whose .ult files are served")->required();
   app.add_option("--listen", listen, "HOST:PORT, [V6]:PORT or PORT; port 0 picks a free one (printed)");
-  app.add_option("--max-connections", o.max_connections, "More connections are answered 503");
+  app.add_option("--max-connections", o.max_connections, "More connections are answered 503")
+      ->check(CLI::Range(1, 1000000));
   app.add_option("--header-timeout", o.header_timeout_s, "Seconds from a request's first byte to its last header")->check(seconds);
   app.add_option("--idle-timeout", o.idle_timeout_s,
                  "Seconds a kept-alive connection may wait for a request, and a write may make no progress")->check(seconds);

@@ -272,6 +272,7 @@ head -c 1500 seq.ult | expect_code 1 "the stream ends inside a chunk" "$ultron" 
 "$ultron" decode -q -i seq.ult -o deep/er/dir
 "$ultron" decode -q -i seq.ult -o 'deep2/er/f_%03d.obj'
 [ "$(ls deep/er/dir | wc -l)" = 12 ] && [ "$(ls deep2/er | wc -l)" = 12 ] || fail "nested output directories: $(ls -R deep deep2)"
+expect_code 2 "max-segment seconds must be at most 86400" "$ultron" encode -q -i input -o never.ult --max-segment 1e30s
 expect_code 2 "from-segment: a number from 0 to" "$ultron" decode -i seq.ult -o neg --from-segment -1
 expect_code 2 "segment: a number from 0 to" "$ultron" extract-key seq.ult --segment -1 -o neg.drc
 expect_code 2 "samples-per-triangle: a number from 0 to 64, not nan" "$ultron" eval input out --samples-per-triangle nan

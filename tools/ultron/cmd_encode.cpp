@@ -100,6 +100,9 @@ Status parse_max_segment(const std::string& text, double fps, MachineOptions* m)
   if (!(v > 0) || (unit != "" && unit != "s"))
     return invalid_argument("--max-segment takes a number of frames (30) or seconds (1.5s), not '" + text + "'");
   if (unit == "s") {
+    // A frame bound still applies (65536), so beyond a day a seconds bound
+    // only pretends to be one.
+    if (!(v <= 86400)) return invalid_argument("--max-segment seconds must be at most 86400, not '" + text + "'");
     m->max_segment_seconds = v;
     m->max_segment_frames = 1u << 16;
   } else {

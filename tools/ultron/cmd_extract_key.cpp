@@ -19,6 +19,10 @@ int run_extract(const ExtractOptions& o) {
   if (o.output != "-" && same_file(o.input, o.output)) return report(invalid_argument("-o must not be the input file"));
   auto reader = UltReader::open_file(o.input);
   if (!reader.ok()) return report(about_file(o.input, reader.status()));
+  // Another codec's payload would be misread as a version number of ours.
+  if ((*reader)->header().codec_id != kSegmentCodecId)
+    return report(unsupported(o.input + ": segments of codec " + fourcc_name((*reader)->header().codec_id) +
+                              ", not Ultron's: no Draco key frame to extract"));
   const auto& segs = (*reader)->segments();
   for (size_t i = 0; i < segs.size(); ++i) {
     if (segs[i].number != o.segment) continue;

@@ -37,6 +37,10 @@ head -c $(( $(stat -c %s a.ult) - 100 )) a.ult > torn.ult
 grep -q "^total: .*; segment checksums ok; 1 problem(s) below$" torn.txt || fail "info total of a torn file: $(cat torn.txt)"
 grep -q "^problem: " torn.txt || fail "info of a torn file: no problem line: $(cat torn.txt)"
 
+# extract-key of another codec's stream says so (it read a version number out of the payload).
+set +e; "$ultron" extract-key a.ult --segment 0 -o k.drc 2> ek.err; rc=$?; set -e
+[ "$rc" = 1 ] && grep -q "^ultron: a.ult: segments of codec TEST, not Ultron's" ek.err || fail "extract-key of TEST: exit $rc, $(cat ek.err)"
+
 # verify: a valid file passes.
 "$ultron" verify a.ult > v.txt || fail "verify rejected a valid file: $(cat v.txt)"
 grep -q "a.ult: ok: 5 segments, 150 frames" v.txt || fail "verify output: $(cat v.txt)"
