@@ -231,6 +231,17 @@ set +e; "$ultron" encode -q -i tcp-connect://127.0.0.1:1 -o net.ult 2> net.err; 
 set +e; "$ultron" decode -q -i http://127.0.0.1:1/x.ult -o net 2> net.err; rc=$?; set -e
 [ "$rc" = 1 ] && [ "$(cat net.err)" = "ultron: cannot connect to 127.0.0.1:1: Connection refused" ] ||
   fail "decode of an http URL nothing serves: exit $rc, $(cat net.err)"
+# A consumer that goes away: the output's error, not the frame being encoded.
+python3 -c "
+import socket
+s = socket.socket(); s.bind(('127.0.0.1', 0)); s.listen(1)
+open('consumer.port', 'w').write(str(s.getsockname()[1])); c, _ = s.accept(); c.recv(64); c.close()" &
+consumer=$!
+for _ in $(seq 100); do [ -s consumer.port ] && break; sleep 0.05; done
+set +e; "$ultron" encode -q -i input -o "tcp://127.0.0.1:$(cat consumer.port)" --max-segment 1 2> net.err; rc=$?; set -e
+wait $consumer || true
+[ "$rc" = 1 ] && [ "$(wc -l < net.err)" = 1 ] && grep -q "^ultron: cannot write tcp://127.0.0.1:[0-9]* (" net.err ||
+  fail "a consumer that went away: exit $rc, $(cat net.err)"
 set +e; "$ultron" encode -q -i tcp-connect://999.0.0.1:17011 -o net.ult 2> net.err; rc=$?; set -e
 [ "$rc" = 1 ] && grep -q "^ultron: tcp-connect://999.0.0.1:17011: cannot resolve 999.0.0.1: [^(]*$" net.err ||
   fail "tcp-connect to a bad address: exit $rc, $(cat net.err)"

@@ -133,8 +133,8 @@ struct Timing {
 // their first frame arrived, even if no frame comes: a later frame could not
 // have joined them anyway, and the viewer gets the segment now.
 // The output files are created once the first frame is in (EncodeOutput).
-Status encode_stream(FramePump& pump, StreamEncoder& enc, const std::function<Status()>& open_outputs, Timing& timing,
-                     std::optional<double> seconds_bound) {
+Status encode_stream(FramePump& pump, StreamEncoder& enc, const EncodeOutput& out,
+                     const std::function<Status()>& open_outputs, Timing& timing, std::optional<double> seconds_bound) {
   std::optional<Clock::time_point> close_at;
   bool first = true;
   for (;;) {
@@ -151,7 +151,11 @@ Status encode_stream(FramePump& pump, StreamEncoder& enc, const std::function<St
     }
     bool by_arrival = false;
     const double t = timing.of(f, &by_arrival);
-    ULTRON_RETURN_IF_ERROR(as_data_error(enc.add_frame(f.frame.mesh, t)).with_context(f.frame.name));
+    if (Status added = enc.add_frame(f.frame.mesh, t); !added.ok()) {
+      // A write that failed (a consumer gone) is the output's error, not the frame's.
+      if (!out.write_failure().ok()) return out.write_failure();
+      return as_data_error(added).with_context(f.frame.name);
+    }
     // The first key frame is coded on the other core: the outputs are not
     // created before it is known to code (a frame whose triangles all fall
     // together on the grid fails only there).
@@ -284,7 +288,7 @@ int run_encode(const EncodeOptions& o) {
   timing.fps = fps;
   timing.fixed_rate = o.fps > 0 || !input->live;
   FramePump pump(std::move(input->frames), pumping, stop);
-  const Status failure = encode_stream(pump, enc, open_outputs, timing, options.machine.max_segment_seconds);
+  const Status failure = encode_stream(pump, enc, **sink, open_outputs, timing, options.machine.max_segment_seconds);
   // Whatever stopped the input, what was read is closed and indexed.
   Status closed = enc.finish();
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();

@@ -75,7 +75,11 @@ Status EncodeOutput::open() {
 }
 
 Status EncodeOutput::write(const uint8_t* data, size_t size) {
-  if (sink_) return sink_->write(data, size);
+  if (sink_) {
+    Status s = sink_->write(data, size);
+    if (!s.ok() && write_failure_.ok()) write_failure_ = s;
+    return s;
+  }
   waiting_.insert(waiting_.end(), data, data + size);
   return ok_status();
 }

@@ -40,12 +40,15 @@ class EncodeOutput : public ByteSink {
   static Result<std::unique_ptr<EncodeOutput>> open_file(const std::string& path);
   Status open();
   Status write(const uint8_t* data, size_t size) override;
+  // The first write that failed, if any.
+  const Status& write_failure() const { return write_failure_; }
   Status flush() override;
 
  private:
   std::string path_;
   std::unique_ptr<ByteSink> sink_;
   std::vector<uint8_t> waiting_;
+  Status write_failure_;
 };
 
 // Refuses an output that is one of the input frames (-i cc/ -o cc/frame_00000.ply);
