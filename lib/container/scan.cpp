@@ -112,7 +112,9 @@ class Scanner {
     std::vector<uint8_t> chunk;
     ULTRON_RETURN_IF_ERROR(read_head(at, &chunk));
     if (is_signature(chunk.data())) {
-      problem(at, "another stream begins" + at_byte(at) + " (concatenated files): only the first is read");
+      // The end of this stream, not damage in it (ChunkProblem::tail).
+      st_.problems.push_back(
+          ChunkProblem{at, "another stream begins" + at_byte(at) + " (concatenated files): only the first is read", true});
       st_.done = true;
       return false;
     }

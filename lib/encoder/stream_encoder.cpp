@@ -186,6 +186,9 @@ struct StreamEncoder::Impl {
       // The open segment has no coder: later frames have nothing to join
       // and the frame numbers would skip its key, so the stream stops here.
       stopped = started.status().with_context("frame " + std::to_string(starting_frame));
+      // Its frame is not in the stream: the totals say what was written.
+      --totals.frames;
+      --totals.key_frames;
       return stopped;
     }
     segment = std::move(*started);

@@ -238,7 +238,12 @@ s = socket.socket(); s.bind(('127.0.0.1', 0)); s.listen(1)
 open('consumer.port', 'w').write(str(s.getsockname()[1])); c, _ = s.accept(); c.recv(64); c.close()" &
 consumer=$!
 for _ in $(seq 100); do [ -s consumer.port ] && break; sleep 0.05; done
-set +e; "$ultron" encode -q -i input -o "tcp://127.0.0.1:$(cat consumer.port)" --max-segment 1 2> net.err; rc=$?; set -e
+# (The frames after the first come half a second later, long after the
+# consumer has gone, so that the writes fail whatever the machine's load.)
+set +e
+(cat input/frame_00000.ply; sleep 0.5; cat input/frame_0000[1-5].ply) |
+  "$ultron" encode -q -i - -o "tcp://127.0.0.1:$(cat consumer.port)" --max-segment 1 2> net.err
+rc=$?; set -e
 wait $consumer || true
 [ "$rc" = 1 ] && [ "$(wc -l < net.err)" = 1 ] && grep -q "^ultron: cannot write tcp://127.0.0.1:[0-9]* (" net.err ||
   fail "a consumer that went away: exit $rc, $(cat net.err)"
@@ -273,7 +278,14 @@ python3 -c "
 b = bytearray(open('seq.ult', 'rb').read()); b[-200] ^= 1; open('late_damage.ult', 'wb').write(b)"
 expect_code 1 "checksum mismatch" "$ultron" cut late_damage.ult --segments 0: -o keep.ult
 cmp -s seq.ult keep.ult || fail "a failed cut changed the file it would have replaced"
-ls keep.ult.partial-* > /dev/null 2>&1 && fail "a failed cut left its partial file"
+ls keep.ult.cut-* > /dev/null 2>&1 && fail "a failed cut left its partial file"
+chmod 600 keep.ult
+"$ultron" cut seq.ult --segments 1: -o keep.ult 2> /dev/null
+[ "$(stat -c %a keep.ult)" = 600 ] || fail "a cut onto a 0600 file made it $(stat -c %a keep.ult)"
+"$ultron" verify keep.ult > /dev/null || fail "the cut onto keep.ult does not verify"
+"$ultron" cut seq.ult --segments 1: -o /dev/null 2> /dev/null || fail "a cut to /dev/null failed"
+[ -c /dev/null ] || fail "a cut replaced /dev/null"
+cp seq.ult keep.ult
 last_segment=$("$ultron" info seq.ult --json | python3 -c "import json,sys; print(json.load(sys.stdin)['segments'][-1]['offset'])")
 python3 -c "
 b = bytearray(open('seq.ult', 'rb').read()); b[$last_segment] ^= 1; open('bad_header.ult', 'wb').write(b)"
@@ -283,6 +295,8 @@ head -c 1500 seq.ult | expect_code 1 "the stream ends inside a chunk" "$ultron" 
 "$ultron" decode -q -i seq.ult -o deep/er/dir
 "$ultron" decode -q -i seq.ult -o 'deep2/er/f_%03d.obj'
 [ "$(ls deep/er/dir | wc -l)" = 12 ] && [ "$(ls deep2/er | wc -l)" = 12 ] || fail "nested output directories: $(ls -R deep deep2)"
+expect_code 2 "is the -o file" "$ultron" encode -q -i input -o fresh.ult --log-decisions ./fresh.ult
+[ ! -e fresh.ult ] || fail "a refused log made fresh.ult"
 expect_code 2 "max-segment seconds must be at most 86400" "$ultron" encode -q -i input -o never.ult --max-segment 1e30s
 expect_code 2 "from-segment: a number from 0 to" "$ultron" decode -i seq.ult -o neg --from-segment -1
 expect_code 2 "segment: a number from 0 to" "$ultron" extract-key seq.ult --segment -1 -o neg.drc

@@ -1,6 +1,10 @@
 // ultron cut: a run of segments as a file of its own, by copying bytes.
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <vector>
 
 #include "cli_util.h"
 #include "ultron/container.h"
@@ -32,6 +36,68 @@ Result<std::pair<size_t, size_t>> positions(const UltReader& r, const Range& ran
   return std::make_pair(*first, *last);
 }
 
+// Where the cut goes. A regular file (or a new one) is written to a
+// temporary file beside it, with the old file's mode, and renamed onto it
+// once complete: a cut that fails leaves what was there. Anything else (a
+// symlink, a device, a fifo) is written in place, as it is named.
+struct CutOutput {
+  std::string path, temp;
+  int fd = -1;
+
+  Status open(const std::string& out) {
+    path = out;
+    if (out == "-") {
+      fd = STDOUT_FILENO;
+      return ok_status();
+    }
+    struct stat st;
+    const bool exists = ::lstat(out.c_str(), &st) == 0;
+    errno = 0;
+    if (exists && !S_ISREG(st.st_mode)) {
+      fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+      return fd >= 0 ? ok_status() : io_error("cannot write " + out);
+    }
+    if (exists && ::access(out.c_str(), W_OK) != 0) return io_error("cannot write " + out);
+    mode_t mode = exists ? st.st_mode & 07777 : 0;
+    if (!exists) {
+      const mode_t mask = ::umask(0);  // read back: umask has no getter
+      ::umask(mask);
+      mode = 0644 & ~mask;
+    }
+    std::vector<char> name(out.begin(), out.end());
+    const std::string suffix = ".cut-XXXXXX";
+    name.insert(name.end(), suffix.begin(), suffix.end());
+    name.push_back('\0');
+    fd = ::mkstemp(name.data());
+    if (fd < 0) return io_error("cannot create " + out);
+    temp = name.data();
+    if (::fchmod(fd, mode) != 0) {
+      Status s = io_error("cannot create " + out);
+      abandon();
+      return s;
+    }
+    return ok_status();
+  }
+
+  Status commit() {
+    if (fd == STDOUT_FILENO) return ok_status();
+    errno = 0;
+    Status s;
+    if (::fsync(fd) != 0 && errno != EINVAL) s = io_error("cannot write " + path);
+    if (::close(fd) != 0 && s.ok()) s = io_error("cannot write " + path);
+    fd = -1;
+    if (s.ok() && !temp.empty() && ::rename(temp.c_str(), path.c_str()) != 0) s = io_error("cannot write " + path);
+    if (!s.ok() && !temp.empty()) ::unlink(temp.c_str());
+    return s;
+  }
+
+  void abandon() {
+    if (fd >= 0 && fd != STDOUT_FILENO) ::close(fd);
+    fd = -1;
+    if (!temp.empty()) ::unlink(temp.c_str());
+  }
+};
+
 int run_cut(const CutOptions& o) {
   auto range = parse_range(o.segments);
   if (!range.ok()) return report(range.status());
@@ -46,27 +112,16 @@ int run_cut(const CutOptions& o) {
   if (!span.ok()) return report(span.status().with_context(o.input));
   const auto [first, last] = *span;
 
-  // A file is written beside the output and renamed onto it once complete:
-  // a cut that fails leaves a file that was there as it was.
-  std::unique_ptr<ByteSink> sink;
-  std::string partial;
-  if (o.output == "-") {
-    sink = std::make_unique<FdByteSink>(STDOUT_FILENO, "stdout");
-  } else {
-    partial = o.output + ".partial-" + std::to_string(::getpid());
-    auto file = create_file_sink(partial);
-    if (!file.ok()) return report(io_error("cannot create " + o.output));
-    sink = std::move(file).value();
-  }
-  Status spliced = splice_segments(**reader, first, last, *sink);
-  if (spliced.ok()) spliced = sink->flush();
-  sink.reset();
-  if (spliced.ok() && !partial.empty() && ::rename(partial.c_str(), o.output.c_str()) != 0)
-    spliced = io_error("cannot write " + o.output);  // with rename's errno
+  CutOutput out;
+  if (Status s = out.open(o.output); !s.ok()) return report(s);
+  FdByteSink sink(out.fd, o.output == "-" ? "stdout" : o.output);
+  Status spliced = splice_segments(**reader, first, last, sink);
+  if (spliced.ok()) spliced = sink.flush();
   if (!spliced.ok()) {
-    if (!partial.empty()) ::unlink(partial.c_str());  // a partial cut is worse than none
+    out.abandon();  // a partial cut is worse than none
     return report(spliced.with_context(o.input));
   }
+  if (Status s = out.commit(); !s.ok()) return report(s);
   uint64_t frames = 0;
   for (size_t i = first; i <= last; ++i) frames += (*reader)->segments()[i].frame_count;
   struct stat st_out;

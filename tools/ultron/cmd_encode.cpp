@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <optional>
 
@@ -232,7 +233,10 @@ int run_encode(const EncodeOptions& o) {
   if (Status s = check_output_is_not_input(o.output, o.inputs); !s.ok()) return report(s);
   if (!o.log_decisions.empty()) {
     if (Status s = check_output_is_not_input(o.log_decisions, o.inputs, "--log-decisions"); !s.ok()) return report(s);
-    if (o.log_decisions == o.output || same_file(o.log_decisions, o.output))
+    std::error_code e1, e2;  // paths that do not exist yet compare by their names made absolute
+    if (same_file(o.log_decisions, o.output) ||
+        std::filesystem::weakly_canonical(std::filesystem::absolute(o.log_decisions, e1), e1) ==
+            std::filesystem::weakly_canonical(std::filesystem::absolute(o.output, e2), e2))
       return report(invalid_argument("--log-decisions " + o.log_decisions + " is the -o file"));
   }
   auto sink = EncodeOutput::open_spec(o.output);
@@ -249,8 +253,9 @@ int run_encode(const EncodeOptions& o) {
   }
   Status log_failure;  // the first line the log could not take
   const auto open_outputs = [&]() -> Status {
-    ULTRON_RETURN_IF_ERROR((*sink)->open());
+    // The log first: should it fail, the .ult, worth more, is still as it was.
     if (log) ULTRON_RETURN_IF_ERROR(log->open().with_context("--log-decisions"));
+    ULTRON_RETURN_IF_ERROR((*sink)->open());
     return log_failure;
   };
 

@@ -152,10 +152,11 @@ void print_text(const InfoOptions& o, const UltReader& r, const std::vector<Segm
                 seconds(h, rows.back().last_timestamp));
   // The segments' checks; anything else wrong (metadata, index, tail) is a
   // problem line below, which the total must not contradict.
+  // (A segment whose chunk was skipped is not a row: it is only a problem.)
   const size_t problems = r.problems().size();
   const std::string below = problems ? "; " + std::to_string(problems) + " problem(s) below" : "";
   if (bad == 0)
-    std::printf("; %s\n", problems ? ("segment checksums ok" + below).c_str() : "checksums ok");
+    std::printf("; %s\n", problems ? below.substr(2).c_str() : "checksums ok");
   else
     std::printf("; %zu segment(s) fail their checks (see above)%s\n", bad, below.c_str());
   for (const ChunkProblem& p : r.problems()) std::printf("problem: %s\n", p.message.c_str());

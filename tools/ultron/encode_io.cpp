@@ -71,7 +71,10 @@ Status EncodeOutput::open() {
   sink_ = std::move(file);
   std::vector<uint8_t> waiting;
   waiting.swap(waiting_);
-  return waiting.empty() ? ok_status() : sink_->write(waiting.data(), waiting.size());
+  if (waiting.empty()) return ok_status();
+  Status s = sink_->write(waiting.data(), waiting.size());
+  if (!s.ok() && write_failure_.ok()) write_failure_ = s;
+  return s;
 }
 
 Status EncodeOutput::write(const uint8_t* data, size_t size) {

@@ -148,8 +148,9 @@ class UltWriter {
 struct ChunkProblem {
   uint64_t offset = 0;
   std::string message;  // names its chunk and byte ("index at byte 620: ..."): printed as it is
-  // The unusable end of the file, with no valid chunk after it: torn by a
-  // crash, or still being written.
+  // Where the stream's usable bytes end, nothing damaged before it: an
+  // incomplete chunk with no valid one after it (torn by a crash, or still
+  // being written), or another stream that begins there.
   bool tail = false;
 };
 

@@ -34,7 +34,7 @@ PY
 # says there is more below rather than that all is ok.
 head -c $(( $(stat -c %s a.ult) - 100 )) a.ult > torn.ult
 "$ultron" info torn.ult > torn.txt
-grep -q "^total: .*; segment checksums ok; 1 problem(s) below$" torn.txt || fail "info total of a torn file: $(cat torn.txt)"
+grep -q "^total: [^;]*; 1 problem(s) below$" torn.txt || fail "info total of a torn file: $(cat torn.txt)"
 grep -q "^problem: " torn.txt || fail "info of a torn file: no problem line: $(cat torn.txt)"
 
 # extract-key of another codec's stream says so (it read a version number out of the payload).
