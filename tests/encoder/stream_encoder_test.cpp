@@ -495,9 +495,6 @@ TEST(StreamEncoder, BadFrameIsRefusedAndEverythingBeforeItStays) {
   EXPECT_EQ(decoded.size(), 2u);
 }
 
-// A key frame's Draco coding runs while the next frame is tracked, so a key
-// that cannot start its segment is reported by the next call at the latest,
-// named by its own frame, and the stream still closes readable.
 TEST(StreamEncoder, CodecOptionsAreCheckedBeforeTheFirstFrame) {
   MemoryByteSink sink;
   StreamEncoderOptions o;

@@ -234,9 +234,9 @@ int run_encode(const EncodeOptions& o) {
   if (!o.log_decisions.empty()) {
     if (Status s = check_output_is_not_input(o.log_decisions, o.inputs, "--log-decisions"); !s.ok()) return report(s);
     std::error_code e1, e2;  // paths that do not exist yet compare by their names made absolute
-    if (same_file(o.log_decisions, o.output) ||
-        std::filesystem::weakly_canonical(std::filesystem::absolute(o.log_decisions, e1), e1) ==
-            std::filesystem::weakly_canonical(std::filesystem::absolute(o.output, e2), e2))
+    const std::filesystem::path log_path = std::filesystem::weakly_canonical(std::filesystem::absolute(o.log_decisions, e1), e1);
+    const std::filesystem::path out_path = std::filesystem::weakly_canonical(std::filesystem::absolute(o.output, e2), e2);
+    if (same_file(o.log_decisions, o.output) || (!e1 && !e2 && log_path == out_path))
       return report(invalid_argument("--log-decisions " + o.log_decisions + " is the -o file"));
   }
   auto sink = EncodeOutput::open_spec(o.output);
