@@ -420,6 +420,12 @@ Result<std::optional<Frame>> PlyStreamReader::Impl::next() {
             continue;
           }
           ULTRON_ASSIGN_OR_RETURN(double v, read_value(h.format, p.type, what.c_str()));
+          // A colour is kept as bytes, where nan would quietly become 0: refused
+          // as a nan coordinate, normal or texture coordinate is.
+          const bool colour = p.role == Role::kRed || p.role == Role::kGreen || p.role == Role::kBlue ||
+                              p.role == Role::kAlpha;
+          if (colour && !std::isfinite(v))
+            return where(corrupt("vertex " + std::to_string(i) + " has a non-finite colour"));
           switch (p.role) {
             case Role::kX: xyz[0] = static_cast<float>(v); break;
             case Role::kY: xyz[1] = static_cast<float>(v); break;

@@ -67,6 +67,16 @@ TEST(PlyErrors, NanCoordinate) {
   expect_error(std::string(kHeader) + "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n", ErrorCode::kCorrupt, "vertex 1 has a non-finite");
 }
 
+// Colours are bytes in a Mesh: a float nan would have become 0 without a word.
+TEST(PlyErrors, NanColour) {
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "property float red\nproperty float green\nproperty float blue\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n";
+  expect_error(header + "0 0 0 1 1 1\n1 0 0 1 nan 1\n0 1 0 1 1 1\n3 0 1 2\n", ErrorCode::kCorrupt,
+               "vertex 1 has a non-finite colour");
+}
+
 TEST(PlyErrors, InfCoordinate) {
   expect_error(std::string(kHeader) + "0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n", ErrorCode::kCorrupt, "non-finite");
   expect_error(std::string(kHeader) + "0 0 0\n1 1e99 0\n0 1 0\n3 0 1 2\n", ErrorCode::kCorrupt, "non-finite");
