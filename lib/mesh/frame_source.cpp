@@ -100,7 +100,9 @@ Result<std::vector<std::string>> expand_pattern(const std::string& pattern) {
     if (!file_exists(name)) break;
     files.push_back(name);
   }
-  if (files.empty()) return invalid_argument(pattern + ": no file matches the pattern (tried " + name_of(0) + ")");
+  // Inputs that are not there are I/O errors (exit 1), as decode's are.
+  if (files.empty())
+    return Status(ErrorCode::kIoError, pattern + ": no file matches the pattern (tried " + name_of(0) + ")");
   return files;
 }
 
@@ -159,13 +161,13 @@ Result<std::vector<std::string>> frame_files(const std::vector<std::string>& inp
     if (in == "-") return std::vector<std::string>();
     if (is_directory(in)) {
       ULTRON_ASSIGN_OR_RETURN(std::vector<std::string> files, list_mesh_files(in));
-      if (files.empty()) return invalid_argument(in + ": no .ply or .obj files in the directory");
+      if (files.empty()) return Status(ErrorCode::kIoError, in + ": no .ply or .obj files in the directory");
       return files;
     }
     if (in.find('%') != std::string::npos && !file_exists(in)) return expand_pattern(in);
   }
   for (const auto& f : inputs) {
-    if (!file_exists(f)) return invalid_argument(f + ": no such file");
+    if (!file_exists(f)) return Status(ErrorCode::kIoError, f + ": no such file");
   }
   return inputs;
 }

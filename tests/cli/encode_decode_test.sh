@@ -145,8 +145,8 @@ expect_kept() {  # expected exit, what the one-line error says, encode arguments
   cmp -s seq.ult keep.ult || fail "encode $*: keep.ult changed"
 }
 mkdir -p bad && echo garbage > bad/garbage.ply
-expect_kept 2 "no such file" -i nonexistent/ -o keep.ult
-expect_kept 2 "no file matches the pattern" -i 'nonexistent_%d.ply' -o keep.ult
+expect_kept 1 "no such file" -i nonexistent/ -o keep.ult
+expect_kept 1 "no file matches the pattern" -i 'nonexistent_%d.ply' -o keep.ult
 expect_kept 2 "needs --tolerance" -i input -o keep.ult --key-error 0.001
 expect_kept 1 "expected the PLY magic" -i bad/garbage.ply -o keep.ult
 echo "an older log" > keep.tsv && cp keep.tsv keep0.tsv
