@@ -142,23 +142,24 @@ TEST(Ply, AsciiWithAlternativeNamesAndPolygons) {
   EXPECT_FALSE(f->mesh.has_colors());
 }
 
-TEST(Ply, SkipsFacesWithFewerThanThreeCornersAndCountsThem) {
-  const std::string text =
+// Three vertices and these face lines.
+Result<Frame> read_three_vertices_with_faces(int face_count, const std::string& faces) {
+  std::vector<uint8_t> b = test::bytes_of(
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-      "element face 3\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n2 0 1\n0\n";
-  std::vector<uint8_t> b = test::bytes_of(text);
-  auto f = read_ply(b.data(), b.size(), "s.ply");
+      "element face " + std::to_string(face_count) + "\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0\n" + faces);
+  return read_ply(b.data(), b.size(), "s.ply");
+}
+
+TEST(Ply, SkipsFacesWithFewerThanThreeCornersAndCountsThem) {
+  auto f = read_three_vertices_with_faces(3, "3 0 1 2\n2 0 1\n0\n");
   ASSERT_TRUE(f.ok()) << f.status().message();
   EXPECT_EQ(f->mesh.triangle_count(), 1u);
   EXPECT_EQ(f->faces_skipped, 2u);
 }
 
 TEST(Ply, AFileLeftWithoutTrianglesSaysHowManyFacesItSkipped) {
-  const std::string text =
-      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-      "element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n2 1 2\n";
-  std::vector<uint8_t> b = test::bytes_of(text);
-  auto f = read_ply(b.data(), b.size(), "s.ply");
+  auto f = read_three_vertices_with_faces(2, "2 0 1\n2 1 2\n");
   ASSERT_FALSE(f.ok());
   EXPECT_NE(f.status().message().find("PLY has no triangles (2 faces with fewer than three corners skipped)"),
             std::string::npos)

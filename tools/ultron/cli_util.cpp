@@ -16,17 +16,17 @@ Status as_data_error(const Status& s) {
   return s.code() == ErrorCode::kInvalidArgument ? Status(ErrorCode::kCorrupt, s.message()) : s;
 }
 
-CLI::Validator number_in(double lo, double hi) {
+CLI::Validator number_in(double lo, double hi, const std::string& what) {
   return CLI::Validator(
-      [lo, hi](std::string& text) {
+      [lo, hi, what](std::string& text) {
         char* end = nullptr;
         const double v = std::strtod(text.c_str(), &end);
         if (end != text.c_str() && *end == '\0' && v >= lo && v <= hi) return std::string();
-        char want[96];
-        std::snprintf(want, sizeof want, "a number from %g to %g, not ", lo, hi);
-        return want + text;
+        char range[64];
+        std::snprintf(range, sizeof range, " from %.15g to %.15g, not ", lo, hi);
+        return what + range + text;
       },
-      "NUMBER");
+      what == "seconds" ? "SECONDS" : "NUMBER");
 }
 
 bool same_file(const std::string& a, const std::string& b) {

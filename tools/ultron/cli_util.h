@@ -34,8 +34,9 @@ Status about_file(const std::string& path, const Status& s);
 bool same_file(const std::string& a, const std::string& b);
 
 // A number from lo to hi: CLI::Range lets nan through (every comparison with
-// it is false), which then reached the code as a value.
-CLI::Validator number_in(double lo, double hi);
+// it is false), which then reached the code as a value. `what` names it in
+// the error ("seconds from 0 to 1000000, not x").
+CLI::Validator number_in(double lo, double hi, const std::string& what = "a number");
 
 // --fps of encode and synth: a second's frames from a thousandth to a million.
 constexpr double kMinFps = 0.001, kMaxFps = 1e6;

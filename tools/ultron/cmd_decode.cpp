@@ -282,15 +282,7 @@ void register_decode(CLI::App& root, int& exit_code) {
   c->add_option("--idle-timeout", o->idle_timeout,
                 "With --follow or over HTTP: give up after this many seconds without new bytes (HTTP default 30); "
                 "on stdin: how long to wait for another stream after a footer (default: to the end of input)")
-      ->check(CLI::Validator(
-          [](std::string& text) {
-            // CLI::Range lets nan through: finite and not negative, by hand.
-            char* end = nullptr;
-            const double v = std::strtod(text.c_str(), &end);
-            return end != text.c_str() && *end == '\0' && v >= 0 && v <= 1e6 ? std::string()
-                                                                             : "seconds from 0 to 1000000, not " + text;
-          },
-          "SECONDS"));
+      ->check(number_in(0, 1e6, "seconds"));
   c->add_flag("--ascii", o->ascii, "Write ascii PLY");
   c->add_flag("-q,--quiet", o->quiet, "Errors only on stderr (no progress lines)");
   c->callback([o, &exit_code] { exit_code = run_decode(*o); });

@@ -251,12 +251,12 @@ int run_encode(const EncodeOptions& o) {
     const std::string header = "frame\tsegment\trole\treason\tdistortion\titerations\tms\n";
     (void)log->write(reinterpret_cast<const uint8_t*>(header.data()), header.size());  // held until open()
   }
-  Status log_failure;  // the first line the log could not take
   const auto open_outputs = [&]() -> Status {
     // The log first: should it fail, the .ult, worth more, is still as it was.
     if (log) ULTRON_RETURN_IF_ERROR(log->open().with_context("--log-decisions"));
     ULTRON_RETURN_IF_ERROR((*sink)->open());
-    return log_failure;
+    // A line the log could not take (it remembers the first).
+    return log ? log->write_failure().with_context("--log-decisions") : ok_status();
   };
 
   auto encoder = StreamEncoder::create(**sink, options, tracker.get());
@@ -275,8 +275,7 @@ int run_encode(const EncodeOptions& o) {
       const std::string line = std::to_string(r.frame) + '\t' + std::to_string(r.segment) + '\t' + role_name(r.role) +
                                '\t' + r.reason + '\t' + (r.distortion ? std::to_string(*r.distortion) : "-") + '\t' +
                                std::to_string(r.registration_iterations) + '\t' + ms + '\n';
-      if (Status w = log->write(reinterpret_cast<const uint8_t*>(line.data()), line.size()); !w.ok() && log_failure.ok())
-        log_failure = w.with_context("--log-decisions");
+      (void)log->write(reinterpret_cast<const uint8_t*>(line.data()), line.size());  // failure: open_outputs says it
     });
   }
   if (!o.quiet) {

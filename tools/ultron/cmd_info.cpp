@@ -153,12 +153,10 @@ void print_text(const InfoOptions& o, const UltReader& r, const std::vector<Segm
   // The segments' checks; anything else wrong (metadata, index, tail) is a
   // problem line below, which the total must not contradict.
   // (A segment whose chunk was skipped is not a row: it is only a problem.)
-  const size_t problems = r.problems().size();
-  const std::string below = problems ? "; " + std::to_string(problems) + " problem(s) below" : "";
-  if (bad == 0)
-    std::printf("; %s\n", problems ? below.substr(2).c_str() : "checksums ok");
-  else
-    std::printf("; %zu segment(s) fail their checks (see above)%s\n", bad, below.c_str());
+  std::string verdict = bad == 0 ? "" : std::to_string(bad) + " segment(s) fail their checks (see above)";
+  if (!r.problems().empty())
+    verdict += (verdict.empty() ? "" : "; ") + std::to_string(r.problems().size()) + " problem(s) below";
+  std::printf("; %s\n", verdict.empty() ? "checksums ok" : verdict.c_str());
   for (const ChunkProblem& p : r.problems()) std::printf("problem: %s\n", p.message.c_str());
 }
 

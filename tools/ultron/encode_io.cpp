@@ -35,18 +35,16 @@ Result<EncodeInput> open_encode_input(const std::vector<std::string>& inputs, St
 }
 
 Result<std::unique_ptr<EncodeOutput>> EncodeOutput::open_spec(const std::string& spec) {
+  if (spec != "-" && !is_tcp_url(spec)) return open_file(spec);
   auto out = std::unique_ptr<EncodeOutput>(new EncodeOutput());
   if (spec == "-") {
     if (isatty(STDOUT_FILENO)) return invalid_argument("refusing to write a .ult to a terminal; use -o FILE");
     out->sink_ = std::make_unique<FdByteSink>(STDOUT_FILENO, "stdout");
     return out;
   }
-  if (is_tcp_url(spec)) {
-    ULTRON_ASSIGN_OR_RETURN(TcpEndpoint endpoint, parse_tcp_url(spec));
-    ULTRON_ASSIGN_OR_RETURN(out->sink_, connect_tcp_sink(endpoint));
-    return out;
-  }
-  return open_file(spec);
+  ULTRON_ASSIGN_OR_RETURN(TcpEndpoint endpoint, parse_tcp_url(spec));
+  ULTRON_ASSIGN_OR_RETURN(out->sink_, connect_tcp_sink(endpoint));
+  return out;
 }
 
 Result<std::unique_ptr<EncodeOutput>> EncodeOutput::open_file(const std::string& path) {
