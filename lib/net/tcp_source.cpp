@@ -4,6 +4,7 @@
 // fills and TCP slows the producer down; reading resumes once the parser has
 // taken half. Only uv_async_send crosses threads, as libuv requires.
 #include <arpa/inet.h>
+#include <sys/socket.h>
 #include <uv.h>
 
 #include <algorithm>
@@ -107,6 +108,16 @@ struct TcpByteSource::Impl {
     *buf = uv_buf_init(s->read_buffer.data(), static_cast<unsigned>(s->read_buffer.size()));
   }
 
+  static ssize_t pending_error(uv_stream_t* stream, ssize_t otherwise) {
+    uv_os_fd_t fd;
+    int error = 0;
+    socklen_t length = sizeof error;
+    if (uv_fileno(reinterpret_cast<uv_handle_t*>(stream), &fd) != 0 ||
+        ::getsockopt(fd, SOL_SOCKET, SO_ERROR, &error, &length) != 0 || error == 0)
+      return otherwise;
+    return uv_translate_sys_error(error);
+  }
+
   static void on_read(uv_stream_t* stream, ssize_t nread, const uv_buf_t* buf) {
     Impl* s = of(stream->data);
     if (nread > 0) {
@@ -121,9 +132,14 @@ struct TcpByteSource::Impl {
       return;
     }
     if (nread == 0) return;  // EAGAIN: nothing this time
-    // The producer went away: a close or a reset ends the stream, and the
-    // parser tells whether it ended between frames or inside one.
-    if (nread == UV_EOF || nread == UV_ECONNRESET) {
+    // A close ends the stream, and the parser tells whether it ended between
+    // frames or inside one. A reset is never a clean end, even between
+    // frames: the kernel drops what it had received and not yet handed over,
+    // so the frames that were lost are unknown. libuv reports a reset that
+    // arrives with a hang-up after a short read as UV_EOF, so the socket's
+    // pending error tells the two apart.
+    if (nread == UV_EOF) nread = pending_error(stream, nread);
+    if (nread == UV_EOF) {
       std::lock_guard<std::mutex> lock(s->mutex);
       s->eof = true;
       s->arrived.notify_all();

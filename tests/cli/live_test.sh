@@ -104,8 +104,9 @@ ends_inside_a_frame died "--die-in-frame 7" "^ultron: tcp://127.0.0.1:[0-9]* fra
 
 step "a producer that resets the connection inside frame 4: the frames that arrived kept and indexed, one line, exit 1"
 # A reset makes the kernel drop what it had received and the encoder had not
-# read yet, so the stream ends in frame 4 or earlier.
-ends_inside_a_frame reset "--reset-in-frame 4" "^ultron: tcp://127.0.0.1:[0-9]* frame [0-4]: byte [0-9]*: stream ended inside"
+# read yet, so the stream ends in frame 4 or earlier, maybe between two frames:
+# still an error, as the encoder cannot tell what was lost.
+ends_inside_a_frame reset "--reset-in-frame 4" "^ultron: tcp://127.0.0.1:[0-9]* frame [0-4]: read failed: connection reset by peer$"
 echo "  $kept frames kept: $(cat reset.msg)"
 
 step "--from-segment on a stream starts at segment 2 (frame 10)"

@@ -1,6 +1,8 @@
 // TcpByteSource on loopback: every byte in order whatever the writes, pauses
-// when the parser does not keep up, ends at a close, stops on request.
+// when the parser does not keep up, ends at a close, fails at a reset, stops
+// on request.
 #include <gtest/gtest.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <random>
@@ -52,6 +54,13 @@ void send_jittered(int fd, const std::vector<uint8_t>& data, uint32_t seed) {
   ::close(fd);
 }
 
+// A zero linger time makes close() send RST instead of FIN.
+void reset_connection(int fd) {
+  const linger abort_close{1, 0};
+  ASSERT_EQ(::setsockopt(fd, SOL_SOCKET, SO_LINGER, &abort_close, sizeof abort_close), 0);
+  ::close(fd);
+}
+
 TEST(TcpByteSource, ListenGetsEveryByteOfOneProducer) {
   auto source = listen_any();
   ASSERT_TRUE(source);
@@ -84,6 +93,45 @@ TEST(TcpByteSource, OnlyTheFirstProducerIsServed) {
   EXPECT_LT(test::connect_loopback(port_of(*source)), 0);
   ::close(first);
   EXPECT_EQ(*source->read(&b, 1), 0u);
+}
+
+// Even after every byte it sent has been read: the reader cannot know that
+// nothing was dropped, so a reset must not look like the clean end of a close.
+TEST(TcpByteSource, AResetIsAnErrorAfterTheBytesThatArrived) {
+  auto source = listen_any();
+  ASSERT_TRUE(source);
+  const int fd = test::connect_loopback(port_of(*source));
+  ASSERT_GE(fd, 0);
+  const std::vector<uint8_t> data = test::pattern_bytes(10000, 5);
+  ASSERT_TRUE(test::send_all(fd, data.data(), data.size()));
+  std::vector<uint8_t> got(data.size());
+  for (size_t at = 0; at < got.size();) {
+    auto n = source->read(got.data() + at, got.size() - at);
+    ASSERT_TRUE(n.ok() && *n > 0);
+    at += *n;
+  }
+  EXPECT_EQ(got, data);
+  reset_connection(fd);
+  uint8_t b;
+  auto r = source->read(&b, 1);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), ErrorCode::kIoError);
+  EXPECT_NE(r.status().message().find("connection reset"), std::string::npos) << r.status().message();
+}
+
+// Bytes the reader has not taken yet when the reset arrives may be dropped by
+// the kernel (libuv then reports a short read and a hang-up): still an error.
+TEST(TcpByteSource, AResetBeforeTheBytesWereReadIsAnError) {
+  auto source = listen_any();
+  ASSERT_TRUE(source);
+  const int fd = test::connect_loopback(port_of(*source));
+  ASSERT_GE(fd, 0);
+  const std::vector<uint8_t> data = test::pattern_bytes(200000, 6);
+  ASSERT_TRUE(test::send_all(fd, data.data(), data.size()));
+  reset_connection(fd);
+  auto got = read_all(*source);
+  ASSERT_FALSE(got.ok());
+  EXPECT_NE(got.status().message().find("connection reset"), std::string::npos) << got.status().message();
 }
 
 TEST(TcpByteSource, ConnectReadsAListeningProducer) {
