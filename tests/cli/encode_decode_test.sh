@@ -66,6 +66,13 @@ head -c "$(python3 -c "import json; d=json.load(open('info.json')); s=d['segment
 "$ultron" encode -i var -o var.ult --log-decisions decisions.tsv -q
 [ "$(grep -c $'\tkey\t' decisions.tsv)" = 3 ] || fail "decisions: $(cat decisions.tsv)"
 "$ultron" eval var var.ult > /dev/null
+# The same lines on stdout with `-`; stdout cannot carry both the log and the .ult.
+"$ultron" encode -i var -o var_stdout.ult --log-decisions - -q > decisions_stdout.tsv
+cmp -s var.ult var_stdout.ult && [ ! -e ./- ] || fail "--log-decisions - changed the .ult or wrote a file '-'"
+diff <(cut -f1-5 decisions.tsv) <(cut -f1-5 decisions_stdout.tsv) > /dev/null || fail "--log-decisions -: $(cat decisions_stdout.tsv)"
+set +e; "$ultron" encode -i var -o - --log-decisions - -q > /dev/null 2> both.err; rc=$?; set -e
+[ "$rc" = 2 ] && [ "$(cat both.err)" = "ultron: --log-decisions - and -o - would both write to stdout" ] ||
+  fail "--log-decisions - with -o -: exit $rc, $(cat both.err)"
 
 # With --tolerance the same frames are tracked onto the key; the surface fit
 # (default) and the pull (--fit-rounds 0) both decode to every frame.

@@ -231,7 +231,9 @@ int run_encode(const EncodeOptions& o) {
   auto input = open_encode_input(o.inputs, stop);
   if (!input.ok()) return report(input.status());
   if (Status s = check_output_is_not_input(o.output, o.inputs); !s.ok()) return report(s);
-  if (!o.log_decisions.empty()) {
+  if (o.log_decisions == "-" && o.output == "-")
+    return report(invalid_argument("--log-decisions - and -o - would both write to stdout"));
+  if (!o.log_decisions.empty() && o.log_decisions != "-") {
     if (Status s = check_output_is_not_input(o.log_decisions, o.inputs, "--log-decisions"); !s.ok()) return report(s);
     std::error_code e1, e2;  // paths that do not exist yet compare by their names made absolute
     const std::filesystem::path log_path = std::filesystem::weakly_canonical(std::filesystem::absolute(o.log_decisions, e1), e1);
@@ -245,7 +247,7 @@ int run_encode(const EncodeOptions& o) {
   // before it leaves both as they were.
   std::unique_ptr<EncodeOutput> log;
   if (!o.log_decisions.empty()) {
-    auto opened = EncodeOutput::open_file(o.log_decisions);
+    auto opened = EncodeOutput::open_log(o.log_decisions);
     if (!opened.ok()) return report(opened.status().with_context("--log-decisions"));
     log = std::move(*opened);
     const std::string header = "frame\tsegment\trole\treason\tdistortion\titerations\tms\n";
@@ -340,7 +342,7 @@ void register_encode(CLI::App& root, int& exit_code) {
                 "surface normal (larger: closer, more bytes; 0: every coordinate on its own grid cell)")
       ->capture_default_str()
       ->check(number_in(0, 1e6));
-  c->add_option("--log-decisions", o->log_decisions, "Write one line per frame: why it is a key frame or not");
+  c->add_option("--log-decisions", o->log_decisions, "Write one line per frame: why it is a key frame or not (- for stdout)");
   c->add_option("--metadata", o->metadata, "JSON stored in a metadata chunk (source, rig, licence...)");
   c->add_option("--queue", o->queue, "Frames read ahead of the encoder, at most")->capture_default_str()->check(CLI::Range(1, 1024));
   c->add_option("--on-overflow", o->on_overflow, "When the queue is full: block (slow the producer down) or drop (count and warn)")

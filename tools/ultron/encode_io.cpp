@@ -63,6 +63,13 @@ Result<std::unique_ptr<EncodeOutput>> EncodeOutput::open_file(const std::string&
   return out;
 }
 
+Result<std::unique_ptr<EncodeOutput>> EncodeOutput::open_log(const std::string& spec) {
+  if (spec != "-") return open_file(spec);
+  auto out = std::unique_ptr<EncodeOutput>(new EncodeOutput());
+  out->sink_ = std::make_unique<FdByteSink>(STDOUT_FILENO, "stdout");
+  return out;
+}
+
 Status EncodeOutput::open() {
   if (sink_) return ok_status();
   ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<FdByteSink> file, create_file_sink(path_));

@@ -36,8 +36,10 @@ Result<EncodeInput> open_encode_input(const std::vector<std::string>& inputs, St
 class EncodeOutput : public ByteSink {
  public:
   static Result<std::unique_ptr<EncodeOutput>> open_spec(const std::string& spec);
-  // A file only, whatever its name (the --log-decisions file).
+  // A file only, whatever its name.
   static Result<std::unique_ptr<EncodeOutput>> open_file(const std::string& path);
+  // The --log-decisions file, or stdout for "-": text, so a terminal is fine.
+  static Result<std::unique_ptr<EncodeOutput>> open_log(const std::string& spec);
   Status open();
   Status write(const uint8_t* data, size_t size) override;
   // The first write that failed, if any.
