@@ -37,15 +37,17 @@ if(ULTRON_ENCODER)
   # smaller sizes and a looser memory bound there.
   if(ULTRON_SANITIZE)
     set(hard_components 100000)
+    set(hard_slowdown 3)
     set(kill_runs 12)
     set(live_rss_kb 393216)
   else()
     set(hard_components 1000000)
+    set(hard_slowdown 1)
     set(kill_runs 30)
     set(live_rss_kb 65536)
   endif()
   # A frame of a million tiny components must encode in bounded time and memory.
-  ultron_cli_test(cli_hard_meshes hard_meshes_test.sh ${hard_components})
+  ultron_cli_test(cli_hard_meshes hard_meshes_test.sh ${hard_components} ${hard_slowdown})
   ultron_cli_test(cli_bad_frames bad_frames_test.sh)
   # SIGKILL at random moments, many times.
   ultron_cli_test(cli_kill_encoder kill_encoder_test.sh ${kill_runs})

@@ -160,7 +160,9 @@ mkfifo live.fifo
 producer=$!
 "$ultron" encode -i - -o live.ult --max-segment 10 --log-decisions live.tsv < live.fifo 2> live.err &
 encoder=$!
-sleep 1.5
+# Signalled once 20 frames are in (the log's header and 20 lines), however
+# slowly a loaded machine gets there.
+for _ in $(seq 1200); do [ "$(cat live.tsv 2> /dev/null | wc -l)" -ge 21 ] && break; sleep 0.05; done
 kill -TERM "$encoder"
 rc=0
 wait "$encoder" || rc=$?
@@ -169,7 +171,7 @@ wait "$producer" 2> /dev/null || true
 [ "$rc" = 0 ] || fail "SIGTERM: encoder exit $rc: $(cat live.err)"
 grep -q "(stopped by signal)$" live.err || fail "SIGTERM: $(cat live.err)"
 read_frames=$(($(wc -l < live.tsv) - 1))
-[ "$read_frames" -ge 20 ] || fail "SIGTERM: only $read_frames frames read in 1.5 s"
+[ "$read_frames" -ge 20 ] || fail "SIGTERM: only $read_frames frames read in 60 s"
 expect_file live "$read_frames"
 
 python3 - << 'PY' || fail "a file does not hold what it should"

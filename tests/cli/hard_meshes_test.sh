@@ -3,10 +3,11 @@
 # a frame of very many tiny components, and a sequence with degenerate,
 # duplicate and non-manifold faces, coincident and unused vertices. Memory
 # and time are measured and bounded.
-#   hard_meshes_test.sh ULTRON WORK_DIR [SHARED_DATA] [COMPONENTS]
-# COMPONENTS (default 1000000) is smaller in sanitizer builds.
+#   hard_meshes_test.sh ULTRON WORK_DIR [SHARED_DATA] [COMPONENTS] [SLOWDOWN]
+# COMPONENTS (default 1000000) is smaller in sanitizer builds, and SLOWDOWN
+# (default 1) multiplies the time bound there.
 set -euo pipefail
-ultron=$1 work=$2 components=${4:-1000000}
+ultron=$1 work=$2 components=${4:-1000000} slowdown=${5:-1}
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
@@ -40,8 +41,8 @@ echo "encode of $components components: exit $rc, $seconds s, $mb MB"
 [ "$rc" = 0 ] || fail "encode of $components components exited $rc"
 # Measured on the 2-core machine (release): 1M components 11 s, 1.2 GB. The
 # bounds leave room for a loaded machine; a return of the quadratic point
-# map (70 s for 1M, 12 s for 100k) fails the time bound.
-max_seconds=$(( components / 25000 + 10 )) max_mb=$(( components * 2 / 1000 + 300 ))
+# map (70 s for 1M, 12 s for 100k) fails the time bound of the release build.
+max_seconds=$(( (components / 25000 + 10) * slowdown )) max_mb=$(( components * 2 / 1000 + 300 ))
 python3 -c "import sys; sys.exit(0 if $seconds <= $max_seconds else 1)" || fail "encode took $seconds s (bound $max_seconds s)"
 [ "$mb" -le "$max_mb" ] || fail "encode used $mb MB (bound $max_mb MB)"
 "$ultron" info components.ult --json > components.json

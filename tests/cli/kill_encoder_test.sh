@@ -20,14 +20,17 @@ torn=0 clean=0
 for run in $(seq 1 "$runs"); do
   rm -rf out out2 k.ult k.fifo enc.err
   mkfifo k.fifo
-  "$ultron" synth --kind constant --frames 120 --detail 0.05 -o - --realtime --fps 100 > k.fifo 2> /dev/null &
+  # The stream stays open after the last frame, so that a kill late on a
+  # loaded machine still finds the encoder running, not closed with a footer.
+  { "$ultron" synth --kind constant --frames 120 --detail 0.05 -o - --realtime --fps 100 2> /dev/null; exec sleep 60; } > k.fifo &
   producer=$!
   # Segments of 4 frames: a few complete segments, and often one being written.
   "$ultron" encode -i - -o k.ult --max-segment 4 < k.fifo 2> enc.err &
   encoder=$!
   # The header is written before the first frame is read; kill after it, at a
   # random moment 0-700 ms later.
-  for _ in $(seq 1 200); do [ -s k.ult ] && break; sleep 0.005; done
+  for _ in $(seq 1 6000); do [ -s k.ult ] && break; sleep 0.005; done
+  [ -s k.ult ] || fail "the encoder wrote no header in 30 s"
   sleep "0.$(printf '%03d' $((RANDOM % 700)))"
   kill -KILL "$encoder"
   wait "$encoder" 2> /dev/null || true

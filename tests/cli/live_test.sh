@@ -125,7 +125,9 @@ step "a consumer that stalls 2 s: the producer is held back, memory bounded, not
 mkfifo frames.fifo ult.fifo
 "$ultron" synth --kind constant --frames 80 -o - > frames.fifo & synth=$!; pids+=($synth)
 "$ultron" encode -i - -o - --max-segment 10 -q < frames.fifo > ult.fifo & enc=$!; pids+=($enc)
-{ sleep 2; exec cat; } < ult.fifo > stalled.ult & reader=$!; pids+=($reader)
+# The reader starts once the checks are done (the file `go`), not after a
+# fixed time that a loaded machine could spend before the checks.
+{ wait_for 600 test -e go; exec cat; } < ult.fifo > stalled.ult & reader=$!; pids+=($reader)
 max_rss=0
 for _ in $(seq 15); do
   sleep 0.1
@@ -134,13 +136,17 @@ for _ in $(seq 15); do
 done
 alive "$synth" || fail "the producer finished during the stall: no back-pressure"
 [ "$max_rss" -lt "$rss_bound_kb" ] || fail "encoder RSS ${max_rss} kB during the stall (bound ${rss_bound_kb} kB)"
+touch go
 wait "$enc" || fail "encode failed after the stall"
 wait "$reader"
 closed_with stalled.ult 80
 echo "  encoder RSS during the stall: at most ${max_rss} kB"
 
 step "--on-overflow drop: a producer faster than the encoder, a queue of 2"
-"$ultron" synth --kind constant --frames 60 -o - |
+# Made beforehand and read from the page cache: a producer many times faster
+# than the encoder whatever the scheduler does.
+"$ultron" synth --kind constant --frames 60 -o - > drop_in.ply
+cat drop_in.ply |
   "$ultron" encode -i - -o dropped.ult --queue 2 --on-overflow drop --max-segment 10 2> dropped.err
 grep -q "^ultron encode: warning: 1 frame(s) dropped so far" dropped.err || fail "no drop warning: $(cat dropped.err)"
 n=$(sed -n 's/.*, \([0-9]*\) of 60 frames dropped (queue full).*/\1/p' dropped.err)
@@ -174,12 +180,14 @@ wait "$enc" || fail "encode -i tcp:// exited non-zero after SIGTERM: $(cat term_
 kill "$prod"
 closed_with term_tcp.ult 24
 
-step "--max-segment 0.5s on arrival times: a quiet producer's segment is written when its time is up"
-# Frames without `comment time` get their arrival time.
+step "--max-segment 3s on arrival times: a quiet producer's segment is written when its time is up"
+# Frames without `comment time` get their arrival time. 3 s, so that a loaded
+# machine's pause between frames 0 and 2 does not split them; the producer
+# stays quiet for 60 s, so the segment is closed by its time, not the end.
 mkfifo quiet.fifo
 $producer stream.ply --stdout --untimed --count 3 --quiet-after 60 > quiet.fifo & prod=$!; pids+=($prod)
-"$ultron" encode -i - -o quiet.ult --max-segment 0.5s < quiet.fifo 2> quiet.err & enc=$!; pids+=($enc)
-wait_for 10 grep -q "^segment 0: frames 0-2" quiet.err || fail "the quiet producer's segment stayed open: $(cat quiet.err)"
+"$ultron" encode -i - -o quiet.ult --max-segment 3s < quiet.fifo 2> quiet.err & enc=$!; pids+=($enc)
+wait_for 30 grep -q "^segment 0: frames 0-2" quiet.err || fail "the quiet producer's segment stayed open: $(cat quiet.err)"
 kill -TERM "$enc"
 wait "$enc" || fail "encode after SIGTERM: $(cat quiet.err)"
 kill "$prod"
@@ -199,12 +207,15 @@ k=$(ls killed | wc -l)
 closed_with killed.ult "$k"
 
 step "decode --follow of a file being written: frames out before the writer ends, stops at the footer"
-"$ultron" synth --kind constant --frames 60 --detail 0.2 --realtime --fps 30 -o - 2> /dev/null |
+# The producer's end waits for the file `release`, so that the writer is
+# still running when the follower is checked, however slow the follower was.
+{ "$ultron" synth --kind constant --frames 60 --detail 0.2 --realtime --fps 30 -o - 2> /dev/null; wait_for 600 test -e release; } |
   "$ultron" encode -i - -o live.ult --max-segment 10 -q & writer=$!; pids+=($writer)
 wait_for 10 test -s live.ult || fail "live.ult not created"
 "$ultron" decode --follow -i live.ult -o followed --idle-timeout 20 2> /dev/null & follower=$!; pids+=($follower)
 wait_for 20 test -e followed/frame_00009.ply || fail "no frame followed"
 alive "$writer" || fail "the writer had finished before the first segment was followed"
+touch release
 wait "$writer"
 wait_for 10 gone "$follower" || fail "decode --follow did not stop at the footer"
 wait "$follower" || fail "decode --follow failed"
@@ -212,15 +223,15 @@ wait "$follower" || fail "decode --follow failed"
 same_frames final followed
 
 step "a PLY stream out of a live pipeline: frames come out while it still runs"
-# The producer starts once the consumer runs: a late consumer would make the
-# paced producer catch up in one burst.
+# The producer sends the first segment's frames (0-4) and the rest only once
+# those five are out of the decoder: proof by order, not by a clock.
+"$ultron" synth --kind constant --frames 60 --detail 0.2 -o pipeline_in 2> /dev/null
 {
-  wait_for 20 test -e ready || exit 1
-  exec "$ultron" synth --kind constant --frames 60 --detail 0.2 --realtime --fps 30 -o - 2> /dev/null
+  cat pipeline_in/frame_0000[0-4].ply
+  wait_for 300 lines_in out_times.txt 5 || exit 0
+  ls pipeline_in/*.ply | tail -n +6 | xargs cat
 } | "$ultron" encode -i - -o - --max-segment 5 -q | "$ultron" decode -i - -o - |
-  python3 "$here/ply_stream_times.py" --ready ready > out_times.txt
-[ "$(wc -l < out_times.txt)" = 60 ] || fail "$(wc -l < out_times.txt) frames out of the pipeline"
-# 60 frames at 30 fps take 2 s: the first segment (frames 0-4) is out long before the last.
-awk 'NR == 5 {first = $2} END {exit !($2 - first > 0.8)}' out_times.txt ||
-  fail "frames came out together: $(sed -n '5p;$p' out_times.txt)"
+  python3 "$here/ply_stream_times.py" > out_times.txt
+[ "$(wc -l < out_times.txt)" = 60 ] ||
+  fail "$(wc -l < out_times.txt) frames out of the pipeline (5 before the producer went on, then the rest)"
 step PASS

@@ -2,8 +2,7 @@
 """Reads a binary little-endian PLY stream (what `ultron decode -o -` writes) on
 stdin and prints, for each frame as soon as its last byte has arrived, one line:
 `<frame number> <time.time()> <comment time or ->`. With --save DIR it also
-writes each frame to DIR/frame_%05d.ply; with --ready FILE it creates FILE once
-it is running (a producer waits for it, so that start-up is not measured). For the live tests and the latency
+writes each frame to DIR/frame_%05d.ply. For the live tests and the latency
 benchmark: it shows when frames come out of a pipeline, not just that they do.
 """
 import os
@@ -116,8 +115,6 @@ def main():
     save = sys.argv[sys.argv.index("--save") + 1] if "--save" in sys.argv else None
     if save:
         os.makedirs(save, exist_ok=True)
-    if "--ready" in sys.argv:
-        open(sys.argv[sys.argv.index("--ready") + 1], "w").close()
     r = Reader(sys.stdin.buffer)
     k = 0
     while True:

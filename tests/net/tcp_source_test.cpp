@@ -184,9 +184,11 @@ TEST(TcpByteSource, PausesWhenTheReaderLagsAndLosesNothing) {
     sent = true;
     ::close(fd);
   });
-  std::this_thread::sleep_for(300ms);
-  // The loop stopped reading at the bound; the kernel buffers hold a few MiB,
-  // so the producer of 16 MiB is still blocked in send().
+  // The loop stops reading at the bound (polled: a loaded machine may take a
+  // while to get there); the kernel buffers hold a few MiB, so the producer
+  // of 16 MiB is still blocked in send().
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (source->pauses() == 0 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(10ms);
   EXPECT_GE(source->pauses(), 1u);
   EXPECT_FALSE(sent.load());
   auto got = read_all(*source, 1000);
@@ -210,7 +212,7 @@ TEST(TcpByteSource, StopEndsAReadThatWaitsForAQuietProducer) {
   uint8_t b;
   auto r = source->read(&b, 1);
   stopper.join();
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 10s);  // it ended, rather than waited on
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), ErrorCode::kCancelled);
   ::close(fd);

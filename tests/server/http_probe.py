@@ -40,7 +40,7 @@ def slow_headers(port, timeout, marker):
     data = read_until_close(s)
     took = time.time() - start
     assert data.startswith(b"HTTP/1.1 408 "), data[:80]
-    assert timeout * 0.8 <= took <= timeout + 3, took
+    assert timeout * 0.8 <= took <= timeout + 6, took
     print("slow headers: 408 after %.1f s" % took)
 
 

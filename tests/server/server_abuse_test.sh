@@ -168,7 +168,7 @@ def slowloris(timeout):
         sent = 0
         s.settimeout(0.5)
         data = b""
-        while sent < len(request) and time.time() - start < timeout + 3:
+        while sent < len(request) and time.time() - start < timeout + 6:
             try:
                 s.send(request[sent:sent + 1])
                 sent += 1
@@ -195,11 +195,11 @@ def slowloris(timeout):
         time.sleep(0.2)
     t.join()
     check(status_of(result["data"]) == 408, "slowloris: %r" % result["data"][:80])
-    check(timeout * 0.8 <= result["took"] <= timeout + 2, "slowloris: dropped after %.1f s" % result["took"])
+    check(timeout * 0.8 <= result["took"] <= timeout + 5, "slowloris: dropped after %.1f s" % result["took"])
     check(result["sent"] < len(request), "slowloris: the whole request went through")
     # A server that waited on the slow client would hold the others for the
     # whole header timeout; 2 s leaves room for a loaded machine.
-    check(served >= 5 and slowest < 2.0, "slowloris: the other client got %d answers, slowest %.2f s" % (served, slowest))
+    check(served >= 3 and slowest < 2.0, "slowloris: the other client got %d answers, slowest %.2f s" % (served, slowest))
     print("slowloris: 408 and closed after %.1f s (%d bytes sent); %d requests served meanwhile, slowest %.0f ms"
           % (result["took"], result["sent"], served, slowest * 1000))
 

@@ -135,10 +135,12 @@ pids+=("$slow2")
 $probe disconnect "$port" /big.ult 200000 > /dev/null &
 gone=$!
 for _ in $(seq 400); do [ -f slow1.on ] && [ -f slow2.on ] && break; sleep 0.05; done
+# curl's own clock, not the shell's: a loaded machine's fork and exec are not
+# the server's doing. A server the slow clients blocked would take their 2 s.
 for _ in 1 2 3; do
-  start=$(date +%s%N)
-  "${curl[@]}" -o got.ult "$url/x.ult" && cmp -s got.ult root/x.ult || fail "served while slow clients hang"
-  [ $(($(date +%s%N) - start)) -lt 1000000000 ] || fail "a slow client blocked another"
+  took=$("${curl[@]}" -o got.ult -w '%{time_total}' "$url/x.ult") && cmp -s got.ult root/x.ult ||
+    fail "served while slow clients hang"
+  awk -v t="$took" 'BEGIN {exit !(t < 1.5)}' || fail "a slow client blocked another (${took} s)"
 done
 wait $slow1 || fail "the slow-header client was not answered 408 in time"
 wait $gone || fail "the disconnecting client"
@@ -211,7 +213,9 @@ pids+=("$writer")
 for _ in $(seq 200); do [ "$(status "$url/live2.ult/index.json")" = 200 ] && break; sleep 0.05; done
 "${curl[@]}" -o stopped.ult "$url/live2.ult?from_segment=0" &
 c1=$!
-sleep 1
+# Stopped once the response is in flight (its first bytes are out).
+for _ in $(seq 400); do [ -s stopped.ult ] && break; sleep 0.05; done
+[ -s stopped.ult ] || fail "the live response never started"
 kill -TERM "$server_pid"
 wait "$c1" || fail "the live response in flight at SIGTERM did not end cleanly"
 wait "$server_pid" || fail "the server did not exit 0 after SIGTERM"
