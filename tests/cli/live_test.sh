@@ -16,7 +16,11 @@ rm -rf "$work" && mkdir -p "$work" && cd "$work"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 # Background processes: killed on the way out, so none outlives the test.
 pids=()
-cleanup() { for p in "${pids[@]}"; do kill -9 "$p" 2> /dev/null || true; done; }
+# The files some steps' helpers wait for are made too, so that none waits on.
+cleanup() {
+  for p in "${pids[@]}"; do kill -9 "$p" 2> /dev/null || true; done
+  touch go release 2> /dev/null || true
+}
 trap cleanup EXIT
 t0=$(date +%s%N)
 step() { echo "[$((($(date +%s%N) - t0) / 1000000)) ms] $*"; }
@@ -228,7 +232,7 @@ step "a PLY stream out of a live pipeline: frames come out while it still runs"
 "$ultron" synth --kind constant --frames 60 --detail 0.2 -o pipeline_in 2> /dev/null
 {
   cat pipeline_in/frame_0000[0-4].ply
-  wait_for 300 lines_in out_times.txt 5 || exit 0
+  wait_for 120 lines_in out_times.txt 5 || exit 0
   ls pipeline_in/*.ply | tail -n +6 | xargs cat
 } | "$ultron" encode -i - -o - --max-segment 5 -q | "$ultron" decode -i - -o - |
   python3 "$here/ply_stream_times.py" > out_times.txt
