@@ -24,7 +24,9 @@ struct LiveView {
   bool over = false;    // closed, stalled, or the server is stopping
 };
 
-BodySource::Pull look(ServedFile& file, const LiveContext& ctx, uint64_t known_size, LiveView* v, std::string* why) {
+// `generation`: the reader's when the body began (set by the first look).
+BodySource::Pull look(ServedFile& file, const LiveContext& ctx, uint64_t known_size, std::optional<uint64_t>* generation,
+                      LiveView* v, std::string* why) {
   Result<const UltReader*> r = file.container();
   if (!r.ok()) {
     *why = r.status().message();
@@ -33,6 +35,12 @@ BodySource::Pull look(ServedFile& file, const LiveContext& ctx, uint64_t known_s
   v->reader = *r;
   if (v->reader->size() < known_size) {
     *why = file.name() + " shrank while it was being sent";
+    return BodySource::Pull::kFail;
+  }
+  // The reader started over: the offsets sent so far were into other bytes.
+  if (!*generation) *generation = v->reader->generation();
+  if (v->reader->generation() != **generation) {
+    *why = file.name() + " was rewritten while it was being sent";
     return BodySource::Pull::kFail;
   }
   v->closed = v->reader->has_footer();
@@ -46,7 +54,7 @@ class LiveFileBody : public BodySource {
       : file_(std::move(file)), sent_(from), ctx_(ctx) {}
   Pull pull(std::deque<BodyPiece>& out, std::string* why) override {
     LiveView v;
-    if (look(*file_, ctx_, sent_, &v, why) == Pull::kFail) return Pull::kFail;
+    if (look(*file_, ctx_, sent_, &generation_, &v, why) == Pull::kFail) return Pull::kFail;
     const uint64_t end = v.closed ? v.reader->size() : v.reader->data_end();
     if (end > sent_) {
       out.push_back(BodyPiece::range(sent_, end - sent_));
@@ -60,6 +68,7 @@ class LiveFileBody : public BodySource {
   std::shared_ptr<ServedFile> file_;
   uint64_t sent_;
   LiveContext ctx_;
+  std::optional<uint64_t> generation_;
 };
 
 class SpliceBody : public BodySource {
@@ -75,7 +84,7 @@ class SpliceBody : public BodySource {
       prefix_sent_ = true;
     }
     LiveView v;
-    if (look(*file_, ctx_, source_end_, &v, why) == Pull::kFail) return Pull::kFail;
+    if (look(*file_, ctx_, source_end_, &generation_, &v, why) == Pull::kFail) return Pull::kFail;
     const std::vector<IndexEntry>& segments = v.reader->segments();
     const Positions p = positions_of(segments, SegmentSpan{next_, span_.last});
     bool gap = false;
@@ -107,6 +116,7 @@ class SpliceBody : public BodySource {
   SpliceBuilder splice_;
   uint64_t next_ = span_.first;
   uint64_t source_end_ = 0;  // end of the last segment sent, in the file
+  std::optional<uint64_t> generation_;
   bool prefix_sent_ = false;
   bool done_ = false;
 };

@@ -14,6 +14,31 @@ struct UltReader::Impl {
   bool has_footer = false;
   uint64_t data_end = 0;
   std::vector<ChunkProblem> problems;  // st.problems, then st.tail
+  // The last bytes of what was read (the checksum that ends its last whole
+  // chunk): a file rewritten in place that has grown past them shows other
+  // bytes there, and what was read of it is not this file any more.
+  static constexpr size_t kSealSize = 8;
+  uint8_t seal[kSealSize] = {};
+  uint64_t sealed_to = 0;  // where the seal ends; 0: none
+  uint64_t generation = 0;
+
+  void take_seal() {
+    sealed_to = st.pos >= kSealSize && st.pos <= src->size() && src->read(st.pos - kSealSize, kSealSize, seal).ok()
+                    ? st.pos
+                    : 0;
+  }
+
+  bool seal_holds() const {
+    if (sealed_to == 0) return true;
+    uint8_t now[kSealSize];
+    return src->read(sealed_to - kSealSize, kSealSize, now).ok() && std::equal(now, now + kSealSize, seal);
+  }
+
+  // Everything known may be wrong: read the file again from its start.
+  Status start_over() {
+    ++generation;
+    return load();
+  }
 
   Status load() {
     st = ult::ScanState{};
@@ -28,6 +53,7 @@ struct UltReader::Impl {
           has_footer = true;
           data_end = found.index_offset;
           collect();
+          sealed_to = 0;  // a closed file: nothing of it is read again
           return ok_status();
         }
         if (found.kind == ult::IndexLookup::Kind::kInvalid) {
@@ -52,6 +78,7 @@ struct UltReader::Impl {
     has_footer = st.footer_valid;
     data_end = st.data_end;
     collect();
+    take_seal();
     return ok_status();
   }
 
@@ -93,6 +120,7 @@ const std::vector<ChunkProblem>& UltReader::problems() const { return impl_->pro
 uint64_t UltReader::size() const { return impl_->src->size(); }
 uint64_t UltReader::data_end() const { return impl_->data_end; }
 uint16_t UltReader::format_minor_version() const { return impl_->st.file_minor; }
+uint64_t UltReader::generation() const { return impl_->generation; }
 
 uint64_t UltReader::total_frames() const {
   uint64_t n = 0;
@@ -148,9 +176,9 @@ Status UltReader::refresh() {
   const uint64_t before = m.src->size();
   ULTRON_RETURN_IF_ERROR(m.src->refresh());
   if (m.src->size() == before) return ok_status();
-  // Shrunk (rewritten) or grown after its footer (reopened by a writer): what
-  // we knew may be wrong, start over.
-  if (m.src->size() < before || m.st.done) return m.load();
+  // Shrunk, grown after its footer (reopened by a writer) or rewritten in
+  // place: what we knew may be wrong, start over.
+  if (m.src->size() < before || m.st.done || !m.seal_holds()) return m.start_over();
   return m.scan();
 }
 

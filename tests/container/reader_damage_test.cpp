@@ -292,6 +292,38 @@ TEST(UltReaderDamage, RefreshFollowsAGrowingFile) {
   EXPECT_EQ((*r)->segments().size(), 4u);
   EXPECT_TRUE((*r)->problems().empty()) << problems_text(**r);
   EXPECT_FALSE((*r)->has_footer());
+  EXPECT_EQ((*r)->generation(), 0u);  // appends only: never started over
+  std::remove(path.c_str());
+}
+
+// `cp other.ult live.ult` over a live file: truncated and refilled in place,
+// the same inode, and (between two looks) larger than before. The reader
+// must not append the other file's chunks to what it knew of the first.
+TEST(UltReaderDamage, RefreshSeesAFileRewrittenInPlace) {
+  const std::string path = test::temp_path("rewritten.ult");
+  test::FileSpec first_spec;
+  first_spec.segments = 2;
+  first_spec.close = false;
+  test::write_file(path, make_file(first_spec).bytes);
+  auto r = UltReader::open_file(path);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ((*r)->segments().size(), 2u);
+  test::FileSpec other_spec;
+  other_spec.segments = 9;
+  other_spec.frames = {2};
+  other_spec.payload = {61};
+  other_spec.close = false;
+  const TestFile other = make_file(other_spec);
+  ASSERT_GT(other.bytes.size(), (*r)->size());
+  test::write_file(path, other.bytes);
+  ASSERT_TRUE((*r)->refresh().ok());
+  EXPECT_EQ((*r)->generation(), 1u);
+  ASSERT_EQ((*r)->segments(), other.index);
+  for (size_t i = 0; i < other.segments.size(); ++i) {
+    auto back = (*r)->read_segment(i);
+    ASSERT_TRUE(back.ok()) << back.status().message();
+    EXPECT_EQ(back->payload, other.segments[i].payload);
+  }
   std::remove(path.c_str());
 }
 
@@ -313,6 +345,7 @@ TEST(UltReaderDamage, RefreshSeesTheFooterWhenTheWriterCloses) {
   test::write_file(path, make_file().bytes);
   ASSERT_TRUE((*r)->refresh().ok());
   EXPECT_EQ((*r)->segments().size(), 4u);
+  EXPECT_EQ((*r)->generation(), 1u);
   std::remove(path.c_str());
 }
 

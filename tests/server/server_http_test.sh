@@ -205,6 +205,27 @@ diff -rq live_ref live_all > /dev/null || fail "the decoder over http of the liv
 grep -q "the server's splice of a live file" live_from1.err || fail "--from-segment on a live file: $(cat live_from1.err)"
 [ "$(ls live_from1 | wc -l)" = 55 ] || fail "--from-segment 1 on the live file gave $(ls live_from1 | wc -l) frames"
 
+# ---- a live file overwritten in place (cp over it, the same inode): its
+# responses are cut, never made of the two files' bytes; later ones get the new file.
+"$ultron" synth --kind constant --frames 200 --detail 0.2 -o - --realtime --fps 20 2> /dev/null |
+  "$ultron" encode -i - -o root/rw.ult --max-segment 5 -q &
+rw_writer=$!
+pids+=("$rw_writer")
+for _ in $(seq 200); do [ "$(status "$url/rw.ult/index.json")" = 200 ] && break; sleep 0.05; done
+"${curl[@]}" -o rw_raw.ult "$url/rw.ult" &
+r1=$!
+"${curl[@]}" -o rw_splice.ult "$url/rw.ult?from_segment=0" &
+r2=$!
+for _ in $(seq 400); do [ -s rw_raw.ult ] && [ -s rw_splice.ult ] && break; sleep 0.05; done
+kill -KILL "$rw_writer"
+wait "$rw_writer" 2> /dev/null || true
+cp root/x.ult root/rw.ult
+if wait "$r1"; then fail "the response of a file rewritten in place ended as if complete"; fi
+if wait "$r2"; then fail "the splice of a file rewritten in place ended as if complete"; fi
+[ "$(grep -c "GET /rw.ult.* aborted: rw.ult \(was rewritten\|shrank\) while it was being sent" server.log)" = 2 ] ||
+  fail "rewritten in place: $(grep 'rw.ult' server.log)"
+"${curl[@]}" -o rw_after.ult "$url/rw.ult" && cmp -s rw_after.ult root/x.ult || fail "the rewritten file as it is now"
+
 # ---- graceful stop: a live response in flight ends cleanly, the server exits 0.
 "$ultron" synth --kind constant --frames 200 --detail 0.2 -o - --realtime --fps 20 2> /dev/null |
   "$ultron" encode -i - -o root/live2.ult --max-segment 5 -q &

@@ -200,7 +200,13 @@ class UltReader {
   Result<std::vector<uint8_t>> read_prefix() const;
 
   // Re-reads the file to pick up segments appended since open (live tail).
+  // A file that shrank, grew after its footer, or whose bytes already read
+  // changed (rewritten in place: the checksum that ended the part read is
+  // not there any more) is read again from its start.
   Status refresh();
+  // How many times refresh() started over: offsets taken from the segments
+  // before that point into another file.
+  uint64_t generation() const;
 
  private:
   UltReader();
