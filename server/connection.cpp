@@ -73,7 +73,7 @@ void Connection::stop_gracefully() {
 void Connection::on_file_changed() { pump(); }
 
 void Connection::resume_reading() {
-  if (reading_ || closing_) return;
+  if (reading_ || closing_ || client_done_) return;
   if (uv_read_start(reinterpret_cast<uv_stream_t*>(&tcp_), on_alloc, on_read) == 0) reading_ = true;
 }
 
@@ -84,10 +84,12 @@ void Connection::on_alloc(uv_handle_t* h, size_t, uv_buf_t* buf) {
 
 void Connection::on_read(uv_stream_t* s, ssize_t n, const uv_buf_t* buf) {
   auto* c = static_cast<Connection*>(s->data);
+  if (n == UV_EOF && !c->lingering_) {
+    c->client_done();
+    return;
+  }
   if (n < 0) {
-    const bool gone = c->active_.has_value();
-    c->close(!gone ? "" : n == UV_EOF ? "aborted: the client closed the connection"
-                                        : std::string("aborted: ") + uv_strerror(static_cast<int>(n)));
+    c->close(c->active_ ? std::string("aborted: ") + uv_strerror(static_cast<int>(n)) : "");
     return;
   }
   if (n == 0 || c->lingering_) return;  // lingering: what still comes is dropped
@@ -102,6 +104,18 @@ void Connection::on_read(uv_stream_t* s, ssize_t n, const uv_buf_t* buf) {
     return;
   }
   c->handle_input();
+}
+
+// The client shut down its sending side: it asks for nothing more, but may
+// still be reading (nc -N, clients that half-close after their request).
+// What it sent is answered, then the connection closes; a client that is
+// gone altogether shows up as a failed write.
+void Connection::client_done() {
+  client_done_ = true;
+  uv_read_stop(reinterpret_cast<uv_stream_t*>(&tcp_));
+  reading_ = false;
+  if (!active_) handle_input();
+  if (!active_) close("");
 }
 
 void Connection::handle_input() {
@@ -309,6 +323,9 @@ void Connection::end_response() {
   }
   arm(TimerUse::kIdle, ctx_.options.idle_timeout_s);
   handle_input();
+  // Everything a half-closed client asked for is answered. Its bytes were
+  // all read (it sent its end), so closing cannot reset the connection.
+  if (client_done_ && !active_) close("");
 }
 
 // Closing at once with unread bytes in the socket would reset the connection
@@ -329,7 +346,8 @@ void Connection::linger() {
 
 void Connection::on_shutdown(uv_shutdown_t* req, int status) {
   auto* c = static_cast<Connection*>(req->data);
-  if (c->write_done() && status < 0) c->close("");
+  // A half-closed client has nothing left to drain.
+  if (c->write_done() && (status < 0 || c->client_done_)) c->close("");
 }
 
 void Connection::arm(TimerUse use, double seconds) {

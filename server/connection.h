@@ -70,6 +70,7 @@ class Connection final : public LiveWaiter {
   static void on_shutdown(uv_shutdown_t* req, int status);
   static void on_close(uv_handle_t* h);
 
+  void client_done();
   void handle_input();
   void respond(LogLine log, ResponsePlan plan, bool head_only, int http_minor = 1);
   void pump();
@@ -94,6 +95,7 @@ class Connection final : public LiveWaiter {
   bool write_busy_ = false;
   bool fs_busy_ = false;
   bool lingering_ = false;
+  bool client_done_ = false;  // the client half-closed: answer what it sent, then close
   bool stop_after_response_ = false;
   bool head_pending_ = false;  // the response head waits to go out with the first body bytes
   TimerUse timer_use_ = TimerUse::kNone;

@@ -80,6 +80,21 @@ def pipeline(port):
     print("pipelined: " + " ".join(x.decode() for x in statuses))
 
 
+def half_close(port, path, size):
+    """Two pipelined requests, then the client shuts its sending side (as `nc -N` does): both are
+    answered in full before the server closes."""
+    s = connect(port)
+    s.sendall(b"GET " + path.encode() + b" HTTP/1.1\r\nHost: h\r\n\r\n"
+              b"GET " + path.encode() + b"/index.json HTTP/1.1\r\nHost: h\r\n\r\n")
+    s.shutdown(socket.SHUT_WR)
+    data = read_until_close(s)
+    statuses = re.findall(rb"HTTP/1\.1 (\d{3}) ", data)
+    assert statuses == [b"200", b"200"], (statuses, data[:200])
+    body = data.split(b"\r\n\r\n", 1)[1]
+    assert len(body) > size and body[size:size + 9] == b"HTTP/1.1 ", len(body)
+    print("half-closed client: both responses, %d bytes" % len(data))
+
+
 def hold(port, n):
     """Holds `n` idle connections; one more is answered 503; once they go, a new one is served."""
     held = [connect(port) for _ in range(n)]
@@ -111,6 +126,7 @@ if __name__ == "__main__":
         disconnect(port, args[0], int(args[1]))
     elif cmd == "pipeline-and-hold":
         pipeline(port)
+        half_close(port, "/x.ult", int(args[1]))
         hold(port, int(args[0]))
     else:
         sys.exit("unknown probe " + cmd)

@@ -124,7 +124,7 @@ for m in PUT DELETE OPTIONS PATCH; do [ "$(status -X $m "$url/x.ult")" = 405 ] |
 # ---- keep-alive, pipelining, the connection limit.
 [ "$("${curl[@]}" -o /dev/null -o /dev/null -w '%{num_connects} ' "$url/x.ult" "$url/x.ult/index.json")" = "1 0 " ] ||
   fail "the second request did not reuse the connection"
-$probe pipeline-and-hold "$port" 16 > /dev/null || fail "pipelining or the connection limit"
+$probe pipeline-and-hold "$port" 16 "$size" > /dev/null || fail "pipelining, a half-closed client or the connection limit"
 
 # ---- slow and vanishing clients, while others are served.
 $probe slow-headers "$port" 2 slow1.on > /dev/null &
