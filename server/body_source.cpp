@@ -61,7 +61,15 @@ class LiveFileBody : public BodySource {
       sent_ = end;
       return Pull::kPieces;
     }
-    return v.over ? Pull::kEnd : Pull::kWait;
+    if (!v.over) return Pull::kWait;
+    // The file is not finished: ending this body cleanly would tell the
+    // client it has the whole file. (A splice can end cleanly: it adds its
+    // own index and footer.)
+    if (!v.closed && ctx_.stopping && *ctx_.stopping) {
+      *why = "the server stopped before the writer closed " + file_->name();
+      return Pull::kFail;
+    }
+    return Pull::kEnd;
   }
 
  private:

@@ -234,13 +234,19 @@ pids+=("$writer")
 for _ in $(seq 200); do [ "$(status "$url/live2.ult/index.json")" = 200 ] && break; sleep 0.05; done
 "${curl[@]}" -o stopped.ult "$url/live2.ult?from_segment=0" &
 c1=$!
-# Stopped once the response is in flight (its first bytes are out).
-for _ in $(seq 400); do [ -s stopped.ult ] && break; sleep 0.05; done
-[ -s stopped.ult ] || fail "the live response never started"
+"${curl[@]}" -o stopped_raw.ult "$url/live2.ult" &
+c2=$!
+# Stopped once the responses are in flight (their first bytes are out).
+for _ in $(seq 400); do [ -s stopped.ult ] && [ -s stopped_raw.ult ] && break; sleep 0.05; done
+[ -s stopped.ult ] && [ -s stopped_raw.ult ] || fail "the live responses never started"
 kill -TERM "$server_pid"
 wait "$c1" || fail "the live response in flight at SIGTERM did not end cleanly"
+# The file itself is not finished: its response must not look complete.
+if wait "$c2"; then fail "the live file's own response ended as complete at SIGTERM"; fi
 wait "$server_pid" || fail "the server did not exit 0 after SIGTERM"
 "$ultron" verify stopped.ult > /dev/null || fail "the response cut by the shutdown is not a valid .ult"
 grep -q "stopped" server.log || fail "no stop message"
+grep -q "GET /live2.ult 200 .* aborted: the server stopped before the writer closed live2.ult$" server.log ||
+  fail "the cut live response: $(grep 'GET /live2.ult ' server.log)"
 kill "$writer" 2> /dev/null || true
 echo PASS
