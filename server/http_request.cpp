@@ -99,6 +99,8 @@ struct RequestParser::Impl {
     r.http_minor = llhttp_get_http_minor(p);
     r.keep_alive = llhttp_should_keep_alive(p) != 0;
     r.has_body = (p->flags & F_CHUNKED) != 0 || ((p->flags & F_CONTENT_LENGTH) != 0 && p->content_length > 0);
+    if (const char* why = host_problem(r)) return m->refuse(400, why);
+    take_absolute_form(r.target);
     // Nothing to read after these: stop here, the caller answers and closes.
     if (!r.get_or_head || r.has_body) {
       r.keep_alive = false;
@@ -107,6 +109,41 @@ struct RequestParser::Impl {
     return HPE_OK;
   }
   static int on_message_complete(llhttp_t*) { return HPE_PAUSED; }
+
+  // RFC 9112 §3.2: an HTTP/1.1 request without a Host header, and any with
+  // two or with an invalid value, is answered 400. A value is uri-host
+  // [":" port]; empty is allowed (an authority-less target).
+  static const char* host_problem(const HttpRequest& r) {
+    const std::string* host = nullptr;
+    for (const auto& [name, value] : r.headers) {
+      if (name != "host") continue;
+      if (host) return "bad request: more than one Host header";
+      host = &value;
+    }
+    if (!host) return r.http_minor >= 1 ? "bad request: an HTTP/1.1 request needs a Host header" : nullptr;
+    std::string_view v(*host);
+    while (!v.empty() && (v.back() == ' ' || v.back() == '\t')) v.remove_suffix(1);
+    const bool valid = std::all_of(v.begin(), v.end(), [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || std::string_view("-._~%!$&'()*+,;=:[]").find(c) != std::string_view::npos;
+    });
+    return valid ? nullptr : "bad request: an invalid Host header";
+  }
+
+  // RFC 9112 §3.2.2: a server must accept the absolute form
+  // (GET http://host/x.ult HTTP/1.1); what it names here is its path and query.
+  static void take_absolute_form(std::string& target) {
+    const size_t colon = target.find("://");
+    if (colon == std::string::npos || colon == 0) return;
+    std::string scheme = target.substr(0, colon);
+    std::transform(scheme.begin(), scheme.end(), scheme.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (scheme != "http" && scheme != "https") return;
+    const size_t path = target.find_first_of("/?", colon + 3);
+    if (path == std::string::npos) {
+      target = "/";
+      return;
+    }
+    target = (target[path] == '?' ? "/" : "") + target.substr(path);
+  }
 };
 
 RequestParser::RequestParser(RequestLimits limits) : impl_(std::make_unique<Impl>()) {

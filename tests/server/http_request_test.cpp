@@ -93,7 +93,7 @@ TEST(HttpRequest, OtherMethodsAndBodiesStopAtTheHeaders) {
   ASSERT_EQ(p.requests.size(), 1u);
   EXPECT_TRUE(p.requests[0].has_body);
   EXPECT_FALSE(p.requests[0].keep_alive);
-  p = parse("DELETE /x.ult HTTP/1.1\r\n\r\n", 64);
+  p = parse("DELETE /x.ult HTTP/1.1\r\nHost: h\r\n\r\n", 64);
   ASSERT_EQ(p.requests.size(), 1u);
   EXPECT_FALSE(p.requests[0].get_or_head);
 }
@@ -104,7 +104,7 @@ TEST(HttpRequest, Limits) {
   lim.max_header_bytes = 128;
   lim.max_headers = 4;
   EXPECT_EQ(parse("GET /" + std::string(64, 'a') + " HTTP/1.1\r\n\r\n", 1, lim).error_status, 414);
-  EXPECT_EQ(parse("GET /" + std::string(63, 'a') + " HTTP/1.1\r\n\r\n", 1, lim).requests.size(), 1u);
+  EXPECT_EQ(parse("GET /" + std::string(63, 'a') + " HTTP/1.1\r\nHost: h\r\n\r\n", 1, lim).requests.size(), 1u);
   EXPECT_EQ(parse("GET / HTTP/1.1\r\nX: " + std::string(200, 'v') + "\r\n\r\n", 9, lim).error_status, 431);
   std::string many = "GET / HTTP/1.1\r\n";
   for (int i = 0; i < 5; ++i) many += "H" + std::to_string(i) + ": v\r\n";
@@ -147,6 +147,40 @@ TEST(HttpRequest, OtherVersionsAre400) {
   }
 }
 
+// RFC 9112 §3.2: 400 for an HTTP/1.1 request without Host, for two Host
+// lines, and for a value that is not host[:port]. HTTP/1.0 may omit it.
+TEST(HttpRequest, HostHeaderRules) {
+  for (const char* bad : {"GET /x.ult HTTP/1.1\r\n\r\n", "GET /x.ult HTTP/1.1\r\nHost: a\r\nHost: b\r\n\r\n",
+                          "GET /x.ult HTTP/1.0\r\nHost: a\r\nHost: a\r\n\r\n", "GET /x.ult HTTP/1.1\r\nHost: a b/c\r\n\r\n"}) {
+    const Parsed p = parse(bad, 64);
+    EXPECT_TRUE(p.requests.empty()) << bad;
+    EXPECT_EQ(p.error_status, 400) << bad;
+  }
+  for (const char* good : {"GET /x.ult HTTP/1.0\r\n\r\n", "GET /x.ult HTTP/1.1\r\nHost: \r\n\r\n",
+                           "GET /x.ult HTTP/1.1\r\nHost: [::1]:8080\r\n\r\n",
+                           "GET /x.ult HTTP/1.1\r\nHost: my-host.example:80 \r\n\r\n"}) {
+    const Parsed p = parse(good, 5);
+    ASSERT_EQ(p.requests.size(), 1u) << good << ": " << p.error_status;
+    EXPECT_EQ(p.requests[0].target, "/x.ult");
+  }
+}
+
+// RFC 9112 §3.2.2: the absolute form names a path like the origin form.
+TEST(HttpRequest, AbsoluteFormNamesItsPath) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"http://127.0.0.1:8080/a.ult?from_segment=3", "/a.ult?from_segment=3"},
+      {"HTTP://h/sub/b.ult", "/sub/b.ult"},
+      {"http://h", "/"},
+      {"http://h?x=1", "/?x=1"},
+      {"/plain.ult", "/plain.ult"},
+  };
+  for (const auto& [target, path] : cases) {
+    const Parsed p = parse(std::string("GET ") + target + " HTTP/1.1\r\nHost: h\r\n\r\n", 7);
+    ASSERT_EQ(p.requests.size(), 1u) << target << ": " << p.error_status;
+    EXPECT_EQ(p.requests[0].target, path) << target;
+  }
+}
+
 // llhttp lets spaces and empty names through; a name must be a token.
 TEST(HttpRequest, HeaderNamesAreTokens) {
   for (const char* bad : {"GET / HTTP/1.1\r\nBad Name: v\r\n\r\n", "GET / HTTP/1.1\r\nRange : bytes=0-9\r\n\r\n",
@@ -157,7 +191,7 @@ TEST(HttpRequest, HeaderNamesAreTokens) {
       EXPECT_EQ(p.error_status, 400) << bad;
     }
   }
-  const Parsed p = parse("GET / HTTP/1.1\r\nX-Ok_1.2~!#$%&'*+^`|: v\r\n\r\n", 3);
+  const Parsed p = parse("GET / HTTP/1.1\r\nX-Ok_1.2~!#$%&'*+^`|: v\r\nHost: h\r\n\r\n", 3);
   ASSERT_EQ(p.requests.size(), 1u);
   EXPECT_EQ(p.requests[0].headers[0].first, "x-ok_1.2~!#$%&'*+^`|");
 }

@@ -103,6 +103,8 @@ def malformed():
         (b"GET /x.ult HTTP/1.1\r\nContent-Length: x\r\n\r\n", "a bad Content-Length"),
         (b"GET /x.ult HTTP/1.1\r\nContent-Length: 1\r\nContent-Length: 2\r\n\r\n", "two Content-Lengths"),
         (b"GET x.ult HTTP/1.1\r\nHost: h\r\n\r\n", "a target without the slash"),
+        (b"GET /x.ult HTTP/1.1\r\n\r\n", "HTTP/1.1 without Host"),
+        (b"GET /x.ult HTTP/1.1\r\nHost: a\r\nHost: b\r\n\r\n", "two Host lines"),
     ]
     for i, (request, what) in enumerate(cases):
         refused(request, 400, what)
@@ -115,13 +117,14 @@ def malformed():
     statuses = re.findall(rb"HTTP/1\.1 (\d{3}) ", data)
     check(statuses[:1] == [b"200"] and statuses[-1:] == [b"400"] and how == "closed",
           "pipelined good then bad: %r (%s)" % (statuses, how))
-    # Well-formed HTTP with a target the server cannot use: 400, and the connection goes on.
+    # Well-formed HTTP with a target the server cannot use: 400, and the connection goes on;
+    # the absolute form names the same file as the origin form (RFC 9112 §3.2.2).
     s = connect()
     s.sendall(b"GET * HTTP/1.1\r\nHost: h\r\n\r\nGET http://h/x.ult HTTP/1.1\r\nHost: h\r\n\r\n"
               b"GET /x.ult HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n")
     data, how = read_all(s)
     statuses = re.findall(rb"HTTP/1\.1 (\d{3}) ", data)
-    check(statuses == [b"400", b"400", b"200"] and data.endswith(X) and how == "closed",
+    check(statuses == [b"400", b"200", b"200"] and data.endswith(X) and how == "closed",
           "bad targets on a kept-alive connection: %r (%s)" % (statuses, how))
     get_x()
     print("malformed: %d requests answered 400 and closed; 2 unusable targets answered 400 on a kept connection"
