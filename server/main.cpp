@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
       },
       "SECONDS");
   app.add_option("--root", o.root, "Directory whose .ult files are served")->required();
-  app.add_option("--listen", listen, "HOST:PORT, [V6]:PORT or PORT; port 0 picks a free one (printed)");
+  app.add_option("--listen", listen, "HOST:PORT (a name or an address), [V6]:PORT or PORT; port 0 picks a free one (printed on stderr)");
   app.add_option("--max-connections", o.max_connections, "More connections are answered 503")
       ->check(CLI::Range(1, 1000000));
   app.add_option("--header-timeout", o.header_timeout_s, "Seconds from a request's first byte to its last header")->check(seconds);

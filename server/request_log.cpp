@@ -59,10 +59,15 @@ void RequestLog::request(const LogLine& line) {
   std::fflush(out_);
 }
 
+// The server's own state (where it listens, that it stops) is for whoever
+// started it, on stderr, and in the log file too when there is one, where the
+// requests around it are.
 void RequestLog::message(const std::string& text) {
-  std::FILE* f = out_ ? out_ : stderr;
-  std::fprintf(f, "ultron-server: %s\n", text.c_str());
-  std::fflush(f);
+  for (std::FILE* f : {stderr, out_ == stderr ? nullptr : out_}) {
+    if (!f) continue;
+    std::fprintf(f, "ultron-server: %s\n", text.c_str());
+    std::fflush(f);
+  }
 }
 
 }  // namespace ultron::server

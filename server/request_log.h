@@ -34,7 +34,7 @@ class RequestLog {
   // "-": stderr; "none": nothing; else a file, appended to.
   Status open(const std::string& where);
   void request(const LogLine& line);
-  void message(const std::string& text);  // "ultron-server: <text>"
+  void message(const std::string& text);  // "ultron-server: <text>" on stderr, and in a log file
 
  private:
   FILE* out_ = stderr;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <csignal>
+#include <cstring>
 #include <memory>
 
 #include "connection.h"
@@ -81,11 +82,25 @@ class Server {
   Status listen() {
     uv_tcp_init(ctx_.loop, &listener_);
     listener_.data = this;
-    sockaddr_storage addr;
-    int r = options_.host.find(':') != std::string::npos
-                ? uv_ip6_addr(options_.host.c_str(), options_.port, reinterpret_cast<sockaddr_in6*>(&addr))
-                : uv_ip4_addr(options_.host.c_str(), options_.port, reinterpret_cast<sockaddr_in*>(&addr));
-    if (r != 0) return invalid_argument("--listen: bad address " + options_.host);
+    // A name (localhost) as well as an address; IPv4 first, as most clients
+    // mean it by "localhost".
+    addrinfo hints{};
+    hints.ai_family = AF_UNSPEC;
+    hints.ai_socktype = SOCK_STREAM;
+    hints.ai_flags = AI_PASSIVE;
+    uv_getaddrinfo_t resolve;
+    int r = uv_getaddrinfo(ctx_.loop, &resolve, nullptr, options_.host.c_str(), std::to_string(options_.port).c_str(),
+                           &hints);  // synchronous: no callback
+    if (r != 0) return Status(ErrorCode::kIoError, "--listen: cannot resolve " + options_.host + ": " + uv_strerror(r));
+    const addrinfo* chosen = resolve.addrinfo;
+    for (const addrinfo* a = resolve.addrinfo; a; a = a->ai_next)
+      if (a->ai_family == AF_INET) {
+        chosen = a;
+        break;
+      }
+    sockaddr_storage addr{};
+    std::memcpy(&addr, chosen->ai_addr, chosen->ai_addrlen);
+    uv_freeaddrinfo(resolve.addrinfo);
     r = uv_tcp_bind(&listener_, reinterpret_cast<const sockaddr*>(&addr), 0);
     if (r == 0) r = uv_listen(reinterpret_cast<uv_stream_t*>(&listener_), 4096, on_connection);
     if (r != 0)
@@ -95,7 +110,12 @@ class Server {
     uv_tcp_getsockname(&listener_, reinterpret_cast<sockaddr*>(&bound), &len);
     const int port = ntohs(bound.ss_family == AF_INET6 ? reinterpret_cast<sockaddr_in6*>(&bound)->sin6_port
                                                        : reinterpret_cast<sockaddr_in*>(&bound)->sin_port);
-    const std::string host = options_.host.find(':') != std::string::npos ? "[" + options_.host + "]" : options_.host;
+    char bound_ip[64] = "?";
+    if (bound.ss_family == AF_INET6)
+      uv_ip6_name(reinterpret_cast<const sockaddr_in6*>(&bound), bound_ip, sizeof bound_ip);
+    else
+      uv_ip4_name(reinterpret_cast<const sockaddr_in*>(&bound), bound_ip, sizeof bound_ip);
+    const std::string host = bound.ss_family == AF_INET6 ? "[" + std::string(bound_ip) + "]" : std::string(bound_ip);
     ctx_.log.message("serving " + std::to_string(ctx_.catalogue.size()) + " files from " + options_.root + " on http://" +
                      host + ":" + std::to_string(port) + "/");
     return ok_status();

@@ -38,6 +38,16 @@ done
 
 start_server "$server" root --refresh-interval 0.2 --poll-interval 0.05 --header-timeout 2 --idle-timeout 2 --live-timeout 3 --max-connections 16
 status() { "${curl[@]}" -o /dev/null -w '%{http_code}' "$@"; }
+# Where it serves is said on stderr too, not only in the --log file.
+grep -q "^ultron-server: serving .* on http://127.0.0.1:$port/$" server.err || fail "no start line on stderr: $(cat server.err)"
+# A host name to listen on.
+"$server" --root root --listen localhost:0 --log none 2> lh.err &
+lh=$!
+pids+=("$lh")
+for _ in $(seq 200); do grep -q "on http://" lh.err && break; sleep 0.05; done
+lh_url=$(sed -n 's|^ultron-server: serving .* on \(http://127.0.0.1:[0-9]*\)/$|\1|p' lh.err)
+[ -n "$lh_url" ] && [ "$(status "$lh_url/x.ult")" = 200 ] || fail "--listen localhost:0: $(cat lh.err)"
+kill "$lh"
 header() { grep -i "^$1:" | head -1 | cut -d' ' -f2- | tr -d '\r'; }
 
 # ---- the whole file, HEAD, validators.
