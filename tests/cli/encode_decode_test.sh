@@ -303,6 +303,7 @@ head -c 1500 seq.ult | expect_code 1 "the stream ends inside a chunk" "$ultron" 
 "$ultron" decode -q -i seq.ult -o 'deep2/er/f_%03d.obj'
 [ "$(ls deep/er/dir | wc -l)" = 12 ] && [ "$(ls deep2/er | wc -l)" = 12 ] || fail "nested output directories: $(ls -R deep deep2)"
 expect_code 2 "is the -o file" "$ultron" encode -q -i input -o fresh.ult --log-decisions ./fresh.ult
+expect_code 1 "https is not supported; use http://" "$ultron" decode -q -i https://127.0.0.1:1/x.ult -o never
 [ ! -e fresh.ult ] || fail "a refused log made fresh.ult"
 expect_code 2 "max-segment seconds must be at most 86400" "$ultron" encode -q -i input -o never.ult --max-segment 1e30s
 expect_code 2 "from-segment: a number from 0 to" "$ultron" decode -i seq.ult -o neg --from-segment -1

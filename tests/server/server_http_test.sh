@@ -170,6 +170,7 @@ for f in d_from2/*; do cmp -s "$f" "ref/$(basename "$f")" || fail "frame $f diff
 "$ultron" decode -i "$url/x.ult" --segments 1:2 -o d_12 2> /dev/null
 [ "$(ls d_12 | wc -l)" = 16 ] || fail "--segments 1:2 over http"
 if "$ultron" decode -i "$url/missing.ult" -o d_missing 2> d.err; then fail "decode of a missing URL succeeded"; fi
+grep -q "HTTP status 404$" d.err || fail "decode of a missing URL: $(cat d.err)"
 
 # ---- live: a file that grows during the requests. The clients start as soon
 # as the first segment is there (60 frames at 20 fps: 3 s, 12 segments).

@@ -233,6 +233,9 @@ int decode_http(const DecodeOptions& o, Writer& w) {
 }
 
 int run_decode(const DecodeOptions& o) {
+  // Else taken for a file name, and "no such file" would mislead.
+  if (o.input.rfind("https://", 0) == 0)
+    return report(unsupported(o.input + ": https is not supported; use http:// (or a TLS-terminating proxy)"));
   Selection sel;
   if (!o.segments.empty()) {
     auto r = parse_range(o.segments);

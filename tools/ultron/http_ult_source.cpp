@@ -125,7 +125,8 @@ Result<Table> fetch_footer_and_index(const HttpUrl& url, double timeout_s) {
   std::optional<uint64_t> total;
   ULTRON_ASSIGN_OR_RETURN(const std::vector<uint8_t> foot,
                           fetch_range(url, "-" + std::to_string(kUltFooterSize), timeout_s, &total));
-  if (!total || *total < kUltFooterSize) return unsupported(url.text() + ": no total size in the Content-Range");
+  if (!total) return unsupported(url.text() + ": no total size in the Content-Range");
+  if (*total < kUltFooterSize) return corrupt(url.text() + ": " + std::to_string(*total) + " bytes, too short for a .ult");
   ULTRON_ASSIGN_OR_RETURN(const uint64_t index_at, parse_footer(foot.data(), foot.size()));
   if (index_at >= *total - kUltFooterSize) return corrupt(url.text() + ": the footer points past the file");
   ULTRON_ASSIGN_OR_RETURN(
@@ -152,7 +153,8 @@ std::unique_ptr<ByteSource> ranges_for(const HttpUrl& url, const Table& t, const
 
 Result<std::unique_ptr<ByteSource>> whole(const HttpUrl& url, double timeout_s) {
   ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<HttpGet> g, HttpGet::open(url, "", timeout_s));
-  if (g->status() != 200) return io_error(url.text() + ": HTTP status " + std::to_string(g->status()));
+  // (Not io_error: errno is whatever an earlier call left, not this answer.)
+  if (g->status() != 200) return Status(ErrorCode::kIoError, url.text() + ": HTTP status " + std::to_string(g->status()));
   return std::unique_ptr<ByteSource>(std::make_unique<BodySource>(std::move(g)));
 }
 
