@@ -216,20 +216,32 @@ diff -rq live_ref live_all > /dev/null || fail "the decoder over http of the liv
 grep -q "the server's splice of a live file" live_from1.err || fail "--from-segment on a live file: $(cat live_from1.err)"
 [ "$(ls live_from1 | wc -l)" = 55 ] || fail "--from-segment 1 on the live file gave $(ls live_from1 | wc -l) frames"
 
+# live_writer NAME: a paced stream (200 frames at 20 fps) encoded into
+# root/NAME in the background; sets `writer` and returns once the server
+# lists the file. get_both A B URL1 URL2: two requests in the background
+# (pids r1 r2), returning once both have received bytes.
+live_writer() {
+  "$ultron" synth --kind constant --frames 200 --detail 0.2 -o - --realtime --fps 20 2> /dev/null |
+    "$ultron" encode -i - -o "root/$1" --max-segment 5 -q &
+  writer=$!
+  pids+=("$writer")
+  for _ in $(seq 200); do [ "$(status "$url/$1/index.json")" = 200 ] && break; sleep 0.05; done
+}
+get_both() {
+  "${curl[@]}" -o "$1" "$3" &
+  r1=$!
+  "${curl[@]}" -o "$2" "$4" &
+  r2=$!
+  for _ in $(seq 400); do [ -s "$1" ] && [ -s "$2" ] && break; sleep 0.05; done
+  [ -s "$1" ] && [ -s "$2" ] || fail "the live responses never started"
+}
+
 # ---- a live file overwritten in place (cp over it, the same inode): its
 # responses are cut, never made of the two files' bytes; later ones get the new file.
-"$ultron" synth --kind constant --frames 200 --detail 0.2 -o - --realtime --fps 20 2> /dev/null |
-  "$ultron" encode -i - -o root/rw.ult --max-segment 5 -q &
-rw_writer=$!
-pids+=("$rw_writer")
-for _ in $(seq 200); do [ "$(status "$url/rw.ult/index.json")" = 200 ] && break; sleep 0.05; done
-"${curl[@]}" -o rw_raw.ult "$url/rw.ult" &
-r1=$!
-"${curl[@]}" -o rw_splice.ult "$url/rw.ult?from_segment=0" &
-r2=$!
-for _ in $(seq 400); do [ -s rw_raw.ult ] && [ -s rw_splice.ult ] && break; sleep 0.05; done
-kill -KILL "$rw_writer"
-wait "$rw_writer" 2> /dev/null || true
+live_writer rw.ult
+get_both rw_raw.ult rw_splice.ult "$url/rw.ult" "$url/rw.ult?from_segment=0"
+kill -KILL "$writer"
+wait "$writer" 2> /dev/null || true
 cp root/x.ult root/rw.ult
 if wait "$r1"; then fail "the response of a file rewritten in place ended as if complete"; fi
 if wait "$r2"; then fail "the splice of a file rewritten in place ended as if complete"; fi
@@ -238,22 +250,13 @@ if wait "$r2"; then fail "the splice of a file rewritten in place ended as if co
 "${curl[@]}" -o rw_after.ult "$url/rw.ult" && cmp -s rw_after.ult root/x.ult || fail "the rewritten file as it is now"
 
 # ---- graceful stop: a live response in flight ends cleanly, the server exits 0.
-"$ultron" synth --kind constant --frames 200 --detail 0.2 -o - --realtime --fps 20 2> /dev/null |
-  "$ultron" encode -i - -o root/live2.ult --max-segment 5 -q &
-writer=$!
-pids+=("$writer")
-for _ in $(seq 200); do [ "$(status "$url/live2.ult/index.json")" = 200 ] && break; sleep 0.05; done
-"${curl[@]}" -o stopped.ult "$url/live2.ult?from_segment=0" &
-c1=$!
-"${curl[@]}" -o stopped_raw.ult "$url/live2.ult" &
-c2=$!
 # Stopped once the responses are in flight (their first bytes are out).
-for _ in $(seq 400); do [ -s stopped.ult ] && [ -s stopped_raw.ult ] && break; sleep 0.05; done
-[ -s stopped.ult ] && [ -s stopped_raw.ult ] || fail "the live responses never started"
+live_writer live2.ult
+get_both stopped.ult stopped_raw.ult "$url/live2.ult?from_segment=0" "$url/live2.ult"
 kill -TERM "$server_pid"
-wait "$c1" || fail "the live response in flight at SIGTERM did not end cleanly"
+wait "$r1" || fail "the live response in flight at SIGTERM did not end cleanly"
 # The file itself is not finished: its response must not look complete.
-if wait "$c2"; then fail "the live file's own response ended as complete at SIGTERM"; fi
+if wait "$r2"; then fail "the live file's own response ended as complete at SIGTERM"; fi
 wait "$server_pid" || fail "the server did not exit 0 after SIGTERM"
 "$ultron" verify stopped.ult > /dev/null || fail "the response cut by the shutdown is not a valid .ult"
 grep -q "stopped" server.log || fail "no stop message"
