@@ -28,8 +28,12 @@ struct LiveView {
 BodySource::Pull look(ServedFile& file, const LiveContext& ctx, uint64_t known_size, std::optional<uint64_t>* generation,
                       LiveView* v, std::string* why) {
   Result<const UltReader*> r = file.container();
+  // (is_live() may refresh the reader again: everything below comes after it.)
+  const bool stalled = r.ok() && !file.is_live(ctx.live_timeout_s);
   if (!r.ok()) {
-    *why = r.status().message();
+    // A file being rewritten may not even be a .ult for a moment.
+    *why = *generation ? file.name() + " changed while it was being sent: " + r.status().message()
+                       : r.status().message();
     return BodySource::Pull::kFail;
   }
   v->reader = *r;
@@ -44,7 +48,7 @@ BodySource::Pull look(ServedFile& file, const LiveContext& ctx, uint64_t known_s
     return BodySource::Pull::kFail;
   }
   v->closed = v->reader->has_footer();
-  v->over = v->closed || (ctx.stopping && *ctx.stopping) || !file.is_live(ctx.live_timeout_s);
+  v->over = v->closed || (ctx.stopping && *ctx.stopping) || stalled;
   return BodySource::Pull::kPieces;
 }
 

@@ -1,5 +1,7 @@
 #include "connection.h"
 
+#include <sys/socket.h>
+
 #include <algorithm>
 #include <ctime>
 
@@ -111,6 +113,16 @@ void Connection::on_read(uv_stream_t* s, ssize_t n, const uv_buf_t* buf) {
 // What it sent is answered, then the connection closes; a client that is
 // gone altogether shows up as a failed write.
 void Connection::client_done() {
+  // libuv reports a reset that comes with a hang-up after a short read as
+  // UV_EOF: the socket's pending error tells a client that is gone.
+  uv_os_fd_t fd;
+  int error = 0;
+  socklen_t length = sizeof error;
+  if (uv_fileno(reinterpret_cast<uv_handle_t*>(&tcp_), &fd) == 0 &&
+      ::getsockopt(fd, SOL_SOCKET, SO_ERROR, &error, &length) == 0 && error != 0) {
+    close(active_ ? std::string("aborted: ") + uv_strerror(uv_translate_sys_error(error)) : "");
+    return;
+  }
   client_done_ = true;
   uv_read_stop(reinterpret_cast<uv_stream_t*>(&tcp_));
   reading_ = false;
@@ -156,6 +168,7 @@ void Connection::respond(LogLine log, ResponsePlan plan, bool head_only, int htt
   head_ = render_head(a.plan.head, http_minor, static_cast<int64_t>(std::time(nullptr)));
   if (!a.plan.head.keep_alive) stop_after_response_ = true;
   a.chunked = a.plan.head.status != 304 && framing_of(a.plan.head, http_minor) == Framing::kChunked;
+  a.until_close = a.send_body && framing_of(a.plan.head, http_minor) == Framing::kUntilClose;
   // The head goes out with the first write of the body (one write, one loop turn less per response).
   head_pending_ = true;
   pump();
@@ -184,6 +197,10 @@ void Connection::pump() {
             write({}, AfterWrite::kPump);  // a live body with nothing yet: the head now
           } else {
             ctx_.live.wait(a.plan.file, this);
+            // Nothing is written while it waits, so a client that closed
+            // altogether would never be noticed: bound the wait.
+            if (client_done_ && timer_use_ != TimerUse::kHalfClosedWait)
+              arm(TimerUse::kHalfClosedWait, ctx_.options.idle_timeout_s);
           }
           return;
         case BodySource::Pull::kEnd: a.body_done = true; continue;
@@ -370,6 +387,10 @@ void Connection::on_timer(uv_timer_t* t) {
         c->respond(std::move(l), error_response(408, "the request headers took too long", false), false);
       }
       return;
+    case TimerUse::kHalfClosedWait:
+      c->close("aborted: the client closed its side and nothing was sent for " +
+               std::to_string(static_cast<int>(c->ctx_.options.idle_timeout_s)) + " s");
+      return;
     case TimerUse::kWrite:
       c->close("aborted: no write progress for " + std::to_string(static_cast<int>(c->ctx_.options.idle_timeout_s)) +
                " s (slow client dropped)");
@@ -394,7 +415,10 @@ void Connection::close(const std::string& why) {
   }
   ctx_.live.cancel(this);
   uv_timer_stop(&timer_);
-  uv_close(reinterpret_cast<uv_handle_t*>(&tcp_), on_close);
+  // A response that ends at the close (HTTP/1.0, unknown length) and is cut
+  // would look complete after a FIN: a reset tells the client it is not.
+  const bool reset = active_ && active_->until_close && !lingering_;
+  if (!reset || uv_tcp_close_reset(&tcp_, on_close) != 0) uv_close(reinterpret_cast<uv_handle_t*>(&tcp_), on_close);
   uv_close(reinterpret_cast<uv_handle_t*>(&timer_), on_close);
 }
 

@@ -42,7 +42,7 @@ class Connection final : public LiveWaiter {
   Connection* prev = nullptr;
 
  private:
-  enum class TimerUse { kNone, kIdle, kHeader, kWrite, kLinger };
+  enum class TimerUse { kNone, kIdle, kHeader, kWrite, kLinger, kHalfClosedWait };
   enum class AfterWrite { kPump, kEnd, kLinger };
 
   struct Active {
@@ -55,6 +55,7 @@ class Connection final : public LiveWaiter {
     ResponsePlan plan;
     bool send_body = false;
     bool chunked = false;
+    bool until_close = false;  // the body ends at the close: a cut one must reset it
     bool body_done = false;
     std::deque<BodyPiece> queue;
     std::unique_ptr<ChunkCheck> check;  // of the file piece at the front, when it is verified

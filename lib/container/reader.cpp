@@ -43,6 +43,7 @@ struct UltReader::Impl {
   Status load() {
     st = ult::ScanState{};
     has_footer = false;
+    sealed_to = 0;
     if (mode == OpenMode::kFast) {
       ULTRON_RETURN_IF_ERROR(ult::scan_chunks(*src, st, {limits, false, true}));
       if (!st.tail && !st.done) {

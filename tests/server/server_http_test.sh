@@ -245,7 +245,7 @@ wait "$writer" 2> /dev/null || true
 cp root/x.ult root/rw.ult
 if wait "$r1"; then fail "the response of a file rewritten in place ended as if complete"; fi
 if wait "$r2"; then fail "the splice of a file rewritten in place ended as if complete"; fi
-[ "$(grep -c "GET /rw.ult.* aborted: rw.ult \(was rewritten\|shrank\) while it was being sent" server.log)" = 2 ] ||
+[ "$(grep -c "GET /rw.ult.* aborted: rw.ult \(was rewritten\|shrank\|changed\) while it was being sent" server.log)" = 2 ] ||
   fail "rewritten in place: $(grep 'rw.ult' server.log)"
 "${curl[@]}" -o rw_after.ult "$url/rw.ult" && cmp -s rw_after.ult root/x.ult || fail "the rewritten file as it is now"
 
@@ -253,10 +253,29 @@ if wait "$r2"; then fail "the splice of a file rewritten in place ended as if co
 # Stopped once the responses are in flight (their first bytes are out).
 live_writer live2.ult
 get_both stopped.ult stopped_raw.ult "$url/live2.ult?from_segment=0" "$url/live2.ult"
+"${curl[@]}" --http1.0 -o stopped10.ult "$url/live2.ult" &
+r3=$!
+# A client that half-closed after asking for a segment far ahead: let go
+# after --idle-timeout (2 s) without a byte, rather than held until then.
+python3 - "$port" << 'PY' || fail "a half-closed client waiting on a live file was not let go"
+import socket, sys, time
+s = socket.create_connection(("127.0.0.1", int(sys.argv[1])), timeout=30)
+s.sendall(b"GET /live2.ult?from_segment=100000 HTTP/1.1\r\nHost: h\r\n\r\n")
+s.shutdown(socket.SHUT_WR)
+start = time.time()
+while s.recv(65536):
+    pass
+assert time.time() - start < 15, time.time() - start
+PY
+grep -q "GET /live2.ult?from_segment=100000 200 .* aborted: the client closed its side and nothing was sent for 2 s" server.log ||
+  fail "the half-closed wait: $(grep 'from_segment=100000' server.log)"
+for _ in $(seq 400); do [ -s stopped10.ult ] && break; sleep 0.05; done
 kill -TERM "$server_pid"
 wait "$r1" || fail "the live response in flight at SIGTERM did not end cleanly"
 # The file itself is not finished: its response must not look complete.
 if wait "$r2"; then fail "the live file's own response ended as complete at SIGTERM"; fi
+# HTTP/1.0: the body ends at the close, so the cut one is reset, not closed.
+if wait "$r3"; then fail "the HTTP/1.0 live response ended as complete at SIGTERM"; fi
 wait "$server_pid" || fail "the server did not exit 0 after SIGTERM"
 "$ultron" verify stopped.ult > /dev/null || fail "the response cut by the shutdown is not a valid .ult"
 grep -q "stopped" server.log || fail "no stop message"
