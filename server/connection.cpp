@@ -111,7 +111,8 @@ void Connection::on_read(uv_stream_t* s, ssize_t n, const uv_buf_t* buf) {
 // The client shut down its sending side: it asks for nothing more, but may
 // still be reading (nc -N, clients that half-close after their request).
 // What it sent is answered, then the connection closes; a client that is
-// gone altogether shows up as a failed write.
+// gone altogether shows up as a pending reset, a failed write, or (while its
+// answer waits for a live file) the bounded wait in pump().
 void Connection::client_done() {
   // libuv reports a reset that comes with a hang-up after a short read as
   // UV_EOF: the socket's pending error tells a client that is gone.
