@@ -174,8 +174,11 @@ Result<std::unique_ptr<ByteSource>> open_http_ult(const std::string& text, const
     }
     // Live: the server splices, and goes on as segments are appended.
     HttpUrl u = url;
-    u.path = url.path_only() + "?segments=" + std::to_string(sel.first_segment) + ":" +
-             (sel.last_segment ? std::to_string(*sel.last_segment) : "");
+    // (from_segment=N rather than segments=N:, whose colon before a message's
+    // own ": " read as "N::".)
+    u.path = url.path_only() + (sel.last_segment ? "?segments=" + std::to_string(sel.first_segment) + ":" +
+                                                       std::to_string(*sel.last_segment)
+                                                 : "?from_segment=" + std::to_string(sel.first_segment));
     *how = "the server's splice of a live file";
     return whole(u, sel.timeout_s);
   }
