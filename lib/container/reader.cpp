@@ -43,7 +43,7 @@ struct UltReader::Impl {
   Status load() {
     st = ult::ScanState{};
     has_footer = false;
-    sealed_to = 0;
+    sealed_to = 0;  // none until a walk ends; a file closed by its index is not walked again
     if (mode == OpenMode::kFast) {
       ULTRON_RETURN_IF_ERROR(ult::scan_chunks(*src, st, {limits, false, true}));
       if (!st.tail && !st.done) {
@@ -54,7 +54,6 @@ struct UltReader::Impl {
           has_footer = true;
           data_end = found.index_offset;
           collect();
-          sealed_to = 0;  // a closed file: nothing of it is read again
           return ok_status();
         }
         if (found.kind == ult::IndexLookup::Kind::kInvalid) {
