@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <ctime>
 
+#include "socket_address.h"
 #include "ultron/container.h"
 
 namespace ultron::server {
@@ -17,18 +18,7 @@ std::string peer_name(uv_tcp_t* tcp) {
   sockaddr_storage sa;
   int len = sizeof sa;
   if (uv_tcp_getpeername(tcp, reinterpret_cast<sockaddr*>(&sa), &len) != 0) return "-";
-  char ip[64] = "?";
-  int port = 0;
-  if (sa.ss_family == AF_INET6) {
-    const auto* a = reinterpret_cast<const sockaddr_in6*>(&sa);
-    uv_ip6_name(a, ip, sizeof ip);
-    port = ntohs(a->sin6_port);
-    return std::string("[") + ip + "]:" + std::to_string(port);
-  }
-  const auto* a = reinterpret_cast<const sockaddr_in*>(&sa);
-  uv_ip4_name(a, ip, sizeof ip);
-  port = ntohs(a->sin_port);
-  return std::string(ip) + ":" + std::to_string(port);
+  return address_text(sa);
 }
 
 uv_buf_t buf_of(const void* data, size_t n) {

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "connection.h"
+#include "socket_address.h"
 
 namespace ultron::server {
 
@@ -108,16 +109,8 @@ class Server {
     sockaddr_storage bound;
     int len = sizeof bound;
     uv_tcp_getsockname(&listener_, reinterpret_cast<sockaddr*>(&bound), &len);
-    const int port = ntohs(bound.ss_family == AF_INET6 ? reinterpret_cast<sockaddr_in6*>(&bound)->sin6_port
-                                                       : reinterpret_cast<sockaddr_in*>(&bound)->sin_port);
-    char bound_ip[64] = "?";
-    if (bound.ss_family == AF_INET6)
-      uv_ip6_name(reinterpret_cast<const sockaddr_in6*>(&bound), bound_ip, sizeof bound_ip);
-    else
-      uv_ip4_name(reinterpret_cast<const sockaddr_in*>(&bound), bound_ip, sizeof bound_ip);
-    const std::string host = bound.ss_family == AF_INET6 ? "[" + std::string(bound_ip) + "]" : std::string(bound_ip);
     ctx_.log.message("serving " + std::to_string(ctx_.catalogue.size()) + " files from " + options_.root + " on http://" +
-                     host + ":" + std::to_string(port) + "/");
+                     address_text(bound) + "/");
     return ok_status();
   }
 
