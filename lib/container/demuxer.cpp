@@ -44,7 +44,19 @@ struct Demuxer::Impl {
   std::string bad_what;
   bool bad_incomplete = false;
 
+  // (stream offset, source offset) from which the bytes fed are the source's
+  // (set_source_offset); messages name source offsets.
+  std::vector<std::pair<uint64_t, uint64_t>> origins;
+
   uint64_t pos() const { return base + head; }
+  // Offset `stream_offset` as the source numbers its bytes, for messages.
+  uint64_t source_at(uint64_t stream_offset) const {
+    auto it = std::upper_bound(origins.begin(), origins.end(), std::make_pair(stream_offset, UINT64_MAX));
+    if (it == origins.begin()) return stream_offset;
+    --it;
+    return it->second + (stream_offset - it->first);
+  }
+  std::string byte_at(uint64_t stream_offset) const { return std::to_string(source_at(stream_offset)); }
   uint64_t end() const { return base + buf.size(); }
   size_t avail() const { return buf.size() - head; }
   const uint8_t* at(uint64_t offset) const { return buf.data() + (offset - base); }
@@ -116,9 +128,9 @@ Status Demuxer::Impl::process(bool eof) {
 Status Demuxer::Impl::signature(bool eof, bool* progress) {
   const size_t n = std::min(avail(), ult::kSignatureSize);
   if (!std::equal(at(pos()), at(pos()) + n, ult::kSignature))
-    return corrupt("not a .ult stream (bad signature at byte " + std::to_string(pos()) + ")");
+    return corrupt("not a .ult stream (bad signature at byte " + byte_at(pos()) + ")");
   if (n < ult::kSignatureSize) {
-    if (eof) return truncated("the stream ends inside the signature at byte " + std::to_string(pos()));
+    if (eof) return truncated("the stream ends inside the signature at byte " + byte_at(pos()));
     return ok_status();
   }
   start_stream();
@@ -130,14 +142,14 @@ Status Demuxer::Impl::signature(bool eof, bool* progress) {
 
 Status Demuxer::Impl::stream_header(bool eof, bool* progress) {
   const uint64_t chunk_at = pos();
-  const std::string what = "stream header at byte " + std::to_string(chunk_at);
+  const std::string what = "stream header at byte " + byte_at(chunk_at);
   auto wait = [&]() {
     return eof ? truncated(what + ": the stream ends after " + std::to_string(avail()) + " bytes of it") : ok_status();
   };
   if (avail() < ult::kChunkHeaderSize) return wait();
   const ult::ChunkHeader h = ult::parse_chunk_header(at(chunk_at));
   if (h.type != ult::kTypeStreamHeader)
-    return corrupt("the first chunk at byte " + std::to_string(chunk_at) + " is '" + fourcc_name(h.type) +
+    return corrupt("the first chunk at byte " + byte_at(chunk_at) + " is '" + fourcc_name(h.type) +
                    "', not a stream header (SHDR)");
   if (!ult::plausible_header(h, limits)) return corrupt(what + ": impossible length " + std::to_string(h.length));
   if (avail() < h.total()) return wait();
@@ -154,7 +166,7 @@ Status Demuxer::Impl::stream_header(bool eof, bool* progress) {
 
 Status Demuxer::Impl::chunks(bool eof, bool* progress) {
   const uint64_t chunk_at = pos();
-  const std::string where = "chunk at byte " + std::to_string(chunk_at);
+  const std::string where = "chunk at byte " + byte_at(chunk_at);
   if (avail() < ult::kChunkHeaderSize) {
     if (avail() > 0 && eof) {
       begin_resync(chunk_at, where + ": incomplete chunk header", true);
@@ -169,7 +181,7 @@ Status Demuxer::Impl::chunks(bool eof, bool* progress) {
   }
   const ult::ChunkHeader h = ult::parse_chunk_header(at(chunk_at));
   const size_t shown = std::min<size_t>(avail() - ult::kChunkHeaderSize, 8);
-  const std::string what = ult::chunk_label(h, at(chunk_at) + ult::kChunkHeaderSize, shown, chunk_at);
+  const std::string what = ult::chunk_label(h, at(chunk_at) + ult::kChunkHeaderSize, shown, source_at(chunk_at));
   if (!ult::plausible_header(h, limits)) {
     begin_resync(
         chunk_at,
@@ -225,14 +237,14 @@ void Demuxer::Impl::resync(bool eof, bool* progress) {
   if (outcome == Outcome::kFound) {
     skipped = true;
     error(bad_at,
-          corrupt(bad_what + "; bytes " + std::to_string(bad_at) + "-" + std::to_string(candidate - 1) + " skipped"));
+          corrupt(bad_what + "; bytes " + byte_at(bad_at) + "-" + byte_at(candidate - 1) + " skipped"));
     return;
   }
   consume_to(end());
   if (bad_incomplete) {
     ended_in_chunk = true;
   } else {
-    error(bad_at, corrupt(bad_what + "; the stream ends at byte " + std::to_string(end())));
+    error(bad_at, corrupt(bad_what + "; the stream ends at byte " + byte_at(end())));
   }
 }
 
@@ -246,7 +258,7 @@ void Demuxer::Impl::after_footer(bool eof, bool* progress) {
     state = State::kSignature;
     return;
   }
-  error(pos(), trailing_bytes("bytes after the footer at byte " + std::to_string(pos()) +
+  error(pos(), trailing_bytes("bytes after the footer at byte " + byte_at(pos()) +
                               " are not another stream (ignored)"));
   state = State::kIgnore;
 }
@@ -255,7 +267,7 @@ Status Demuxer::Impl::on_chunk(const ult::ChunkHeader& h, uint64_t chunk_at, con
   const uint8_t* payload = at(chunk_at) + ult::kChunkHeaderSize;
   if (expect_footer && h.type != ult::kTypeFooter) {
     error(stream_start + index_at,
-          corrupt("index at byte " + std::to_string(stream_start + index_at) + " is not followed by the footer"));
+          corrupt("index at byte " + byte_at(stream_start + index_at) + " is not followed by the footer"));
     expect_footer = false;
   }
   switch (h.type) {
@@ -364,8 +376,8 @@ Status Demuxer::finish() {
   if (!m.fatal.ok()) return m.fatal;
   if (!m.any_stream) return truncated("the stream ended before a .ult signature");
   if (m.ended_in_chunk)
-    return truncated("the stream ends inside a chunk (from byte " + std::to_string(m.bad_at) + " to " +
-                     std::to_string(m.fed) + ")");
+    return truncated("the stream ends inside a chunk (from byte " + m.byte_at(m.bad_at) + " to " +
+                     m.byte_at(m.fed) + ")");
   return ok_status();
 }
 
@@ -377,5 +389,12 @@ std::optional<Event> Demuxer::next() {
 }
 
 uint64_t Demuxer::bytes_fed() const { return impl_->fed; }
+
+void Demuxer::set_source_offset(uint64_t offset) {
+  Impl& m = *impl_;
+  if (m.source_at(m.fed) == offset) return;  // no gap: nothing to note
+  if (!m.origins.empty() && m.origins.back().first == m.fed) m.origins.pop_back();
+  m.origins.emplace_back(m.fed, offset);
+}
 
 }  // namespace ultron

@@ -84,6 +84,8 @@ void StreamingDecoder::seek(uint64_t segment) {
   while (!impl_->ready.empty() && impl_->ready.front().segment < segment) impl_->ready.pop_front();
 }
 
+void StreamingDecoder::set_source_offset(uint64_t offset) { impl_->demuxer.set_source_offset(offset); }
+
 const StreamHeader* StreamingDecoder::header() const { return impl_->header ? &*impl_->header : nullptr; }
 uint64_t StreamingDecoder::segments_decoded() const { return impl_->decoded; }
 bool StreamingDecoder::ended() const { return impl_->ended; }

@@ -113,6 +113,33 @@ TEST(Demuxer, ACorruptSegmentIsReportedAndSkipped) {
   EXPECT_EQ(events.back(), "status ok ");  // the index still lists segment 2, which is right
 }
 
+// A client that fetched the prefix and then segments 2.. by range requests:
+// the damaged segment is named at its offset in the file, the events keep
+// counting the bytes fed.
+TEST(Demuxer, MessagesNameTheSourcesOffsetsAfterAGap) {
+  const TestFile f = make_file();
+  std::vector<uint8_t> b = f.bytes;
+  b[f.index[2].offset + 50] ^= 0x80;
+  const uint64_t prefix = f.index[0].offset, from = f.index[2].offset, to = f.data_end;
+  Demuxer d;
+  ASSERT_TRUE(d.feed(b.data(), prefix).ok());
+  d.set_source_offset(prefix);  // no gap yet: changes nothing
+  d.set_source_offset(from);
+  ASSERT_TRUE(d.feed(b.data() + from, to - from).ok());
+  ASSERT_TRUE(d.finish().ok());
+  std::vector<std::string> errors;
+  std::vector<uint64_t> segments;
+  while (auto e = d.next()) {
+    if (e->kind == Demuxer::Event::Kind::kError) errors.push_back(e->error.message());
+    if (e->kind == Demuxer::Event::Kind::kSegment) segments.push_back(e->offset);
+  }
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0], "segment 2 at byte " + std::to_string(from) + ": checksum mismatch; bytes " +
+                           std::to_string(from) + "-" + std::to_string(f.index[3].offset - 1) + " skipped");
+  ASSERT_EQ(segments.size(), 1u);
+  EXPECT_EQ(segments[0], prefix + (f.index[3].offset - from));
+}
+
 TEST(Demuxer, ResynchronisesAfterGarbage) {
   const TestFile f = make_file();
   const uint64_t at = f.index[3].offset;

@@ -11,12 +11,20 @@ probe="python3 $here/http_probe.py"
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
 source "$here/server_test_lib.sh"
 
-# ---- the files: x.ult (5 segments of 8 frames), a copy in a subdirectory, a large
+# ---- the files: x.ult (5 segments of 8 frames), a copy in a subdirectory, a damaged copy, a large
 # file for the slow clients, and links in and out of the root.
 "$ultron" synth --kind constant --frames 40 --detail 0.2 -o frames
 mkdir -p root/sub
 "$ultron" encode -i frames -o root/x.ult --max-segment 8 -q
 cp root/x.ult root/sub/y.ult
+# bad.ult: x.ult with a byte of segment 2 flipped.
+seg2=$("$ultron" info root/x.ult --json | python3 -c 'import json, sys; print(json.load(sys.stdin)["segments"][2]["offset"])')
+python3 - "$seg2" <<'PY'
+import sys
+b = bytearray(open("root/x.ult", "rb").read())
+b[int(sys.argv[1]) + 40] ^= 0x10
+open("root/bad.ult", "wb").write(b)
+PY
 head -c $((64 << 20)) /dev/zero > root/big.ult
 echo secret > outside.ult
 ln -s ../outside.ult root/escape.ult
@@ -169,6 +177,11 @@ grep -q "index.json, then range requests" d.err || fail "--from-segment did not 
 for f in d_from2/*; do cmp -s "$f" "ref/$(basename "$f")" || fail "frame $f differs"; done
 "$ultron" decode -i "$url/x.ult" --segments 1:2 -o d_12 2> /dev/null
 [ "$(ls d_12 | wc -l)" = 16 ] || fail "--segments 1:2 over http"
+# A damaged segment fetched by range requests is named at its offset in the
+# file (bad.ult), not at its offset in the bytes fetched (the prefix, then segments 2..).
+if "$ultron" decode -i "$url/bad.ult" --from-segment 2 -o d_bad 2> d.err; then fail "decode of a damaged segment exited 0"; fi
+grep -q "bad.ult: segment 2 at byte $seg2: checksum mismatch" d.err || fail "the damaged segment's offset over http: $(cat d.err)"
+[ "$(ls d_bad | wc -l)" = 16 ] || fail "the segments after the damaged one over http"
 if "$ultron" decode -i "$url/missing.ult" -o d_missing 2> d.err; then fail "decode of a missing URL succeeded"; fi
 grep -q "HTTP status 404$" d.err || fail "decode of a missing URL: $(cat d.err)"
 

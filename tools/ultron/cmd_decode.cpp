@@ -218,6 +218,7 @@ int decode_http(const DecodeOptions& o, Writer& w) {
       if (!n.ok()) w.problem(n.status());
       break;
     }
+    decoder.set_source_offset((*source)->last_read_offset());
     const Status fed = decoder.feed(buf.data(), *n);
     if (Status ws = drain(); !ws.ok()) return report(ws);
     if (!fed.ok()) {

@@ -12,19 +12,26 @@ namespace {
 constexpr size_t kMaxIndexJson = 64u << 20;
 
 // One response body, as it comes.
-class BodySource : public ByteSource {
+class BodySource : public HttpUltSource {
  public:
   explicit BodySource(std::unique_ptr<HttpGet> get) : get_(std::move(get)) {}
-  Result<size_t> read(uint8_t* dst, size_t capacity) override { return get_->read(dst, capacity); }
+  Result<size_t> read(uint8_t* dst, size_t capacity) override {
+    ULTRON_ASSIGN_OR_RETURN(const size_t n, get_->read(dst, capacity));
+    last_at_ = read_;
+    read_ += n;
+    return n;
+  }
   std::string name() const override { return get_->what(); }
+  uint64_t last_read_offset() const override { return last_at_; }
 
  private:
   std::unique_ptr<HttpGet> get_;
+  uint64_t read_ = 0, last_at_ = 0;
 };
 
 // Byte ranges of one file, fetched one after the other; each must come back
 // as exactly that range (206 with its Content-Range).
-class RangesSource : public ByteSource {
+class RangesSource : public HttpUltSource {
  public:
   struct Part {
     uint64_t first = 0, length = 0;
@@ -38,13 +45,17 @@ class RangesSource : public ByteSource {
       ULTRON_ASSIGN_OR_RETURN(const size_t n, get_->read(dst, capacity));
       got_ += n;
       if (got_ > parts_[next_ - 1].length) return corrupt(url_.text() + ": the server sent more than the range asked");
-      if (n > 0) return n;
+      if (n > 0) {
+        last_at_ = parts_[next_ - 1].first + got_ - n;
+        return n;
+      }
       if (got_ != parts_[next_ - 1].length) return truncated(url_.text() + ": a range ended early");
       get_.reset();
     }
     return size_t{0};
   }
   std::string name() const override { return url_.text(); }
+  uint64_t last_read_offset() const override { return last_at_; }
 
  private:
   Status open_part() {
@@ -63,7 +74,7 @@ class RangesSource : public ByteSource {
   std::vector<Part> parts_;
   double timeout_s_;
   size_t next_ = 0;
-  uint64_t got_ = 0;
+  uint64_t got_ = 0, last_at_ = 0;
   std::unique_ptr<HttpGet> get_;
 };
 
@@ -138,7 +149,7 @@ Result<Table> fetch_footer_and_index(const HttpUrl& url, double timeout_s) {
   return t;
 }
 
-std::unique_ptr<ByteSource> ranges_for(const HttpUrl& url, const Table& t, const HttpUltSelection& sel) {
+std::unique_ptr<HttpUltSource> ranges_for(const HttpUrl& url, const Table& t, const HttpUltSelection& sel) {
   std::vector<RangesSource::Part> parts{{0, t.prefix_size}};
   size_t a = 0;
   while (a < t.segments.size() && t.segments[a].number < sel.first_segment) ++a;
@@ -151,16 +162,16 @@ std::unique_ptr<ByteSource> ranges_for(const HttpUrl& url, const Table& t, const
   return std::make_unique<RangesSource>(url, std::move(parts), sel.timeout_s);
 }
 
-Result<std::unique_ptr<ByteSource>> whole(const HttpUrl& url, double timeout_s) {
+Result<std::unique_ptr<HttpUltSource>> whole(const HttpUrl& url, double timeout_s) {
   ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<HttpGet> g, HttpGet::open(url, "", timeout_s));
   // (Not io_error: errno is whatever an earlier call left, not this answer.)
   if (g->status() != 200) return Status(ErrorCode::kIoError, url.text() + ": HTTP status " + std::to_string(g->status()));
-  return std::unique_ptr<ByteSource>(std::make_unique<BodySource>(std::move(g)));
+  return std::unique_ptr<HttpUltSource>(std::make_unique<BodySource>(std::move(g)));
 }
 
 }  // namespace
 
-Result<std::unique_ptr<ByteSource>> open_http_ult(const std::string& text, const HttpUltSelection& sel,
+Result<std::unique_ptr<HttpUltSource>> open_http_ult(const std::string& text, const HttpUltSelection& sel,
                                                   std::string* how) {
   ULTRON_ASSIGN_OR_RETURN(const HttpUrl url, parse_http_url(text));
   if (sel.first_segment == 0 && !sel.last_segment) {

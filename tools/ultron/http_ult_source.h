@@ -23,8 +23,15 @@ struct HttpUltSelection {
   double timeout_s = 30;                 // connect, and each wait for bytes
 };
 
+// Range requests leave gaps: each read's bytes are the file's from
+// last_read_offset() on (a splice's, for the server's splice of a live file).
+class HttpUltSource : public ByteSource {
+ public:
+  virtual uint64_t last_read_offset() const = 0;
+};
+
 // `how` is set to the way taken, for the user ("index.json, then range requests").
-Result<std::unique_ptr<ByteSource>> open_http_ult(const std::string& url, const HttpUltSelection& selection,
+Result<std::unique_ptr<HttpUltSource>> open_http_ult(const std::string& url, const HttpUltSelection& selection,
                                                   std::string* how);
 
 }  // namespace ultron::cli

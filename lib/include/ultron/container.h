@@ -243,6 +243,10 @@ class Demuxer {
   std::optional<Event> next();
 
   uint64_t bytes_fed() const;
+  // The bytes fed from now on are their source's from byte `offset` on (a
+  // client that fetched byte ranges of a file): messages name the source's
+  // offsets, not the count of bytes fed. Event offsets stay counts.
+  void set_source_offset(uint64_t offset);
 
  private:
   struct Impl;

@@ -49,6 +49,9 @@ class StreamingDecoder {
   // From now on, skip segments numbered below `segment` (a player seeking
   // forward in a live stream).
   void seek(uint64_t segment);
+  // The bytes fed next are their file's from byte `offset` on (after a gap,
+  // e.g. byte ranges fetched over HTTP); problems name the file's offsets.
+  void set_source_offset(uint64_t offset);
   const StreamHeader* header() const;
   uint64_t segments_decoded() const;
   // The footer of the last stream begun has arrived: its writer closed it
