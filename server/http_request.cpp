@@ -76,7 +76,7 @@ struct RequestParser::Impl {
     Impl* m = of(p);
     if (m->req.headers.empty() || m->req.headers.back().first.empty() ||
         !std::all_of(m->req.headers.back().first.begin(), m->req.headers.back().first.end(), is_token_char))
-      return m->refuse(400, "bad request: a header name that is not a token");
+      return m->refuse(400, "a header name that is not a token");
     return m->req.headers.size() > m->limits.max_headers ? m->refuse(431, "too many request headers") : HPE_OK;
   }
   static int on_header_value(llhttp_t* p, const char* at, size_t n) {
@@ -91,7 +91,7 @@ struct RequestParser::Impl {
     // llhttp also takes HTTP/0.9 (a request line without a version) and
     // HTTP/2.0; we speak 1.0 and 1.1 only, and answering those with a 1.x
     // head would be a reply their client cannot read.
-    if (llhttp_get_http_major(p) != 1) return m->refuse(400, "bad request: HTTP/1.0 or HTTP/1.1 only");
+    if (llhttp_get_http_major(p) != 1) return m->refuse(400, "HTTP/1.0 or HTTP/1.1 only");
     const auto method = static_cast<llhttp_method_t>(llhttp_get_method(p));
     r.method = llhttp_method_name(method);
     r.get_or_head = method == HTTP_GET || method == HTTP_HEAD;
@@ -117,16 +117,16 @@ struct RequestParser::Impl {
     const std::string* host = nullptr;
     for (const auto& [name, value] : r.headers) {
       if (name != "host") continue;
-      if (host) return "bad request: more than one Host header";
+      if (host) return "more than one Host header";
       host = &value;
     }
-    if (!host) return r.http_minor >= 1 ? "bad request: an HTTP/1.1 request needs a Host header" : nullptr;
+    if (!host) return r.http_minor >= 1 ? "an HTTP/1.1 request needs a Host header" : nullptr;
     std::string_view v(*host);
     while (!v.empty() && (v.back() == ' ' || v.back() == '\t')) v.remove_suffix(1);
     const bool valid = std::all_of(v.begin(), v.end(), [](char c) {
       return std::isalnum(static_cast<unsigned char>(c)) || std::string_view("-._~%!$&'()*+,;=:[]").find(c) != std::string_view::npos;
     });
-    return valid ? nullptr : "bad request: an invalid Host header";
+    return valid ? nullptr : "an invalid Host header";
   }
 
   // RFC 9112 §3.2.2: a server must accept the absolute form
@@ -207,7 +207,7 @@ RequestParser::Outcome RequestParser::feed(const char* data, size_t size) {
     out.error = m.limit_error;
   } else {
     out.error_status = 400;
-    out.error = std::string("bad request: ") + llhttp_errno_name(err) + ": " + llhttp_get_error_reason(&m.parser);
+    out.error = std::string(llhttp_errno_name(err)) + ": " + llhttp_get_error_reason(&m.parser);
   }
   return out;
 }

@@ -38,7 +38,7 @@ class RequestParser {
     State state = State::kNeedMore;
     size_t consumed = 0;   // bytes of `data` used; the rest belong to the next request
     int error_status = 0;  // kError: 400, 414 or 431
-    std::string error;     // kError: why, for the log
+    std::string error;     // kError: why (the log's note and the body, after the status)
   };
 
   explicit RequestParser(RequestLimits limits = {});

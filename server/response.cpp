@@ -2,7 +2,6 @@
 
 #include <cstdio>
 #include <ctime>
-#include <string_view>
 
 namespace ultron::server {
 
@@ -63,12 +62,7 @@ std::string render_head(ResponseHead& head, int http_minor, int64_t now_unix) {
 }
 
 std::string error_body(int status, const std::string& why) {
-  // The parser's reasons begin "bad request: " for the log; after "400 Bad
-  // Request" the words would come twice.
-  std::string_view reason(why);
-  constexpr std::string_view kSaid = "bad request: ";
-  if (status == 400 && reason.substr(0, kSaid.size()) == kSaid) reason.remove_prefix(kSaid.size());
-  return std::to_string(status) + " " + reason_phrase(status) + (reason.empty() ? "" : ": " + std::string(reason)) + "\n";
+  return std::to_string(status) + " " + reason_phrase(status) + (why.empty() ? "" : ": " + why) + "\n";
 }
 
 std::string chunk_size_line(uint64_t n) {

@@ -38,7 +38,7 @@ TEST(Response, Framing) {
   EXPECT_EQ(n.find("Transfer-Encoding"), std::string::npos);
   EXPECT_EQ(chunk_size_line(0x1a2b), "1a2b\r\n");
   EXPECT_EQ(error_body(404, "no such file"), "404 Not Found: no such file\n");
-  EXPECT_EQ(error_body(400, "bad request: HPE_INVALID_VERSION: Expected CRLF after version"),
+  EXPECT_EQ(error_body(400, "HPE_INVALID_VERSION: Expected CRLF after version"),
             "400 Bad Request: HPE_INVALID_VERSION: Expected CRLF after version\n");
 }
 

@@ -275,7 +275,7 @@ wait_fds() {  # wait_fds N WHAT
 # ---- malformed requests: 400, closed, the server up and serving.
 abuse malformed
 alive malformed
-grep -q " 400 .* bad request: HPE_INVALID_VERSION" server.log || fail "no 400 for a bad version in the log"
+grep -q " 400 .* HPE_INVALID_VERSION: " server.log || fail "no 400 for a bad version in the log"
 
 # ---- header floods: 431 (and 414 for the target).
 abuse floods
