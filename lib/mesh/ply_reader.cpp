@@ -211,6 +211,7 @@ struct PlyStreamReader::Impl {
 
   Result<Header> parse_header();
   Result<double> read_value(Format format, Scalar type, const char* what);
+  Status end_of_record(Format format, const std::string& record);
   Result<std::optional<Frame>> next();
 };
 
@@ -364,6 +365,21 @@ Result<double> PlyStreamReader::Impl::read_value(Format format, Scalar type, con
   return 0.0;
 }
 
+// An ascii record is one line (PLY's rule): values left on it mean the
+// header's counts or properties do not describe the data (a vertex count too
+// high reads the face lines as vertices). A record may still wrap onto more
+// lines, as some writers do.
+Status PlyStreamReader::Impl::end_of_record(Format format, const std::string& record) {
+  if (format != Format::kAscii) return ok_status();
+  for (;;) {
+    ULTRON_ASSIGN_OR_RETURN(bool have, ensure(1));
+    if (!have || window[pos] == '\n') return ok_status();
+    if (!is_space(window[pos]))
+      return where(corrupt(record + ": more values on its line than the header's properties (a wrong count in the header?)"));
+    ++pos;
+  }
+}
+
 Result<std::optional<Frame>> PlyStreamReader::Impl::next() {
   // Whitespace between concatenated ascii frames is not part of either frame.
   for (;;) {
@@ -442,6 +458,7 @@ Result<std::optional<Frame>> PlyStreamReader::Impl::next() {
             default: break;
           }
         }
+        ULTRON_RETURN_IF_ERROR(end_of_record(h.format, "vertex " + std::to_string(i)));
         for (int k = 0; k < 3; ++k) {
           if (!std::isfinite(xyz[k]))
             return where(corrupt("vertex " + std::to_string(i) + " has a non-finite coordinate"));
@@ -497,6 +514,7 @@ Result<std::optional<Frame>> PlyStreamReader::Impl::next() {
             m.triangles.push_back(static_cast<uint32_t>(corners[k + 1]));
           }
         }
+        ULTRON_RETURN_IF_ERROR(end_of_record(h.format, "face " + std::to_string(f)));
       }
     } else {
       // Unknown element: parse to skip it (binary fixed-size records are skipped in one step).
@@ -530,6 +548,7 @@ Result<std::optional<Frame>> PlyStreamReader::Impl::next() {
             (void)ignored;
           }
         }
+        ULTRON_RETURN_IF_ERROR(end_of_record(h.format, what + " " + std::to_string(i)));
       }
     }
   }

@@ -37,6 +37,28 @@ TEST(PlyErrors, HeaderLiesAboutVertexCount) {
   expect_error(std::string(kHeader) + "0 0 0\n1 0 0\n", ErrorCode::kTruncated, "vertex data");
 }
 
+// One vertex too many in the header: the face lines would be read as
+// vertices, and the mesh would be another one, unless a record is its line.
+TEST(PlyErrors, HeaderCountsTooManyVerticesInAscii) {
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 2\nproperty list uchar int vertex_indices\nend_header\n";
+  expect_error(header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 2 1\n", ErrorCode::kCorrupt,
+               "vertex 3: more values on its line");
+}
+
+TEST(PlyErrors, MoreValuesThanPropertiesOnALine) {
+  expect_error(std::string(kHeader) + "0 0 0\n1 0 0 5 5\n0 1 0\n3 0 1 2\n", ErrorCode::kCorrupt,
+               "vertex 1: more values on its line");
+  expect_error(std::string(kHeader) + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2 7\n", ErrorCode::kCorrupt,
+               "face 0: more values on its line");
+}
+
+// Lines may end in CRLF, trailing blanks are no values, and a record may wrap.
+TEST(PlyErrors, AsciiLineEndsThatAreFine) {
+  EXPECT_TRUE(read_text(std::string(kHeader) + "0 0 0 \r\n1 0 0\t\r\n0 1\n0\n3 0 1 2").ok());
+}
+
 TEST(PlyErrors, HeaderLiesAboutFaceCountInBinary) {
   std::vector<uint8_t> b = write_ply(test::cube());
   b.resize(b.size() - 5);
