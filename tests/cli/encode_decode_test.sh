@@ -25,6 +25,15 @@ s = json.load(open("eval.json"))["summary"]
 assert s["frames"] == 12 and 60 < s["psnr_db_mean"] < 200, s
 PY
 
+# An answer on stdout that could not be written is a failure, one line on stderr.
+for cmd in "info seq.ult" "info seq.ult --json" "verify seq.ult" "eval input out" "eval input out --json"; do
+  rc=0
+  # shellcheck disable=SC2086
+  "$ultron" $cmd > /dev/full 2> full.err || rc=$?
+  [ "$rc" = 1 ] && [ "$(cat full.err)" = "ultron: stdout: write failed (No space left on device)" ] ||
+    fail "ultron $cmd > /dev/full: exit $rc, $(cat full.err)"
+done
+
 # Pipes: a PLY stream in, a .ult stream out, decoded from stdin: the same frames as the file path.
 "$ultron" synth --kind constant --frames 12 --detail 0.2 -o - | "$ultron" encode -i - -o - --fps 30 --max-segment 5 -q |
   "$ultron" decode -i - -o piped 2> /dev/null

@@ -1,7 +1,9 @@
 // ultron: the command-line front end. Each subcommand lives in cmd_<name>.cpp.
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -68,6 +70,14 @@ int main(int argc, char** argv) {
     }
     std::fprintf(stderr, "ultron: %s\n", what.c_str());
     return ultron::cli::kExitUsage;
+  }
+  // info, verify and eval answer on stdout through stdio, whose failures
+  // (a full disk, a closed pipe) show only at a flush: an answer that was not
+  // written is a failed command, as a frame that was not written is.
+  errno = 0;
+  if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    std::fprintf(stderr, "ultron: stdout: write failed (%s)\n", errno ? std::strerror(errno) : "an earlier write failed");
+    return exit_code != 0 ? exit_code : 1;
   }
   return exit_code;
 }
