@@ -208,6 +208,17 @@ set +e; "$ultron" bogus 2> cmd.err; rc=$?; set -e
   fail "ultron bogus: exit $rc, $(cat cmd.err)"
 set +e; "$ultron" decode -i seq.ult -o quiet --no-such-option 2> cmd.err; rc=$?; set -e
 [ "$rc" = 2 ] && [ "$(wc -l < cmd.err)" = 1 ] || fail "an unknown option: exit $rc, $(cat cmd.err)"
+# An empty file name (an unset variable) is a bad command line too.
+for cmd in "encode -i input -o" "encode -i input -o e.ult --log-decisions" "decode -i seq.ult -o" "info" "verify" \
+  "cut seq.ult --segments 0:0 -o" "extract-key seq.ult --segment 0 -o" "synth -o" "eval input"; do
+  set +e
+  # shellcheck disable=SC2086
+  "$ultron" $cmd "" 2> cmd.err
+  rc=$?
+  set -e
+  [ "$rc" = 2 ] && [ "$(wc -l < cmd.err)" = 1 ] && grep -q ": an empty name " cmd.err ||
+    fail "ultron $cmd '': exit $rc, $(cat cmd.err)"
+done
 "$ultron" decode -q -i seq.ult -o quiet 2> quiet.err
 [ "$(ls quiet | wc -l)" = 12 ] && [ ! -s quiet.err ] || fail "decode -q: $(ls quiet | wc -l) frames, said $(cat quiet.err)"
 

@@ -29,6 +29,11 @@ CLI::Validator number_in(double lo, double hi, const std::string& what) {
       what == "seconds" ? "SECONDS" : "NUMBER");
 }
 
+CLI::Validator a_path() {
+  return CLI::Validator([](std::string& text) { return text.empty() ? std::string("an empty name") : std::string(); },
+                        "PATH");
+}
+
 bool same_file(const std::string& a, const std::string& b) {
   struct stat sa, sb;
   return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;

@@ -38,6 +38,10 @@ bool same_file(const std::string& a, const std::string& b);
 // the error ("seconds from 0 to 1000000, not x").
 CLI::Validator number_in(double lo, double hi, const std::string& what = "a number");
 
+// A file or directory name: an empty one ("-o \"\"", an unset variable) is a
+// bad command line (exit 2), not a file that cannot be created.
+CLI::Validator a_path();
+
 // --fps of encode and synth: a second's frames from a thousandth to a million.
 constexpr double kMinFps = 0.001, kMaxFps = 1e6;
 

@@ -139,9 +139,9 @@ int run_cut(const CutOptions& o) {
 void register_cut(CLI::App& root, int& exit_code) {
   auto o = std::make_shared<CutOptions>();
   CLI::App* c = root.add_subcommand("cut", "Copy a run of segments into a valid .ult of its own (no re-encoding)");
-  c->add_option("FILE", o->input, ".ult file")->required();
+  c->add_option("FILE", o->input, ".ult file")->required()->check(a_path());
   c->add_option("--segments", o->segments, "Segment numbers A:B (inclusive), A: (to the end) or A")->required();
-  c->add_option("-o,--output", o->output, "Output .ult, or - for stdout")->required();
+  c->add_option("-o,--output", o->output, "Output .ult, or - for stdout")->required()->check(a_path());
   c->callback([o, &exit_code] { exit_code = run_cut(*o); });
 }
 

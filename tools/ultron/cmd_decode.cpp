@@ -275,8 +275,12 @@ int run_decode(const DecodeOptions& o) {
 void register_decode(CLI::App& root, int& exit_code) {
   auto o = std::make_shared<DecodeOptions>();
   CLI::App* c = root.add_subcommand("decode", "Decode a .ult into frames");
-  c->add_option("-i,--input", o->input, "A .ult file, - for a stream on stdin, or http://HOST:PORT/PATH")->required();
-  c->add_option("-o,--output", o->output, "Directory (frame_%05d.ply), pattern (.ply/.obj), or - for a PLY stream")->required();
+  c->add_option("-i,--input", o->input, "A .ult file, - for a stream on stdin, or http://HOST:PORT/PATH")
+      ->required()
+      ->check(a_path());
+  c->add_option("-o,--output", o->output, "Directory (frame_%05d.ply), pattern (.ply/.obj), or - for a PLY stream")
+      ->required()
+      ->check(a_path());
   c->add_option("--segments", o->segments, "Only these segments, A:B (0-based, inclusive)");
   c->add_option("--frames", o->frames, "Only these frames, A:B (0-based, inclusive)");
   // An unsigned option takes "-1" as 2^64-1: refused here instead.

@@ -315,8 +315,11 @@ void register_encode(CLI::App& root, int& exit_code) {
   c->add_option("-i,--input", o->inputs,
                  "Frames: directory, pattern (frame_%05d.ply), files, - (PLY stream on stdin), tcp://HOST:PORT (listen "
                  "for a producer) or tcp-connect://HOST:PORT")
-      ->required();
-  c->add_option("-o,--output", o->output, "Output .ult file, - for stdout, or tcp://HOST:PORT (connect to a listener)")->required();
+      ->required()
+      ->check(a_path());
+  c->add_option("-o,--output", o->output, "Output .ult file, - for stdout, or tcp://HOST:PORT (connect to a listener)")
+      ->required()
+      ->check(a_path());
   c->add_option("--qp", o->qp, "Position quantization bits (as draco_encoder -qp)")->capture_default_str()->check(CLI::Range(1, 20));
   c->add_option("--qt", o->qt, "Texture coordinate quantization bits")->capture_default_str()->check(CLI::Range(1, kMaxUvBits));
   c->add_option("--qn", o->qn, "Normal quantization bits")->capture_default_str()->check(CLI::Range(2, 16));
@@ -342,7 +345,8 @@ void register_encode(CLI::App& root, int& exit_code) {
                 "surface normal (larger: closer, more bytes; 0: every coordinate on its own grid cell)")
       ->capture_default_str()
       ->check(number_in(0, 1e6));
-  c->add_option("--log-decisions", o->log_decisions, "Write one line per frame: why it is a key frame or not (- for stdout)");
+  c->add_option("--log-decisions", o->log_decisions, "Write one line per frame: why it is a key frame or not (- for stdout)")
+      ->check(a_path());
   c->add_option("--metadata", o->metadata, "JSON stored in a metadata chunk (source, rig, licence...)");
   c->add_option("--queue", o->queue, "Frames read ahead of the encoder, at most")->capture_default_str()->check(CLI::Range(1, 1024));
   c->add_option("--on-overflow", o->on_overflow, "When the queue is full: block (slow the producer down) or drop (count and warn)")

@@ -117,8 +117,8 @@ int run_eval(const EvalOptions& o) {
 void register_eval(CLI::App& root, int& exit_code) {
   auto o = std::make_shared<EvalOptions>();
   CLI::App* c = root.add_subcommand("eval", "Geometric error of TEST frames against REF frames (any connectivity)");
-  c->add_option("REF", o->reference, "Reference frames: directory, pattern, or .ult")->required();
-  c->add_option("TEST", o->test, "Frames to measure: directory, pattern, or .ult")->required();
+  c->add_option("REF", o->reference, "Reference frames: directory, pattern, or .ult")->required()->check(a_path());
+  c->add_option("TEST", o->test, "Frames to measure: directory, pattern, or .ult")->required()->check(a_path());
   c->add_flag("--json", o->json, "Print JSON instead of a table");
   c->add_option("-j,--jobs", o->jobs, "Frames measured in parallel (default: one per core)")->check(CLI::Range(0, 1024));
   c->add_option("--samples-per-triangle", o->samples_per_triangle,

@@ -176,7 +176,7 @@ int run_info(const InfoOptions& o) {
 void register_info(CLI::App& root, int& exit_code) {
   auto o = std::make_shared<InfoOptions>();
   CLI::App* c = root.add_subcommand("info", "Header, segments and checksum status of a .ult file");
-  c->add_option("FILE", o->input, ".ult file")->required();
+  c->add_option("FILE", o->input, ".ult file")->required()->check(a_path());
   c->add_flag("--json", o->json, "Print JSON instead of a table");
   c->callback([o, &exit_code] { exit_code = run_info(*o); });
 }

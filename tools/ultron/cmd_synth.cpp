@@ -55,7 +55,8 @@ void register_synth(CLI::App& root, int& exit_code) {
   c->add_option("--kind", o->kind, "constant (one connectivity, skinned) or varying (re-meshed every frame)")
       ->capture_default_str();
   c->add_option("-o,--output", o->output, "Directory, pattern (frame_%05d.ply) or - for a PLY stream on stdout")
-      ->required();
+      ->required()
+      ->check(a_path());
   c->add_option("--frames", o->frames, "Number of frames")->capture_default_str()->check(CLI::Range(1, 1000000));
   c->add_option("--fps", o->fps, "Frame rate; each frame carries its time")->capture_default_str();
   c->add_option("--detail", o->detail, "Tessellation density (1 = about 10k vertices)")->capture_default_str();

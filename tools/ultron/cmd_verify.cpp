@@ -60,7 +60,7 @@ int run_verify(const VerifyOptions& o) {
 void register_verify(CLI::App& root, int& exit_code) {
   auto o = std::make_shared<VerifyOptions>();
   CLI::App* c = root.add_subcommand("verify", "Check every checksum and the index of .ult files (exit 1 on a problem)");
-  c->add_option("FILE", o->inputs, ".ult files")->required();
+  c->add_option("FILE", o->inputs, ".ult files")->required()->check(a_path());
   c->add_flag("--repair", o->repair,
               "Append index and footer to a file that lacks them (cutting an incomplete last chunk); refuses files it "
               "cannot make valid");
