@@ -27,7 +27,7 @@ Result<bool> check(const std::string& path) {
 
 int repair(const std::string& path) {
   auto outcome = repair_file(path);
-  if (!outcome.ok()) return report(outcome.status());
+  if (!outcome.ok()) return report(about_file(path, outcome.status()));
   if (!outcome->changed) {
     std::printf("%s: ok: %zu segments, nothing to repair\n", path.c_str(), outcome->segments);
     return 0;
@@ -48,7 +48,7 @@ int run_verify(const VerifyOptions& o) {
     }
     Result<bool> ok = check(path);
     if (!ok.ok())
-      exit_code = std::max(exit_code, report(ok.status().with_context(path)));
+      exit_code = std::max(exit_code, report(about_file(path, ok.status())));
     else if (!*ok)
       exit_code = std::max(exit_code, kExitFailure);
   }

@@ -105,7 +105,8 @@ cmp -s d.ult d_before.ult || fail "a refused repair changed the file"
 
 # Not a .ult: one line, exit 1.
 printf 'ply\nformat ascii 1.0\n' > not.ult
-for cmd in info verify; do
+for cmd in info verify "verify --repair"; do
+  # shellcheck disable=SC2086
   if "$ultron" $cmd not.ult 2> n.err; then fail "$cmd accepted a PLY"; else rc=$?; fi
   [ "$rc" = 1 ] || fail "$cmd exit $rc"
   [ "$(cat n.err)" = "ultron: not.ult: not a .ult file (bad signature at byte 0)" ] || fail "$cmd: $(cat n.err)"
