@@ -36,6 +36,24 @@ Result<std::string> entry_disagreement(const RandomAccess& src, const IndexEntry
   return std::string();
 }
 
+// A chunk may disagree with a valid index because the chunk is damaged (a
+// flipped length or frame number): then the index stands, and reading that
+// segment reports the damage once, in the reader's words, instead of the
+// index being blamed and the next segment taken for out of sequence. The
+// checksum tells: it fails over damaged bytes where the index puts them, and
+// where it holds, the chunk is as written but for its length field, which
+// it does not cover. A valid checksum with other fields that disagree is a
+// wrong index.
+Result<std::string> disagreement_not_damage(const RandomAccess& src, const IndexEntry& e, const ContainerLimits& limits,
+                                            uint16_t file_minor) {
+  ULTRON_ASSIGN_OR_RETURN(std::string why, entry_disagreement(src, e, limits, file_minor));
+  if (why.empty()) return why;
+  ULTRON_ASSIGN_OR_RETURN(const std::vector<uint8_t> chunk, src.read_bytes(e.offset, e.size));
+  if (!checksum_matches(chunk.data(), chunk.size())) return std::string();
+  const ChunkHeader h = parse_chunk_header(chunk.data());
+  return h.type == kTypeSegment && h.total() != e.size ? std::string() : why;
+}
+
 }  // namespace
 
 Result<IndexLookup> lookup_index(const RandomAccess& src, uint64_t data_begin, const ContainerLimits& limits,
@@ -75,10 +93,10 @@ Result<IndexLookup> lookup_index(const RandomAccess& src, uint64_t data_begin, c
     why = "the first segment is at byte " + std::to_string(data_begin) + ", the index says byte " +
           std::to_string(entries->front().offset);
   if (why.empty() && !entries->empty()) {
-    ULTRON_ASSIGN_OR_RETURN(why, entry_disagreement(src, entries->front(), limits, file_minor));
+    ULTRON_ASSIGN_OR_RETURN(why, disagreement_not_damage(src, entries->front(), limits, file_minor));
   }
   if (why.empty() && entries->size() > 1) {
-    ULTRON_ASSIGN_OR_RETURN(why, entry_disagreement(src, entries->back(), limits, file_minor));
+    ULTRON_ASSIGN_OR_RETURN(why, disagreement_not_damage(src, entries->back(), limits, file_minor));
   }
   if (!why.empty()) return invalid(at, what + " disagrees with the file: " + why);
   IndexLookup found;

@@ -12,7 +12,8 @@ namespace {
 
 class Scanner {
  public:
-  Scanner(const RandomAccess& src, ScanState& st, const ScanOptions& opt) : src_(src), st_(st), opt_(opt) {}
+  Scanner(const RandomAccess& src, ScanState& st, const ScanOptions& opt)
+      : src_(src), st_(st), opt_(opt), first_new_(st.segments.size()) {}
 
   Status run() {
     ULTRON_RETURN_IF_ERROR(start());
@@ -200,10 +201,32 @@ class Scanner {
                         ", before the last frame of the previous segment (" + std::to_string(st_.last_timestamp) + ")");
       st_.last_timestamp = t.back();
     }
-    if (!sequence.empty() && !st_.skipped) problem(at, what + ": " + sequence);
+    if (!sequence.empty() && !st_.skipped) {
+      ULTRON_ASSIGN_OR_RETURN(const bool previous_damaged, drop_damaged_previous());
+      if (!previous_damaged) problem(at, what + ": " + sequence);
+    }
     st_.segments.push_back(entry_for(*fixed, at, h.total()));
+    st_.last_verified = verified;
     st_.skipped = false;
     st_.data_end = end;
+    return true;
+  }
+
+  // A good segment out of sequence after one whose checksum was not checked:
+  // the damage may be the earlier one's (a flipped frame count or first
+  // frame), which is then dropped with the damage named, rather than the
+  // good one blamed. Only a segment of this walk: one that an earlier walk of
+  // a growing file found stays, as readers may have used its position.
+  Result<bool> drop_damaged_previous() {
+    if (st_.last_verified || st_.segments.size() <= first_new_) return false;
+    const IndexEntry previous = st_.segments.back();
+    ULTRON_ASSIGN_OR_RETURN(const std::vector<uint8_t> chunk, src_.read_bytes(previous.offset, previous.size));
+    if (checksum_matches(chunk.data(), chunk.size())) return false;
+    const std::string what = chunk_label(parse_chunk_header(chunk.data()), chunk.data() + kChunkHeaderSize,
+                                         chunk.size() - kChunkHeaderSize, previous.offset);
+    problem(previous.offset, what + ": checksum mismatch; bytes " + std::to_string(previous.offset) + "-" +
+                                 std::to_string(previous.offset + previous.size - 1) + " skipped");
+    st_.segments.pop_back();
     return true;
   }
 
@@ -259,6 +282,7 @@ class Scanner {
   const RandomAccess& src_;
   ScanState& st_;
   const ScanOptions& opt_;
+  const size_t first_new_;  // segments before it were found by an earlier walk
   std::vector<uint8_t> ahead_;
   uint64_t ahead_at_ = ~uint64_t{0};
 };

@@ -22,6 +22,7 @@ struct ScanState {
   std::vector<IndexEntry> segments;
   int64_t last_timestamp = 0;  // last frame of the last segment (when payloads are read)
   bool skipped = false;        // bytes were skipped since the last good segment: a gap is explained
+  bool last_verified = false;  // the last segment's checksum was checked
   std::vector<ChunkProblem> problems;
   std::optional<ChunkProblem> tail;  // the unusable end (an incomplete chunk: a live file may complete it)
   uint64_t data_end = 0;             // end of the last valid chunk that is not index or footer

@@ -316,7 +316,7 @@ cp seq.ult keep.ult
 last_segment=$("$ultron" info seq.ult --json | python3 -c "import json,sys; print(json.load(sys.stdin)['segments'][-1]['offset'])")
 python3 -c "
 b = bytearray(open('seq.ult', 'rb').read()); b[$last_segment] ^= 1; open('bad_header.ult', 'wb').write(b)"
-expect_code 1 "ultron verify lists every problem" "$ultron" cut bad_header.ult --segments 0: -o bh.ult
+expect_code 1 "the index says a segment of" "$ultron" cut bad_header.ult --segments 0: -o bh.ult
 [ ! -e bh.ult ] || fail "a damaged file was cut"
 head -c 1500 seq.ult | expect_code 1 "the stream ends inside a chunk" "$ultron" decode -q -i - -o piped_follow --follow
 "$ultron" decode -q -i seq.ult -o deep/er/dir

@@ -55,6 +55,57 @@ TEST(UltReaderDamage, UnknownAncillaryChunksAreSkipped) {
   }
 }
 
+// A flipped frame count in the first segment is that segment's damage: named
+// once, as such, not as the next segment's place in the sequence nor as the
+// index's fault. With the index the segment's own read says it.
+TEST(UltReaderDamage, ADamagedFirstSegmentIsNamedNotTheNextOne) {
+  const TestFile f = make_file();
+  const std::string at = std::to_string(f.index[0].offset);
+  constexpr size_t kFrameCount = 8 + 16;  // chunk header, then number and first_frame
+  for (bool closed : {true, false}) {
+    SCOPED_TRACE(closed ? "closed" : "without index and footer");
+    std::vector<uint8_t> b = closed ? f.bytes : test::slice(f.bytes, 0, f.data_end);
+    b[f.index[0].offset + kFrameCount] ^= 0x01;
+    auto r = UltReader::open_bytes(b, {}, OpenMode::kFast);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    const UltReader& reader = **r;
+    if (closed) {
+      EXPECT_TRUE(reader.problems().empty()) << problems_text(reader);
+      EXPECT_TRUE(reader.has_footer());
+      ASSERT_EQ(reader.segments().size(), 4u);
+      auto first = reader.read_segment(0);
+      ASSERT_FALSE(first.ok());
+      EXPECT_EQ(first.status().message(), "segment 0 at byte " + at + ": checksum mismatch");
+    } else {
+      ASSERT_EQ(reader.problems().size(), 1u) << problems_text(reader);
+      EXPECT_EQ(reader.problems()[0].message,
+                "segment 0 at byte " + at + ": checksum mismatch; bytes " + at + "-" +
+                    std::to_string(f.index[1].offset - 1) + " skipped");
+      ASSERT_EQ(reader.segments().size(), 3u);
+      EXPECT_EQ(reader.segments()[0].number, 1u);
+    }
+    for (size_t i = closed ? 1 : 0; i < reader.segments().size(); ++i) EXPECT_TRUE(reader.read_segment(i).ok()) << i;
+  }
+}
+
+// The checksum does not cover a chunk's length: a flipped one in a closed
+// file leaves the index right, and reading the segment names the length.
+TEST(UltReaderDamage, AFlippedLengthUnderAValidIndexIsTheSegments) {
+  const TestFile f = make_file();
+  std::vector<uint8_t> b = f.bytes;
+  b[f.index[0].offset] ^= 0x01;  // the low byte of the length
+  auto r = UltReader::open_bytes(b, {}, OpenMode::kFast);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_TRUE((*r)->problems().empty()) << problems_text(**r);
+  ASSERT_EQ((*r)->segments().size(), 4u);
+  auto first = (*r)->read_segment(0);
+  ASSERT_FALSE(first.ok());
+  EXPECT_NE(first.status().message().find("the index says a segment of " + std::to_string(f.index[0].size)),
+            std::string::npos)
+      << first.status().message();
+  for (size_t i = 1; i < 4; ++i) EXPECT_TRUE((*r)->read_segment(i).ok()) << i;
+}
+
 TEST(UltReaderDamage, UnknownCriticalChunkIsAnError) {
   const TestFile f = make_file();
   const std::vector<uint8_t> b = with_chunk_before(f, 1, test::chunk("XTRA", {9}));
