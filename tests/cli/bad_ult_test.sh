@@ -91,8 +91,13 @@ for cut in sorted(cuts):
         want = (1, [f"ultron: {name}: stream header at byte 8: incomplete (the file ends at byte {cut})"])
     elif cut < shdr[0] + shdr[1]:
         want = (1, [f"ultron: {name}: stream header at byte 8: incomplete ({cut - 8} of {shdr[1]} bytes)"])
-    elif cut in boundaries:
+    elif cut == len(a):
         want = (0, [f"ultron decode: wrote {len(written)} frames to out"])
+    elif cut in boundaries:
+        # Cut between chunks: every complete segment, and the missing footer said.
+        want = (1, [f"ultron: {name}: no footer: the stream was not closed (its writer crashed, stopped or is still "
+                    "writing, or it was cut between chunks); the frames of its complete segments were written",
+                    f"ultron decode: wrote {len(written)} frames to out"])
     else:
         o, s, k = next(c for c in chunks if c[0] < cut < c[0] + c[1])
         if cut - o < 8:

@@ -53,17 +53,18 @@ for run in $(seq 1 "$runs"); do
   [ "$has_footer" = False ] || fail "a killed encoder left a footer"
   [ "$segments" -ge "$reported" ] || fail "$reported segments reported written, $segments in the file"
 
-  # Every complete segment decodes (exit 1 only for a torn last chunk).
+  # Every complete segment decodes; exit 1 for the missing footer, which a
+  # torn last chunk explains when there is one.
   rc=0
   "$ultron" decode -i k.ult -o out 2> dec.err || rc=$?
   decoded=$(ls out 2> /dev/null | wc -l)
   [ "$decoded" = "$frames" ] || fail "decoded $decoded frames of $frames: $(cat dec.err)"
   size=$(stat -c %s k.ult)
-  if [ "$rc" = 0 ]; then
+  [ "$rc" = 1 ] || fail "decode of a file without footer: exit $rc"
+  if grep -q "k.ult: no footer: the stream was not closed" dec.err; then
     clean=$((clean + 1))
   else
     torn=$((torn + 1))
-    [ "$rc" = 1 ] || fail "decode exit $rc"
     grep -q "incomplete chunk\|the file ends at byte $size" dec.err || fail "decode of a torn file: $(cat dec.err)"
   fi
 

@@ -121,7 +121,10 @@ b = open("root/x.ult", "rb").read()
 s3 = i["segments"][3]
 open("seek3.ult", "wb").write(b[: i["prefix_size"]] + b[s3["offset"] : i["segments"][-1]["offset"] + i["segments"][-1]["size"]])
 PY
-"$ultron" decode -i - -o seek3 < seek3.ult 2> /dev/null
+# (No footer: decode says so and exits 1, after every frame.)
+rc=0
+"$ultron" decode -i - -o seek3 < seek3.ult 2> seek3.err || rc=$?
+[ "$rc" = 1 ] && grep -q "^ultron: stdin: no footer: the stream was not closed" seek3.err || fail "seek3.ult: exit $rc, $(cat seek3.err)"
 [ "$(ls seek3 | head -1)" = frame_00024.ply ] && [ "$(ls seek3 | wc -l)" = 16 ] || fail "seeking with index.json ranges"
 
 # ---- 404 for everything that is not a catalogue name.

@@ -88,7 +88,10 @@ grep -q '"GET /x.ult HTTP/1.1" 206 32 ' ng/logs/access.log || fail "no footer ra
 diff -r all_nginx all_file > /dev/null || fail "the whole file over nginx"
 
 # No footer: the whole file, the decoder skips what is before the segment.
-"$ultron" decode -i "$static/open.ult" --from-segment 2 -o open_nginx 2> open.err || fail "open file: $(cat open.err)"
+# It decodes to its end, and says the footer is missing (exit 1).
+rc=0
+"$ultron" decode -i "$static/open.ult" --from-segment 2 -o open_nginx 2> open.err || rc=$?
+[ "$rc" = 1 ] && grep -q "open.ult: no footer: the stream was not closed" open.err || fail "open file: exit $rc, $(cat open.err)"
 grep -q "the whole file" open.err || fail "no fallback for a file without footer: $(cat open.err)"
 [ "$(ls open_nginx | wc -l)" = 16 ] && [ "$(ls open_nginx | head -1)" = frame_00016.ply ] || fail "open file frames"
 echo PASS

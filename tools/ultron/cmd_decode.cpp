@@ -79,6 +79,15 @@ struct Writer {
   }
 };
 
+// A stream that ends without its footer was not closed by its writer (it
+// crashed, was stopped, or is still writing) or was cut: its complete
+// segments were decoded, but frames after them may be missing, so it is not
+// a clean end (exit 1).
+Status not_closed(const std::string& name) {
+  return truncated(name + ": no footer: the stream was not closed (its writer crashed, stopped or is still "
+                          "writing, or it was cut between chunks); the frames of its complete segments were written");
+}
+
 int decode_file(const DecodeOptions& o, Writer& w) {
   DecoderOptions options;
   auto reader = SegmentReader::open(o.input, options);
@@ -97,6 +106,9 @@ int decode_file(const DecodeOptions& o, Writer& w) {
       if (!s.ok()) return report(s);
     }
   }
+  // (A torn last chunk or a damaged index or footer has said why already.)
+  const UltReader& c = (*reader)->container();
+  if (!c.has_footer() && c.problems().empty()) w.problem(not_closed(o.input));
   return 0;
 }
 
@@ -131,6 +143,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   std::vector<uint8_t> buf(1 << 16);
   auto last_growth = std::chrono::steady_clock::now();
   bool fatal = false;
+  bool cut_short = false;  // a read failed or --idle-timeout ran out: said already
   // A pipe's or socket's end is final, --follow or not: only a file can grow
   // after it (stdin redirected from one included).
   struct stat st;
@@ -149,6 +162,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
     auto got = in.read(buf.data(), buf.size());
     if (!got.ok()) {
       if (got.status().code() != ErrorCode::kCancelled) w.problem(got.status());
+      cut_short = true;
       break;
     }
     const size_t n = *got;
@@ -159,6 +173,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
         char waited[32];
         std::snprintf(waited, sizeof waited, "%g", o.idle_timeout);
         w.problem(truncated(o.input + ": no new bytes for " + waited + " s"));
+        cut_short = true;
         break;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -186,6 +201,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   }
   // After a fatal error finish() returns it again: it was reported once already.
   if (!end.ok() && !stop.requested() && !fatal) w.problem(end.with_context(o.input == "-" ? "stdin" : o.input));
+  if (end.ok() && !stop.requested() && !cut_short && !decoder.ended()) w.problem(not_closed(o.input == "-" ? "stdin" : o.input));
   return 0;
 }
 
@@ -211,11 +227,12 @@ int decode_http(const DecodeOptions& o, Writer& w) {
       ULTRON_RETURN_IF_ERROR(w.write(*f));
     return ok_status();
   };
-  bool fatal = false;
+  bool fatal = false, cut_short = false;
   while (!stop.requested()) {
     Result<size_t> n = (*source)->read(buf.data(), buf.size());
     if (!n.ok() || *n == 0) {
       if (!n.ok()) w.problem(n.status());
+      cut_short = !n.ok();
       break;
     }
     decoder.set_source_offset((*source)->last_read_offset());
@@ -230,6 +247,9 @@ int decode_http(const DecodeOptions& o, Writer& w) {
   const Status end = decoder.finish();
   if (Status ws = drain(); !ws.ok()) return report(ws);
   if (!end.ok() && !stop.requested() && !fatal) w.problem(end.with_context(o.input));
+  // Range requests leave out the index and footer, on purpose.
+  if (end.ok() && !stop.requested() && !cut_short && !decoder.ended() && (*source)->ends_with_footer())
+    w.problem(not_closed(o.input));
   return 0;
 }
 

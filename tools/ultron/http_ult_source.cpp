@@ -23,6 +23,7 @@ class BodySource : public HttpUltSource {
   }
   std::string name() const override { return get_->what(); }
   uint64_t last_read_offset() const override { return last_at_; }
+  bool ends_with_footer() const override { return true; }
 
  private:
   std::unique_ptr<HttpGet> get_;
@@ -56,6 +57,7 @@ class RangesSource : public HttpUltSource {
   }
   std::string name() const override { return url_.text(); }
   uint64_t last_read_offset() const override { return last_at_; }
+  bool ends_with_footer() const override { return false; }
 
  private:
   Status open_part() {

@@ -28,6 +28,8 @@ struct HttpUltSelection {
 class HttpUltSource : public ByteSource {
  public:
   virtual uint64_t last_read_offset() const = 0;
+  // A whole file or a splice ends with the footer; byte ranges do not.
+  virtual bool ends_with_footer() const = 0;
 };
 
 // `how` is set to the way taken, for the user ("index.json, then range requests").
