@@ -143,13 +143,13 @@ cases = {
                   frames(0, 1, 2),
                   (1, [f"flip_sidx.ult: index at byte {sidx[0]}: checksum mismatch; bytes {sidx[0]}-{foot[0] - 1} skipped",
                        f"flip_sidx.ult: footer at byte {foot[0]}: points to byte {sidx[0]}, which is not an index chunk just before it",
-                       "flip_sidx.ult: no valid index and footer (the writer did not close it); --repair adds them"], [])),
+                       "flip_sidx.ult: no valid index and footer at its end (not closed by its writer, damaged, or followed by more bytes); --repair adds them"], [])),
     "flip_foot": (flipped(foot, 3),
                   (1, [f"ultron: flip_foot.ult: footer at byte {foot[0]}: checksum mismatch; the file ends at byte {len(a)}",
                        "ultron decode: wrote 8 frames to out"]),
                   frames(0, 1, 2),
                   (1, [f"flip_foot.ult: footer at byte {foot[0]}: checksum mismatch; the file ends at byte {len(a)}",
-                       "flip_foot.ult: no valid index and footer (the writer did not close it); --repair adds them"], [])),
+                       "flip_foot.ult: no valid index and footer at its end (not closed by its writer, damaged, or followed by more bytes); --repair adds them"], [])),
 }
 
 # 3. A wrong length, huge counts and sizes (checksums forged so the check behind them is reached),
@@ -181,12 +181,12 @@ huge = {
              "ultron decode: wrote 8 frames to out"]), frames(0, 1, 2),
         (1, [f"huge_index_count.ult: index at byte {sidx[0]}: entry count 68719476735 exceeds the limit 4294967296",
              f"huge_index_count.ult: footer at byte {foot[0]}: points to byte {sidx[0]}, which is not an index chunk just before it",
-             "huge_index_count.ult: no valid index and footer (the writer did not close it); --repair adds them"], [])),
+             "huge_index_count.ult: no valid index and footer at its end (not closed by its writer, damaged, or followed by more bytes); --repair adds them"], [])),
     "footer_outside": (forged([(foot[0] + 8, u64(10**12))], [foot[0]]),
         (1, [f"ultron: footer_outside.ult: footer at byte {foot[0]}: points to byte 1000000000000, which is not an index chunk just before it",
              "ultron decode: wrote 8 frames to out"]), frames(0, 1, 2),
         (1, [f"footer_outside.ult: footer at byte {foot[0]}: points to byte 1000000000000, which is not an index chunk just before it",
-             "footer_outside.ult: no valid index and footer (the writer did not close it); --repair adds them"], [])),
+             "footer_outside.ult: no valid index and footer at its end (not closed by its writer, damaged, or followed by more bytes); --repair adds them"], [])),
 }
 # The codec payload of segment 1 claims another frame count: the container is fine (verify passes), decode is not.
 payload = s1 + 8 + 32  # after the fixed fields, then the frame_count - 1 = 2 timestamp deltas (varints)
@@ -211,7 +211,7 @@ cases["concatenated"] = (a + a,
          f"ultron: concatenated.ult: another stream begins at byte {len(a)} (concatenated files): only the first is read",
          "ultron decode: wrote 8 frames to out"]), frames(0, 1, 2),
     (1, [f"concatenated.ult: another stream begins at byte {len(a)} (concatenated files): only the first is read",
-         "concatenated.ult: no valid index and footer (the writer did not close it); --repair adds them"], []))
+         "concatenated.ult: no valid index and footer at its end (not closed by its writer, damaged, or followed by more bytes); --repair adds them"], []))
 
 for name, case in cases.items():
     data, want_decode, want_frames, want_verify = case[:4]
