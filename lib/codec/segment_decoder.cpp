@@ -121,6 +121,9 @@ Result<SegmentStats> inspect_segment(const uint8_t* payload, size_t size) {
   st.attribute_bytes = s.normals_size + s.colors_size;
   st.grid_bits = h.grid.bits;
   st.grid_step = h.grid.delta();
+  st.uvs = h.flags & kFlagUvs;
+  st.normals = h.flags & kFlagNormals;
+  st.color_channels = h.color_channels;
   return st;
 }
 

@@ -25,6 +25,26 @@ s = json.load(open("eval.json"))["summary"]
 assert s["frames"] == 12 and 60 < s["psnr_db_mean"] < 200, s
 PY
 
+# Colours the frames carry are shown though the header, written before the
+# first frame, declares none.
+mkdir -p coloured
+python3 - <<'PY'
+for t in range(2):
+    with open(f"coloured/frame_{t:05d}.ply", "w") as f:
+        f.write("ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+                "property uchar red\nproperty uchar green\nproperty uchar blue\nelement face 4\n"
+                "property list uchar int vertex_indices\nend_header\n")
+        for v in ((0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 1)):
+            f.write("%g %g %g 200 %d 10\n" % (v[0] + 0.1 * t, v[1], v[2], 20 * t))
+        f.write("3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")
+PY
+"$ultron" encode -q -i coloured -o coloured.ult
+"$ultron" info coloured.ult | grep -q "attributes colors in the segments (none declared)," ||
+  fail "info of coloured frames: $("$ultron" info coloured.ult)"
+"$ultron" info coloured.ult --json | python3 -c "import json,sys; d=json.load(sys.stdin); assert d['segments'][0]['attributes'] == ['colors'], d" ||
+  fail "info --json of coloured frames"
+"$ultron" info seq.ult | grep -q "attributes none," || fail "info of frames without attributes: $("$ultron" info seq.ult)"
+
 # An answer on stdout that could not be written is a failure, one line on stderr.
 for cmd in "info seq.ult" "info seq.ult --json" "verify seq.ult" "eval input out" "eval input out --json"; do
   rc=0

@@ -102,6 +102,7 @@ nlohmann::json to_json(const InfoOptions& o, const UltReader& r, const std::vect
     if (row.summary) {
       s["key_vertices"] = row.summary->key_vertices;
       s["key_faces"] = row.summary->key_faces;
+      s["attributes"] = attribute_names(row.summary->attributes);
     }
     if (!row.summary_error.empty()) s["codec_error"] = row.summary_error;
     checksums_ok = checksums_ok && row.status.ok();
@@ -121,11 +122,22 @@ void print_text(const InfoOptions& o, const UltReader& r, const std::vector<Segm
       "%s: %llu bytes, .ult format 1.%u, %s\n", o.input.c_str(), static_cast<unsigned long long>(r.size()),
       r.format_minor_version(),
       r.has_footer() ? "closed (index and footer valid)" : "not closed (no valid index: segments found by scanning)");
-  std::string attributes;
-  for (const std::string& a : attribute_names(h.attributes)) attributes += (attributes.empty() ? "" : ", ") + a;
+  auto listed = [](uint32_t bits) {
+    std::string text;
+    for (const std::string& a : attribute_names(bits)) text += (text.empty() ? "" : ", ") + a;
+    return text.empty() ? std::string("none") : text;
+  };
+  // A live encoder writes the header before its first frame, so the header
+  // may declare nothing the segments then carry: both are shown.
+  uint32_t carried = 0;
+  for (const SegmentRow& row : rows)
+    if (row.summary) carried |= row.summary->attributes;
+  std::string attributes = listed(h.attributes);
+  if (carried != h.attributes && g_summarizer)
+    attributes = listed(carried) + " in the segments (" + (h.attributes ? attributes : "none") + " declared)";
   std::printf("stream: codec %s version %u, time base %u/%u s, attributes %s, codec config %zu bytes\n",
-              fourcc_name(h.codec_id).c_str(), h.codec_version, h.timebase_num, h.timebase_den,
-              attributes.empty() ? "none" : attributes.c_str(), h.codec_config.size());
+              fourcc_name(h.codec_id).c_str(), h.codec_version, h.timebase_num, h.timebase_den, attributes.c_str(),
+              h.codec_config.size());
   for (const std::string& m : r.metadata()) std::printf("metadata: %s\n", m.c_str());
   const bool codec = g_summarizer != nullptr;
   std::printf("%7s %7s %10s %9s %6s %11s %12s", "segment", "number", "offset", "bytes", "frames", "first_frame",

@@ -12,6 +12,8 @@ void install_codec_summary() {
     SegmentSummary out;
     out.key_vertices = s.key_vertices;
     out.key_faces = s.key_triangles;
+    out.attributes = (s.uvs ? kAttributeUvs : 0) | (s.normals ? kAttributeNormals : 0) |
+                     (s.color_channels > 0 ? kAttributeColors : 0);
     return out;
   });
 }

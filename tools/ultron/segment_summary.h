@@ -14,6 +14,7 @@ namespace ultron::cli {
 struct SegmentSummary {
   uint64_t key_vertices = 0;
   uint64_t key_faces = 0;
+  uint32_t attributes = 0;  // kAttribute* bits: what its frames carry
 };
 using SegmentSummarizer = Result<SegmentSummary> (*)(const StreamHeader& header, const SegmentPacket& segment);
 

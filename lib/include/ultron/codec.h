@@ -84,6 +84,8 @@ struct SegmentStats {
   size_t attribute_bytes = 0;  // per-frame normals and colours
   int grid_bits = 0;
   double grid_step = 0;
+  bool uvs = false, normals = false;  // what the frames carry besides positions
+  int color_channels = 0;
 };
 
 struct EncodedSegment {
