@@ -100,7 +100,7 @@ struct CutOutput {
 
 int run_cut(const CutOptions& o) {
   auto range = parse_range(o.segments);
-  if (!range.ok()) return report(range.status());
+  if (!range.ok()) return report(range.status().with_context("--segments"));
   if (o.output != "-" && same_file(o.input, o.output)) return report(invalid_argument("-o must not be the input file"));
   auto reader = UltReader::open_file(o.input);
   if (!reader.ok()) return report(reader.status().with_context(o.input));

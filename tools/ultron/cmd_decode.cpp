@@ -260,12 +260,12 @@ int run_decode(const DecodeOptions& o) {
   Selection sel;
   if (!o.segments.empty()) {
     auto r = parse_range(o.segments);
-    if (!r.ok()) return report(r.status());
+    if (!r.ok()) return report(r.status().with_context("--segments"));
     sel.segments = *r;
   }
   if (!o.frames.empty()) {
     auto r = parse_range(o.frames);
-    if (!r.ok()) return report(r.status());
+    if (!r.ok()) return report(r.status().with_context("--frames"));
     sel.frames = *r;
   }
   sel.from_segment = o.from_segment;

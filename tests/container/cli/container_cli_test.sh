@@ -67,6 +67,7 @@ cmp -s c.ult c_stdout.ult || fail "cut to stdout differs from cut to a file"
   fail "a cut of a cut keeps the numbers"
 # Bad ranges (malformed, or naming segments the file lacks) are command-line errors: exit 2.
 if "$ultron" cut a.ult --segments 3:1 -o x.ult 2> e1; then fail "accepted 3:1"; fi
+[ "$(cat e1)" = "ultron: --segments: range '3:1' ends before it starts" ] || fail "3:1: $(cat e1)"
 if "$ultron" cut a.ult --segments 2:9 -o x.ult 2> e2; then fail "accepted a range past the end"; else rc=$?; fi
 [ "$rc" = 2 ] || fail "range past the end: exit $rc"
 grep -q "no segment 9 for --segments 2:9 (the file has segments 0:4)" e2 || fail "range message: $(cat e2)"
