@@ -114,6 +114,11 @@ Result<std::unique_ptr<FrameSink>> open_frame_sink(const std::string& spec, Fram
     return std::unique_ptr<FrameSink>(std::make_unique<PatternSink>(pattern, options));
   }
   if (::stat(spec.c_str(), &st) != 0) {
+    // A directory named like a file would surprise whoever asked for the file.
+    const std::string ext = spec.size() >= 4 ? spec.substr(spec.size() - 4) : "";
+    if (ext == ".ply" || ext == ".PLY" || ext == ".obj" || ext == ".OBJ")
+      return invalid_argument(spec + ": frames go to a directory or a pattern with %d (e.g. " +
+                              spec.substr(0, spec.size() - 4) + "_%05d" + ext + "), not one file");
     ULTRON_RETURN_IF_ERROR(make_directories(spec));
   } else if (!S_ISDIR(st.st_mode)) {
     return invalid_argument(spec + ": exists and is not a directory");

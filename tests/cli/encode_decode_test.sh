@@ -206,6 +206,9 @@ cmp -s seq.ult keep.ult && fail "a good encode did not replace keep.ult"
 [ "$(ls patdir | tr '\n' ' ')" = "f_000.obj f_001.obj " ] || fail "pattern output wrote $(ls patdir 2>&1)"
 set +e; "$ultron" decode -i seq.ult -o 'patdir/f_%03d.stl' 2> stl.err; rc=$?; set -e
 [ "$rc" = 2 ] && grep -q "ends in .ply or .obj" stl.err || fail "a .stl pattern: exit $rc, $(cat stl.err)"
+set +e; "$ultron" decode -i seq.ult -o one/f.ply 2> one.err; rc=$?; set -e
+[ "$rc" = 2 ] && grep -q "one/f.ply: frames go to a directory or a pattern with %d (e.g. one/f_%05d.ply)" one.err &&
+  [ ! -e one/f.ply ] || fail "-o one/f.ply: exit $rc, $(cat one.err)"
 for fps in 0 -5 nan inf 1e-300 1e9; do
   set +e; "$ultron" encode -q -i input -o fps.ult --fps "$fps" 2> fps.err; rc=$?; set -e
   [ "$rc" = 2 ] && grep -q "frame rate from" fps.err || fail "--fps $fps: exit $rc, $(cat fps.err)"
