@@ -13,6 +13,13 @@ namespace ultron {
 namespace codec {
 
 constexpr double kLiveStepScale = 0.95;
+// A frame joins a live segment only while the segment's step is at most this
+// many times the frame's own per-frame Draco step at --qp (a frame up to 24%
+// smaller than the key). 1.0 would hold every frame to per-frame Draco's
+// precision, at +23% bytes on sumner-horse-gallop and +13% on
+// chicken-crossing, whose frames shrink by 5-24% in a segment; 1.25 changes
+// no byte of the three constant-connectivity sequences.
+constexpr double kMaxStepOverDraco = 1.25;
 
 int32_t quantize_normal(float n, int bits) {
   const double max = double((1 << bits) - 1);
@@ -153,6 +160,14 @@ Status SegmentEncoder::accepts(const Mesh& m) const {
     const double lo = double(s.grid.origin[axis]) - half;
     const double hi = double(s.grid.origin[axis]) + double(s.grid.max_value()) * s.grid.delta() + half;
     if (x < lo || x > hi) return invalid_argument("vertex " + std::to_string(i / 3) + " leaves the segment's grid");
+  }
+  // A frame much smaller than the key inside its box would be coded far
+  // coarser than per-frame Draco codes it: one scaled by 1/1000 collapsed
+  // onto a few grid points, degenerate triangles and all.
+  if (s.options.grid == GridMode::kFinestFrame) {
+    const double own_step = compute_bounds(m).max_extent() / double((1u << s.options.position_bits) - 1);
+    if (double(s.grid.delta()) > codec::kMaxStepOverDraco * own_step)
+      return invalid_argument("the frame is finer than the segment's grid (smaller than the key frame)");
   }
   return ok_status();
 }

@@ -37,7 +37,7 @@ Decision KeyframeMachine::on_frame(const FrameFacts& facts) {
   } else if (!facts.compatible) {
     d.reason = "attributes differ from the key frame";
   } else if (!facts.on_grid) {
-    d.reason = "leaves the segment's quantization grid";
+    d.reason = "off the segment's quantization grid (outside it, or too small for its step)";
   } else if (facts.same_connectivity) {
     d.role = FrameRole::kSameConnectivity;
     d.closes_previous = false;

@@ -544,10 +544,50 @@ TEST(StreamEncoder, FrameLeavingTheKeysGridStartsASegment) {
   ASSERT_EQ(log.size(), 3u);
   EXPECT_EQ(log[1].role, FrameRole::kSameConnectivity);
   EXPECT_EQ(log[2].role, FrameRole::kKey);
-  EXPECT_EQ(log[2].reason, "leaves the segment's quantization grid");
+  EXPECT_EQ(log[2].reason, "off the segment's quantization grid (outside it, or too small for its step)");
   std::vector<DecodedFrame> d = stream_decode(*bytes, 1 << 20);
   ASSERT_EQ(d.size(), 3u);
   EXPECT_NEAR(compute_bounds(d[2].mesh).min[0], compute_bounds(frames[2]).min[0], 0.01);
+}
+
+// Shrunk inside the key's box (same connectivity), a frame would be coded on
+// the key's step, far coarser than per-frame Draco codes it: it starts a
+// segment of its own. A frame 10% smaller still joins (1.25x is allowed).
+TEST(StreamEncoder, FrameMuchSmallerThanTheKeyStartsASegment) {
+  std::vector<Mesh> frames = sample(SampleKind::kConstant, 4, 0.05);
+  const Bounds b = compute_bounds(frames[0]);
+  auto shrink = [&](Mesh& m, float by) {
+    for (size_t i = 0; i < m.positions.size(); ++i) {
+      const float c = 0.5f * (b.min[i % 3] + b.max[i % 3]);
+      m.positions[i] = c + by * (m.positions[i] - c);
+    }
+  };
+  shrink(frames[1], 0.9f);
+  shrink(frames[2], 0.001f);
+  std::vector<DecisionRecord> log;
+  auto bytes = test::encode_logged(frames, StreamEncoderOptions{}, nullptr, &log);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().message();
+  ASSERT_EQ(log.size(), 4u);
+  EXPECT_EQ(log[1].role, FrameRole::kSameConnectivity);
+  EXPECT_EQ(log[2].role, FrameRole::kKey);
+  EXPECT_EQ(log[2].reason, "off the segment's quantization grid (outside it, or too small for its step)");
+  EXPECT_EQ(log[3].role, FrameRole::kKey);  // back to full size: outside the small key's grid
+  std::vector<DecodedFrame> d = stream_decode(*bytes, 1 << 20);
+  ASSERT_EQ(d.size(), 4u);
+  // Every decoded vertex (in Draco's order) within per-frame Draco's step of
+  // its own size (10 bits) of an input vertex, not collapsed onto the key's.
+  const double step = compute_bounds(frames[2]).max_extent() / 1023;
+  const std::vector<float>& in = frames[2].positions;
+  const std::vector<float>& out = d[2].mesh.positions;
+  for (size_t v = 0; v < out.size(); v += 3) {
+    double nearest = INFINITY;
+    for (size_t u = 0; u < in.size(); u += 3) {
+      double d2 = 0;
+      for (int c = 0; c < 3; ++c) d2 += (double(out[v + c]) - in[u + c]) * (double(out[v + c]) - in[u + c]);
+      nearest = std::min(nearest, d2);
+    }
+    ASSERT_LE(std::sqrt(nearest), step) << "vertex " << v / 3;
+  }
 }
 
 TEST(StreamEncoder, TimesNeverGoBack) {
