@@ -53,16 +53,20 @@ Result<SegmentGrid> choose_grid(const SegmentBounds& b, int position_bits, GridM
   // Enough bits that the grid spans the segment's box, never fewer than asked
   // for. The far corner may lie a quarter step past the last grid value: it
   // still rounds to it with less than half a step of error.
+  // Six decimals cannot hold the step of a tiny model precisely (a range of
+  // 0 is a model under a millionth, which no number of bits helps).
+  const Status tiny = invalid_argument(
+      "coordinates span less than Draco's six-decimal options can quantize at this --qp; scale the model up");
   for (g.bits = position_bits; g.bits <= 30; ++g.bits) {
     if (step * double(g.max_value()) < reach - 0.25 * step) continue;
     g.range = draco_value_at_most(step * double(g.max_value()));
+    if (!(g.range > 0)) return tiny;
     if (double(g.range) >= reach - 0.25 * double(g.delta())) break;
   }
-  if (g.bits > 30) return invalid_argument("segment too large for a 30-bit grid");
-  // Six decimals cannot hold the step of a tiny model precisely.
-  if (!(g.range > 0) || std::fabs(double(g.delta()) - step) > 0.01 * step)
-    return invalid_argument("coordinates span less than Draco's six-decimal options can quantize at this --qp; "
-                            "scale the model up");
+  // The origin too is six decimals: a model whose 30 bits of steps do not
+  // reach across one millionth cannot have its origin placed.
+  if (g.bits > 30) return step * double(1u << 30) < 2e-6 ? tiny : invalid_argument("segment too large for a 30-bit grid");
+  if (std::fabs(double(g.delta()) - step) > 0.01 * step) return tiny;
   return g;
 }
 

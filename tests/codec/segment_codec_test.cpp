@@ -156,6 +156,20 @@ TEST(SegmentCodec, GridStepIsTheFinestPerFrameDracoStep) {
   EXPECT_GE(b->stats.grid_step, e->stats.grid_step);
 }
 
+// Draco takes origin and range as six-decimal text: a model too small for
+// that is refused as such at every scale, never as "too large".
+TEST(SegmentCodec, ATinyModelIsRefusedAsTooSmall) {
+  for (float scale : {1e-5f, 1e-15f, 1e-30f}) {
+    Mesh m = sample_frames(SampleKind::kConstant, 1)[0];
+    for (float& x : m.positions) x *= scale;
+    std::vector<const Mesh*> one{&m};
+    auto e = encode_segment(one, CodecOptions{});
+    ASSERT_FALSE(e.ok()) << scale;
+    EXPECT_NE(e.status().message().find("coordinates span less than Draco's six-decimal options"), std::string::npos)
+        << scale << ": " << e.status().message();
+  }
+}
+
 TEST(SegmentCodec, OneFrameSegment) {
   std::vector<Mesh> frames = sample_frames(SampleKind::kVarying, 1, 0.2);
   auto e = encode_segment(pointers(frames), CodecOptions{});
