@@ -40,18 +40,31 @@ Result<std::string> entry_disagreement(const RandomAccess& src, const IndexEntry
 // flipped length or frame number): then the index stands, and reading that
 // segment reports the damage once, in the reader's words, instead of the
 // index being blamed and the next segment taken for out of sequence. The
-// checksum tells: it fails over damaged bytes where the index puts them, and
-// where it holds, the chunk is as written but for its length field, which
-// it does not cover. A valid checksum with other fields that disagree is a
-// wrong index.
+// checksum tells which is wrong. Where it holds over the chunk's own extent
+// the chunk is as written and the index is wrong. Where it fails there:
+// with the index's size, the chunk is damaged where the checksum covers it
+// (number, frames, payload); with another size, it is the length field
+// (which the checksum does not cover) that is damaged when the checksum holds
+// over the index's extent. Anything else, or no segment header there at
+// all, leaves nothing to say the index is right.
 Result<std::string> disagreement_not_damage(const RandomAccess& src, const IndexEntry& e, const ContainerLimits& limits,
                                             uint16_t file_minor) {
   ULTRON_ASSIGN_OR_RETURN(std::string why, entry_disagreement(src, e, limits, file_minor));
   if (why.empty()) return why;
-  ULTRON_ASSIGN_OR_RETURN(const std::vector<uint8_t> chunk, src.read_bytes(e.offset, e.size));
-  if (!checksum_matches(chunk.data(), chunk.size())) return std::string();
-  const ChunkHeader h = parse_chunk_header(chunk.data());
-  return h.type == kTypeSegment && h.total() != e.size ? std::string() : why;
+  uint8_t raw[kChunkHeaderSize];
+  ULTRON_RETURN_IF_ERROR(src.read(e.offset, kChunkHeaderSize, raw));
+  const ChunkHeader h = parse_chunk_header(raw);
+  if (h.type != kTypeSegment || !plausible_header(h, limits)) return why;
+  auto intact = [&](uint64_t size) -> Result<bool> {
+    if (size > src.size() - e.offset) return false;
+    ULTRON_ASSIGN_OR_RETURN(const std::vector<uint8_t> chunk, src.read_bytes(e.offset, size));
+    return checksum_matches(chunk.data(), chunk.size());
+  };
+  ULTRON_ASSIGN_OR_RETURN(const bool as_written, intact(h.total()));
+  if (as_written) return why;
+  if (h.total() == e.size) return std::string();
+  ULTRON_ASSIGN_OR_RETURN(const bool only_length, intact(e.size));
+  return only_length ? std::string() : why;
 }
 
 }  // namespace

@@ -106,6 +106,26 @@ TEST(UltReaderDamage, AFlippedLengthUnderAValidIndexIsTheSegments) {
   for (size_t i = 1; i < 4; ++i) EXPECT_TRUE((*r)->read_segment(i).ok()) << i;
 }
 
+// A valid index that is wrong about intact chunks is not taken for their
+// damage: the chunk's own checksum holds, so the file is walked instead.
+TEST(UltReaderDamage, AWrongIndexOverIntactChunksIsReplacedByAScan) {
+  const TestFile f = make_file();
+  for (int variant = 0; variant < 2; ++variant) {
+    SCOPED_TRACE(variant == 0 ? "last size 8 short" : "first frame of the first entry off by 1");
+    std::vector<IndexEntry> entries = f.index;
+    if (variant == 0) entries.back().size -= 8;
+    else entries.front().first_frame += 1;
+    std::vector<uint8_t> b = test::slice(f.bytes, 0, f.data_end);
+    const std::vector<uint8_t> tail = index_and_footer(entries, f.data_end);
+    b.insert(b.end(), tail.begin(), tail.end());
+    auto r = UltReader::open_bytes(b, {}, OpenMode::kFast);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    EXPECT_TRUE(any_problem_contains(**r, "index at byte " + std::to_string(f.data_end) + " disagrees")) << problems_text(**r);
+    ASSERT_EQ((*r)->segments().size(), 4u);
+    for (size_t i = 0; i < 4; ++i) EXPECT_TRUE((*r)->read_segment(i).ok()) << i;
+  }
+}
+
 TEST(UltReaderDamage, UnknownCriticalChunkIsAnError) {
   const TestFile f = make_file();
   const std::vector<uint8_t> b = with_chunk_before(f, 1, test::chunk("XTRA", {9}));
