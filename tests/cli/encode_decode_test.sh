@@ -45,6 +45,25 @@ PY
   fail "info --json of coloured frames"
 "$ultron" info seq.ult | grep -q "attributes none," || fail "info of frames without attributes: $("$ultron" info seq.ult)"
 
+# Without its footer: exit 1 with one line, unless the selection's end was
+# reached; a damaged footer on stdin is said once.
+seg1_end=$("$ultron" info seq.ult --json | python3 -c 'import json,sys; s=json.load(sys.stdin)["segments"][1]; print(s["offset"] + s["size"])')
+head -c "$seg1_end" seq.ult > open.ult
+for args in "-i open.ult" "-i - --stdin"; do
+  run_decode() { if [ "$args" = "-i - --stdin" ]; then "$ultron" decode -q -i - "$@" < open.ult; else "$ultron" decode -q -i open.ult "$@"; fi; }
+  rc=0; rm -rf o_open; run_decode -o o_open 2> open.err || rc=$?
+  [ "$rc" = 1 ] && [ "$(wc -l < open.err)" = 1 ] && grep -q ": no footer: the stream was not closed" open.err &&
+    [ "$(ls o_open | wc -l)" = 10 ] || fail "decode $args of a file without footer: exit $rc, $(cat open.err)"
+  rc=0; rm -rf o_open; run_decode -o o_open --segments 0:1 2> open.err || rc=$?
+  [ "$rc" = 0 ] && [ ! -s open.err ] && [ "$(ls o_open | wc -l)" = 10 ] || fail "decode $args --segments 0:1: exit $rc, $(cat open.err)"
+  rc=0; rm -rf o_open; run_decode -o o_open --frames 2:4 2> open.err || rc=$?
+  [ "$rc" = 0 ] && [ ! -s open.err ] || fail "decode $args --frames 2:4: exit $rc, $(cat open.err)"
+done
+python3 -c "b = bytearray(open('seq.ult', 'rb').read()); b[-5] ^= 1; open('bad_foot.ult', 'wb').write(b)"
+rc=0; "$ultron" decode -q -i - -o o_foot < bad_foot.ult 2> foot.err || rc=$?
+[ "$rc" = 1 ] && [ "$(wc -l < foot.err)" = 1 ] && grep -q "^ultron: stdin: footer at byte .*: checksum mismatch" foot.err ||
+  fail "a damaged footer on stdin: exit $rc, $(cat foot.err)"
+
 # An answer on stdout that could not be written is a failure, one line on stderr.
 for cmd in "info seq.ult" "info seq.ult --json" "verify seq.ult" "eval input out" "eval input out --json"; do
   rc=0

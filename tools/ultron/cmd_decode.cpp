@@ -68,6 +68,7 @@ struct Writer {
     // Selected by the number it is written under (segments: each stream's own).
     const uint64_t index = f.index + offset;
     last_index = index;
+    saw(f.segment, index);
     if (!selection.wants_segment(f.segment, index, 1)) return ok_status();
     ULTRON_RETURN_IF_ERROR(sink.write(index, f.mesh, f.time_seconds));
     ++written;
@@ -77,6 +78,22 @@ struct Writer {
     std::fprintf(stderr, "ultron: %s\n", s.message().c_str());
     if (first_problem.ok()) first_problem = s;
   }
+  // The input went as far as the selection's end (--segments A:B, --frames
+  // A:B): nothing selected can be missing, footer or not.
+  std::optional<uint64_t> last_segment_seen, last_frame_seen;
+  void saw(uint64_t segment, uint64_t last_frame) {
+    last_segment_seen = std::max(last_segment_seen.value_or(0), segment);
+    last_frame_seen = std::max(last_frame_seen.value_or(0), last_frame);
+  }
+  bool selection_complete() const {
+    const Range& s = selection.segments;
+    const Range& f = selection.frames;
+    return (s.last && last_segment_seen && *last_segment_seen >= *s.last) ||
+           (f.last && last_frame_seen && *last_frame_seen >= *f.last);
+  }
+  // Whether a missing footer is still news: nothing said already why the
+  // input ended, and something selected may be missing.
+  bool footer_matters() const { return first_problem.ok() && !selection_complete(); }
 };
 
 // A stream that ends without its footer was not closed by its writer (it
@@ -95,6 +112,7 @@ int decode_file(const DecodeOptions& o, Writer& w) {
   for (const ChunkProblem& p : (*reader)->container().problems()) w.problem(corrupt(o.input + ": " + p.message));
   const auto& segs = (*reader)->container().segments();
   for (size_t i = 0; i < segs.size(); ++i) {
+    w.saw(segs[i].number, segs[i].first_frame + segs[i].frame_count - 1);
     if (!w.selection.wants_segment(segs[i].number, segs[i].first_frame, segs[i].frame_count)) continue;
     auto frames = (*reader)->decode(i);
     if (!frames.ok()) {
@@ -106,9 +124,7 @@ int decode_file(const DecodeOptions& o, Writer& w) {
       if (!s.ok()) return report(s);
     }
   }
-  // (A torn last chunk or a damaged index or footer has said why already.)
-  const UltReader& c = (*reader)->container();
-  if (!c.has_footer() && c.problems().empty()) w.problem(not_closed(o.input));
+  if (!(*reader)->container().has_footer() && w.footer_matters()) w.problem(not_closed(o.input));
   return 0;
 }
 
@@ -143,7 +159,6 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   std::vector<uint8_t> buf(1 << 16);
   auto last_growth = std::chrono::steady_clock::now();
   bool fatal = false;
-  bool cut_short = false;  // a read failed or --idle-timeout ran out: said already
   // A pipe's or socket's end is final, --follow or not: only a file can grow
   // after it (stdin redirected from one included).
   struct stat st;
@@ -162,7 +177,6 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
     auto got = in.read(buf.data(), buf.size());
     if (!got.ok()) {
       if (got.status().code() != ErrorCode::kCancelled) w.problem(got.status());
-      cut_short = true;
       break;
     }
     const size_t n = *got;
@@ -173,7 +187,6 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
         char waited[32];
         std::snprintf(waited, sizeof waited, "%g", o.idle_timeout);
         w.problem(truncated(o.input + ": no new bytes for " + waited + " s"));
-        cut_short = true;
         break;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -194,14 +207,15 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   }
   if (fd != STDIN_FILENO) ::close(fd);
   Status end = decoder.finish();
-  for (const Status& p : decoder.take_problems()) w.problem(p);
+  for (const Status& p : decoder.take_problems()) w.problem(p.with_context(o.input == "-" ? "stdin" : o.input));
   while (auto f = decoder.next_frame()) {
     Status ws = w.write(*f);
     if (!ws.ok()) return report(ws);
   }
   // After a fatal error finish() returns it again: it was reported once already.
   if (!end.ok() && !stop.requested() && !fatal) w.problem(end.with_context(o.input == "-" ? "stdin" : o.input));
-  if (end.ok() && !stop.requested() && !cut_short && !decoder.ended()) w.problem(not_closed(o.input == "-" ? "stdin" : o.input));
+  if (!stop.requested() && !decoder.ended() && w.footer_matters())
+    w.problem(not_closed(o.input == "-" ? "stdin" : o.input));
   return 0;
 }
 
@@ -227,12 +241,11 @@ int decode_http(const DecodeOptions& o, Writer& w) {
       ULTRON_RETURN_IF_ERROR(w.write(*f));
     return ok_status();
   };
-  bool fatal = false, cut_short = false;
+  bool fatal = false;
   while (!stop.requested()) {
     Result<size_t> n = (*source)->read(buf.data(), buf.size());
     if (!n.ok() || *n == 0) {
       if (!n.ok()) w.problem(n.status());
-      cut_short = !n.ok();
       break;
     }
     decoder.set_source_offset((*source)->last_read_offset());
@@ -248,7 +261,7 @@ int decode_http(const DecodeOptions& o, Writer& w) {
   if (Status ws = drain(); !ws.ok()) return report(ws);
   if (!end.ok() && !stop.requested() && !fatal) w.problem(end.with_context(o.input));
   // Range requests leave out the index and footer, on purpose.
-  if (end.ok() && !stop.requested() && !cut_short && !decoder.ended() && (*source)->ends_with_footer())
+  if (!stop.requested() && !decoder.ended() && (*source)->ends_with_footer() && w.footer_matters())
     w.problem(not_closed(o.input));
   return 0;
 }
