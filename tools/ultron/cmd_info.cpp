@@ -130,10 +130,13 @@ void print_text(const InfoOptions& o, const UltReader& r, const std::vector<Segm
   // A live encoder writes the header before its first frame, so the header
   // may declare nothing the segments then carry: both are shown.
   uint32_t carried = 0;
-  for (const SegmentRow& row : rows)
+  bool all_read = !rows.empty();  // (another codec's segments, or bad ones, say nothing)
+  for (const SegmentRow& row : rows) {
     if (row.summary) carried |= row.summary->attributes;
+    all_read = all_read && row.summary;
+  }
   std::string attributes = listed(h.attributes);
-  if (carried != h.attributes && g_summarizer)
+  if (all_read && carried != h.attributes)
     attributes = listed(carried) + " in the segments (" + (h.attributes ? attributes : "none") + " declared)";
   std::printf("stream: codec %s version %u, time base %u/%u s, attributes %s, codec config %zu bytes\n",
               fourcc_name(h.codec_id).c_str(), h.codec_version, h.timebase_num, h.timebase_den, attributes.c_str(),

@@ -12,6 +12,8 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 grep -q "a.ult: .* bytes, .ult format 1.0, closed (index and footer valid)" info.txt || fail "info header: $(cat info.txt)"
 grep -q "^total: 5 segments, 150 frames, 0.000-4.967 s; checksums ok$" info.txt || fail "info total: $(cat info.txt)"
 [ "$(grep -c '  ok$' info.txt)" = 5 ] || fail "info rows: $(cat info.txt)"
+# Another codec's segments say nothing of their attributes: the header's are shown as they are.
+grep -q "^stream: codec TEST .*, attributes normals, colors, codec config" info.txt || fail "info attributes of another codec: $(cat info.txt)"
 "$ultron" info a.ult --json > a.json
 python3 - <<'PY'
 import json, os
