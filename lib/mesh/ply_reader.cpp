@@ -375,7 +375,8 @@ Status PlyStreamReader::Impl::end_of_record(Format format, const std::string& re
     ULTRON_ASSIGN_OR_RETURN(bool have, ensure(1));
     if (!have || window[pos] == '\n') return ok_status();
     if (!is_space(window[pos]))
-      return where(corrupt(record + ": more values on its line than the header's properties (a wrong count in the header?)"));
+      return where(corrupt(record + ": its values do not end with its line (the header's counts or properties "
+                                    "do not match the data)"));
     ++pos;
   }
 }

@@ -44,14 +44,23 @@ TEST(PlyErrors, HeaderCountsTooManyVerticesInAscii) {
       "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
       "element face 2\nproperty list uchar int vertex_indices\nend_header\n";
   expect_error(header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 2 1\n", ErrorCode::kCorrupt,
-               "vertex 3: more values on its line");
+               "vertex 3: its values do not end with its line");
 }
 
 TEST(PlyErrors, MoreValuesThanPropertiesOnALine) {
   expect_error(std::string(kHeader) + "0 0 0\n1 0 0 5 5\n0 1 0\n3 0 1 2\n", ErrorCode::kCorrupt,
-               "vertex 1: more values on its line");
+               "vertex 1: its values do not end with its line");
   expect_error(std::string(kHeader) + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2 7\n", ErrorCode::kCorrupt,
-               "face 0: more values on its line");
+               "face 0: its values do not end with its line");
+}
+
+// Fewer values than properties: the record runs into the next line, which
+// then does not end where the record does.
+TEST(PlyErrors, FewerValuesThanPropertiesOnALine) {
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "property float w\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  expect_error(header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", ErrorCode::kCorrupt, "vertex 0: its values do not end with its line");
 }
 
 // Lines may end in CRLF, trailing blanks are no values, and a record may wrap.
