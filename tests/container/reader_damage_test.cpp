@@ -367,6 +367,45 @@ TEST(UltReaderDamage, RefreshFollowsAGrowingFile) {
   std::remove(path.c_str());
 }
 
+// A growing file's damaged segment that an earlier walk handed out stays
+// where it is (readers may hold its position); the next segment, good but
+// out of sequence after it, is reported instead of the earlier one dropped.
+TEST(UltReaderDamage, RefreshKeepsASegmentAnEarlierWalkFound) {
+  const TestFile f = make_file();
+  std::vector<uint8_t> b = f.bytes;
+  b[f.index[2].offset + 8 + 16] ^= 0x01;  // segment 2's frame count: 5 -> 4
+  const std::string path = test::temp_path("growing_damaged.ult");
+  auto append = [&](uint64_t from, uint64_t to) {
+    std::FILE* out = std::fopen(path.c_str(), from == 0 ? "wb" : "ab");
+    ASSERT_TRUE(out);
+    ASSERT_EQ(std::fwrite(b.data() + from, 1, to - from, out), to - from);
+    std::fclose(out);
+  };
+  // Up into segment 3's header: segment 2 is followed by a plausible chunk
+  // header, so nothing about it looks wrong yet.
+  const uint64_t cut = f.index[3].offset + 20;
+  append(0, cut);
+  auto r = UltReader::open_file(path);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ((*r)->segments().size(), 3u) << problems_text(**r);
+  append(cut, f.data_end);
+  ASSERT_TRUE((*r)->refresh().ok());
+  ASSERT_EQ((*r)->segments().size(), 4u) << problems_text(**r);
+  EXPECT_EQ((*r)->segments()[2].number, 2u);
+  EXPECT_TRUE(any_problem_contains(**r, "segment 3 at byte " + std::to_string(f.index[3].offset) + ": segment 3 starts"))
+      << problems_text(**r);
+  EXPECT_FALSE((*r)->read_segment(2).ok());
+  EXPECT_TRUE((*r)->read_segment(3).ok());
+  // A fresh walk of the same bytes names the damaged one instead.
+  auto fresh = UltReader::open_file(path);
+  ASSERT_TRUE(fresh.ok());
+  ASSERT_EQ((*fresh)->segments().size(), 3u) << problems_text(**fresh);
+  ASSERT_EQ((*fresh)->problems().size(), 1u) << problems_text(**fresh);
+  EXPECT_TRUE(any_problem_contains(**fresh, "segment 2 at byte " + std::to_string(f.index[2].offset) + ": checksum mismatch"))
+      << problems_text(**fresh);
+  std::remove(path.c_str());
+}
+
 // `cp other.ult live.ult` over a live file: truncated and refilled in place,
 // the same inode, and (between two looks) larger than before. The reader
 // must not append the other file's chunks to what it knew of the first.
