@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cctype>
 #include <cstdio>
@@ -35,6 +36,14 @@ Status write_all(int fd, const uint8_t* data, size_t size, const std::string& na
   return ok_status();
 }
 
+// ".ply" or ".obj" in any case when the name ends in one, else "".
+std::string frame_extension(const std::string& name) {
+  if (name.size() < 4) return "";
+  std::string ext = name.substr(name.size() - 4);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext == ".ply" || ext == ".obj" ? ext : "";
+}
+
 class PatternSink : public FrameSink {
  public:
   PatternSink(std::string pattern, FrameSinkOptions options) : pattern_(std::move(pattern)), options_(options) {}
@@ -42,8 +51,7 @@ class PatternSink : public FrameSink {
     char name[4096];
     std::snprintf(name, sizeof name, pattern_.c_str(), static_cast<long long>(index));
     std::string path = name;
-    if (path.size() >= 4 && (path.compare(path.size() - 4, 4, ".obj") == 0 || path.compare(path.size() - 4, 4, ".OBJ") == 0))
-      return write_obj_file(path, mesh);
+    if (frame_extension(path) == ".obj") return write_obj_file(path, mesh);
     PlyWriteOptions o;
     o.format = options_.ascii ? PlyFormat::kAscii : PlyFormat::kBinaryLittleEndian;
     o.time_seconds = time;
@@ -100,8 +108,7 @@ Result<std::unique_ptr<FrameSink>> open_frame_sink(const std::string& spec, Fram
     ULTRON_ASSIGN_OR_RETURN(std::string pattern, widen_pattern(spec));
     // The extension says the format: anything else would be PLY bytes in a
     // file that claims to be something else.
-    const std::string ext = spec.size() >= 4 ? spec.substr(spec.size() - 4) : "";
-    if (ext != ".ply" && ext != ".PLY" && ext != ".obj" && ext != ".OBJ")
+    if (frame_extension(spec).empty())
       return invalid_argument(spec + ": an output pattern ends in .ply or .obj (the format of its files)");
     // Its directory is made as a directory output's is.
     const size_t slash = spec.find_last_of('/');
@@ -115,10 +122,9 @@ Result<std::unique_ptr<FrameSink>> open_frame_sink(const std::string& spec, Fram
   }
   if (::stat(spec.c_str(), &st) != 0) {
     // A directory named like a file would surprise whoever asked for the file.
-    const std::string ext = spec.size() >= 4 ? spec.substr(spec.size() - 4) : "";
-    if (ext == ".ply" || ext == ".PLY" || ext == ".obj" || ext == ".OBJ")
+    if (!frame_extension(spec).empty())
       return invalid_argument(spec + ": frames go to a directory or a pattern with %d (e.g. " +
-                              spec.substr(0, spec.size() - 4) + "_%05d" + ext + "), not one file");
+                              spec.substr(0, spec.size() - 4) + "_%05d" + spec.substr(spec.size() - 4) + "), not one file");
     ULTRON_RETURN_IF_ERROR(make_directories(spec));
   } else if (!S_ISDIR(st.st_mode)) {
     return invalid_argument(spec + ": exists and is not a directory");
