@@ -49,6 +49,7 @@ struct SegmentEncoder::Impl {
   CodecOptions options;
   Mesh key;  // what frames are checked against (connectivity, attributes, UVs)
   codec::SegmentGrid grid;
+  bool grid_from_key = false;  // a live segment's: fixed before the other frames were seen
   codec::SegmentHeader header;
   codec::EncodedKeyFrame kf;
   codec::Traversal tr;
@@ -104,6 +105,7 @@ Result<std::unique_ptr<SegmentEncoder>> SegmentEncoder::start(const Mesh& key, c
   if (bounds) {
     b = *bounds;
   } else {
+    s.grid_from_key = true;
     const Bounds kb = compute_bounds(key);
     const double margin = options.grid_margin * kb.max_extent();
     for (int k = 0; k < 3; ++k) b.min[k] = kb.min[k] - margin, b.max[k] = kb.max[k] + margin;
@@ -163,10 +165,12 @@ Status SegmentEncoder::accepts(const Mesh& m) const {
   }
   // A frame much smaller than the key inside its box would be coded far
   // coarser than per-frame Draco codes it: one scaled by 1/1000 collapsed
-  // onto a few grid points, degenerate triangles and all.
-  if (s.options.grid == GridMode::kFinestFrame) {
+  // onto a few grid points, degenerate triangles and all. (A grid chosen
+  // from all the frames has every one's step already; a frame of one point
+  // has none, as choose_grid has not.)
+  if (s.grid_from_key && s.options.grid == GridMode::kFinestFrame) {
     const double own_step = compute_bounds(m).max_extent() / double((1u << s.options.position_bits) - 1);
-    if (double(s.grid.delta()) > codec::kMaxStepOverDraco * own_step)
+    if (own_step > 0 && double(s.grid.delta()) > codec::kMaxStepOverDraco * own_step)
       return invalid_argument("the frame is finer than the segment's grid (smaller than the key frame)");
   }
   return ok_status();
