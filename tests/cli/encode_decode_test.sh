@@ -44,6 +44,14 @@ PY
 "$ultron" info coloured.ult --json | python3 -c "import json,sys; d=json.load(sys.stdin); assert d['segments'][0]['attributes'] == ['colors'], d" ||
   fail "info --json of coloured frames"
 "$ultron" info seq.ult | grep -q "attributes none," || fail "info of frames without attributes: $("$ultron" info seq.ult)"
+# Own times that go back (or repeat) are kept non-decreasing, with one warning.
+mkdir -p backwards
+for t in 0 1 2; do
+  sed "s/^format ascii 1.0$/format ascii 1.0\ncomment time $(( (t == 2) ? 0 : t + 1 ))/" "coloured/frame_0000$(( t % 2 )).ply" > "backwards/frame_0000$t.ply"
+done
+"$ultron" encode -q -i backwards -o backwards.ult 2> back.err || fail "encode of frames whose time goes back: $(cat back.err)"
+[ "$(grep -c "warning: backwards/frame_00002.ply: time 0 s is not after the previous frame's (2 s)" back.err)" = 1 ] &&
+  [ "$(wc -l < back.err)" = 1 ] || fail "the warning for a time going back: $(cat back.err)"
 
 # Without its footer: exit 1 with one line, unless the selection's end was
 # reached; a damaged footer on stdin is said once.

@@ -119,9 +119,25 @@ struct Timing {
   double fps = 30;
   bool fixed_rate = false;
   std::optional<Clock::time_point> first_arrival;
+  std::optional<double> last_own;  // the previous frame's own time
+  bool warned = false;
   double of(const PumpedFrame& f, bool* arrival) {
     *arrival = false;
-    if (f.frame.time_seconds) return *f.frame.time_seconds;
+    if (f.frame.time_seconds) {
+      // The encoder keeps times non-decreasing without a word; a producer's
+      // clock that repeats or goes back should hear of it once (repeated
+      // times also hold a --max-segment seconds bound open).
+      const double t = *f.frame.time_seconds;
+      if (last_own && t <= *last_own && !warned) {
+        std::fprintf(stderr,
+                     "ultron encode: warning: %s: time %g s is not after the previous frame's (%g s); times are kept "
+                     "non-decreasing (warned once)\n",
+                     f.frame.name.c_str(), t, *last_own);
+        warned = true;
+      }
+      last_own = t;
+      return t;
+    }
     if (fixed_rate) return double(f.sequence) / fps;
     *arrival = true;
     if (!first_arrival) first_arrival = f.arrival;
