@@ -95,6 +95,10 @@ void append_chunk(std::vector<uint8_t>& out, uint32_t type, const uint8_t* paylo
   w.u64(chunk_checksum(type, payload, size));
 }
 
+std::string skipped_bytes(uint64_t first, uint64_t last) {
+  return "; bytes " + std::to_string(first) + "-" + std::to_string(last) + " skipped";
+}
+
 std::string chunk_label(const ChunkHeader& h, const uint8_t* payload, size_t available, uint64_t offset) {
   const std::string at = " at byte " + std::to_string(offset);
   switch (h.type) {

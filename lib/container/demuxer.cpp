@@ -237,7 +237,7 @@ void Demuxer::Impl::resync(bool eof, bool* progress) {
   if (outcome == Outcome::kFound) {
     skipped = true;
     error(bad_at,
-          corrupt(bad_what + "; bytes " + byte_at(bad_at) + "-" + byte_at(candidate - 1) + " skipped"));
+          corrupt(bad_what + ult::skipped_bytes(source_at(bad_at), source_at(candidate - 1))));
     return;
   }
   consume_to(end());

@@ -87,6 +87,8 @@ bool checksum_matches(const uint8_t* chunk, size_t size);
 void append_chunk(std::vector<uint8_t>& out, uint32_t type, const uint8_t* payload, size_t size);
 // "segment 3 at byte 81234", "stream header at byte 8", "chunk 'abcd' at byte 90".
 std::string chunk_label(const ChunkHeader& h, const uint8_t* payload, size_t available, uint64_t offset);
+// "; bytes A-B skipped": what recovery says it passed over, in every reader's words.
+std::string skipped_bytes(uint64_t first, uint64_t last);
 
 // A reserved field must be zero. In a file of a minor version this reader
 // implements a set bit is damage (kCorrupt); in a newer one it is a feature

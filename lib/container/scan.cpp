@@ -95,8 +95,7 @@ class Scanner {
   Result<bool> skip_bad(uint64_t at, const std::string& what, const std::string& reason) {
     ULTRON_ASSIGN_OR_RETURN(const std::optional<uint64_t> next, resync(src_, at + 1, opt_.limits, &st_.resync_hashed));
     if (next) {
-      problem(at,
-              what + ": " + reason + "; bytes " + std::to_string(at) + "-" + std::to_string(*next - 1) + " skipped");
+      problem(at, what + ": " + reason + skipped_bytes(at, *next - 1));
       st_.pos = *next;
       st_.skipped = true;
       return true;
@@ -224,8 +223,8 @@ class Scanner {
     if (checksum_matches(chunk.data(), chunk.size())) return false;
     const std::string what = chunk_label(parse_chunk_header(chunk.data()), chunk.data() + kChunkHeaderSize,
                                          chunk.size() - kChunkHeaderSize, previous.offset);
-    problem(previous.offset, what + ": checksum mismatch; bytes " + std::to_string(previous.offset) + "-" +
-                                 std::to_string(previous.offset + previous.size - 1) + " skipped");
+    problem(previous.offset,
+            what + ": checksum mismatch" + skipped_bytes(previous.offset, previous.offset + previous.size - 1));
     st_.segments.pop_back();
     return true;
   }
