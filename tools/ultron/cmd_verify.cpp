@@ -16,7 +16,9 @@ Result<bool> check(const std::string& path) {
   ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<UltReader> r, UltReader::open_file(path, {}, OpenMode::kVerify));
   for (const ChunkProblem& p : r->problems()) std::printf("%s: %s\n", path.c_str(), p.message.c_str());
   if (!r->has_footer())
-    std::printf("%s: no valid index and footer at its end (not closed by its writer, damaged, or followed by more bytes); --repair adds them\n", path.c_str());
+    std::printf("%s: no valid index and footer at its end (not closed by its writer, damaged, or followed by more "
+                "bytes); --repair adds them\n",
+                path.c_str());
   const bool ok = r->has_footer() && r->problems().empty();
   if (ok)
     std::printf("%s: ok: %zu segments, %llu frames, %llu bytes, every checksum and the index valid\n", path.c_str(),
