@@ -168,6 +168,57 @@ bool same_faces_but_fin_windings(const std::vector<uint32_t>& want_triangles, co
   return lost == gained;
 }
 
+// Which source vertex each decoded point is, read off Draco itself: the same
+// mesh encoded again with each point's position replaced by its source
+// vertex's number (three 11-bit digits, on a grid of step 1: exact), then
+// decoded. Edgebreaker's traversal follows the faces, not the values, so the
+// points come out in the order of the real encoding (verify_mapping checks the
+// map against that decode). For meshes whose points the matcher cannot tell
+// apart: many vertices in one grid cell at a low --qp (tvm-basketball's frame
+// 0 at --qp 7, whose sequential fallback took 249721 bytes against
+// draco_encoder's 16777). A mark in an attribute of its own would not do:
+// with a second attribute Draco decodes the points in another order.
+Result<std::vector<uint32_t>> numbered_point_order(const DracoMesh& d, draco::EncoderOptions options) {
+  constexpr int kDigitBits = 11;
+  constexpr uint32_t kDigits = 1u << kDigitBits;
+  draco::Mesh numbered;
+  numbered.Copy(d.mesh);
+  draco::PointAttribute* position = numbered.attribute(d.position_id);
+  for (uint32_t p = 0; p < d.point_source.size(); ++p) {
+    const uint64_t v = d.point_source[p];
+    const float digits[3] = {float(v % kDigits), float(v / kDigits % kDigits), float(v / kDigits / kDigits)};
+    position->SetAttributeValue(position->mapped_index(draco::PointIndex(p)), digits);
+  }
+  const float origin[3] = {0, 0, 0};
+  options.SetAttributeInt(d.position_id, "quantization_bits", kDigitBits);
+  options.SetAttributeVector(d.position_id, "quantization_origin", 3, origin);
+  options.SetAttributeFloat(d.position_id, "quantization_range", float(kDigits - 1));
+  draco::MeshEdgebreakerEncoder encoder;
+  encoder.SetMesh(numbered);
+  draco::EncoderBuffer buffer;
+  if (const draco::Status st = encoder.Encode(options, &buffer); !st.ok())
+    return corrupt(std::string("Draco could not encode the numbered key frame: ") + st.error_msg());
+  draco::DecoderBuffer in;
+  in.Init(buffer.data(), buffer.size());
+  draco::Decoder decoder;
+  decoder.SetSkipAttributeTransform(draco::GeometryAttribute::POSITION);
+  auto result = decoder.DecodeMeshFromBuffer(&in);
+  if (!result.ok()) return corrupt(std::string("numbered key frame: Draco: ") + result.status().error_msg());
+  const std::unique_ptr<draco::Mesh> m = std::move(result).value();
+  const draco::PointAttribute* got = m->GetNamedAttribute(draco::GeometryAttribute::POSITION);
+  if (!got || got->num_components() != 3) return corrupt("numbered key frame: no positions");
+  std::vector<uint32_t> source(m->num_points());
+  for (uint32_t p = 0; p < m->num_points(); ++p) {
+    int32_t q[3];
+    if (!got->ConvertValue<int32_t, 3>(got->mapped_index(draco::PointIndex(p)), q))
+      return corrupt("numbered key frame: unreadable number");
+    const uint64_t v = uint64_t(uint32_t(q[0])) + kDigits * (uint64_t(uint32_t(q[1])) + kDigits * uint64_t(uint32_t(q[2])));
+    if (v > UINT32_MAX) return corrupt("numbered key frame: number out of range");
+    source[p] = static_cast<uint32_t>(v);
+  }
+  return source;
+}
+
 Result<EncodedKeyFrame> encode_key_frame(const Mesh& key, const SegmentGrid& grid, const KeyFrameContent& content,
                                          int compression_level) {
   Status last;
@@ -181,7 +232,8 @@ Result<EncodedKeyFrame> encode_key_frame(const Mesh& key, const SegmentGrid& gri
     else encoder = std::make_unique<draco::MeshSequentialEncoder>();
     encoder->SetMesh(d->mesh);
     draco::EncoderBuffer buffer;
-    const draco::Status st = encoder->Encode(encoder_options(*d, grid, content, compression_level, method), &buffer);
+    const draco::EncoderOptions options = encoder_options(*d, grid, content, compression_level, method);
+    const draco::Status st = encoder->Encode(options, &buffer);
     if (!st.ok()) {
       last = corrupt(std::string("Draco could not encode the key frame: ") + st.error_msg());
       continue;
@@ -200,11 +252,17 @@ Result<EncodedKeyFrame> encode_key_frame(const Mesh& key, const SegmentGrid& gri
       for (size_t i = 0; i < source_q.size(); ++i)
         source_q[i] = grid.draco_quantize(key.positions[i], static_cast<int>(i % 3));
       auto match = match_decoded_points(source_q, d->kept_triangles, out.decoded.positions, out.decoded.triangles);
-      if (!match.ok()) {
-        last = match.status();
+      if (match.ok()) {
+        out.source_vertex = std::move(*match);
+        last = verify_mapping(key, grid, content, *d, out.decoded, out.source_vertex);
+        if (last.ok()) return out;
+      }
+      auto numbered = numbered_point_order(*d, options);
+      if (!numbered.ok()) {
+        last = numbered.status();
         continue;
       }
-      out.source_vertex = std::move(*match);
+      out.source_vertex = std::move(*numbered);
     } else {
       // The sequential method keeps the points it is given in their order.
       out.source_vertex = d->point_source;

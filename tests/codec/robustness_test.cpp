@@ -8,6 +8,7 @@
 #include "mesh/test_meshes.h"
 #include "segment_format.h"
 #include "ultron/codec.h"
+#include "ultron/sample.h"
 
 namespace ultron {
 namespace {
@@ -17,8 +18,9 @@ using test::pointers;
 // Encodes `frames` as one segment, decodes it, and checks frames 1.. are
 // exactly on the grid: each coordinate is dequantize(quantize(input)) of its
 // point's source vertex.
-void expect_exact_round_trip(const std::vector<Mesh>& frames, std::vector<Mesh>* decoded = nullptr) {
-  auto e = encode_segment(pointers(frames), CodecOptions{});
+void expect_exact_round_trip(const std::vector<Mesh>& frames, std::vector<Mesh>* decoded = nullptr,
+                             const CodecOptions& options = CodecOptions{}) {
+  auto e = encode_segment(pointers(frames), options);
   ASSERT_TRUE(e.ok()) << e.status().message();
   auto d = decode_segment(e->payload.data(), e->payload.size(), static_cast<uint32_t>(frames.size()));
   ASSERT_TRUE(d.ok()) << d.status().message();
@@ -110,6 +112,29 @@ TEST(CodecRobustness, CoincidentCornersKeepTheirOwnAttributes) {
     for (int c = 0; c < 3; ++c) EXPECT_EQ(out.colors[3 * p + c], m.colors[3 * v + c]) << "point " << p;
     for (int c = 0; c < 2; ++c) EXPECT_NEAR(out.uvs[2 * p + c], m.uvs[2 * v + c], 1e-3) << "point " << p;
   }
+}
+
+// QA: at --qp 1-7 a mesh's vertices crowd into few grid cells and the point
+// matcher could not tell them apart; the sequential fallback then made key
+// frames 15-40 times draco_encoder's size (tvm-basketball's frame 0 at --qp 7:
+// 249721 bytes against 16777; these frames at --qp 1: 10626 bytes for the
+// segment against 672). Draco itself now says which point is which, and the
+// key stays Edgebreaker's.
+TEST(CodecRobustness, VerticesCrowdedIntoFewCellsKeepEdgebreakersKeyFrame) {
+  SampleOptions sample;
+  sample.detail = 0.1;
+  std::vector<Mesh> frames;
+  for (size_t t = 0; t < 3; ++t) frames.push_back(make_sample_frame(sample, t));
+  CodecOptions options;
+  options.position_bits = 1;
+  auto e = encode_segment(pointers(frames), options);
+  ASSERT_TRUE(e.ok()) << e.status().message();
+  auto key = extract_key_frame(e->payload.data(), e->payload.size());
+  ASSERT_TRUE(key.ok()) << key.status().message();
+  // Draco's header: "DRACO", version (2 bytes), geometry type, then the method.
+  ASSERT_GT(key->size(), 8u);
+  EXPECT_EQ((*key)[8], 1) << "0: sequential, 1: Edgebreaker";
+  expect_exact_round_trip(frames, nullptr, options);
 }
 
 }  // namespace
