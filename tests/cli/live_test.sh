@@ -226,6 +226,27 @@ wait "$follower" || fail "decode --follow failed"
 "$ultron" decode -i live.ult -o final 2> /dev/null
 same_frames final followed
 
+step "decode --follow of a file a restarted encode rewrites: the new stream follows the old one's frames"
+# A writer that died mid-segment, then restarted on the same path: the file is
+# truncated in place and grows again with another stream. The follower must
+# decode it from its start, as a pipe gives a restarted stream (QA: it read on
+# from its old offset, splicing the two or waiting forever).
+"$ultron" synth --kind constant --frames 12 --detail 0.1 -o restart_in 2> /dev/null
+"$ultron" encode -i restart_in -o restart.ult --max-segment 4 -q
+head -c "$(($(stat -c %s ref.ult) / 2))" ref.ult > died.ult
+cp died.ult rewritten.ult
+"$ultron" decode --follow -i rewritten.ult -o rewritten --idle-timeout 20 2> rewritten.err & follower=$!; pids+=($follower)
+wait_for 20 test -e rewritten/frame_00004.ply || fail "the first segment was not followed: $(cat rewritten.err)"
+: > rewritten.ult
+wait_for 20 grep -q "^ultron decode: rewritten.ult was rewritten after [0-9]* bytes" rewritten.err ||
+  fail "the rewrite was not noticed: $(cat rewritten.err)"
+cat restart.ult >> rewritten.ult
+wait_for 20 gone "$follower" || fail "decode --follow did not stop at the new stream's footer"
+wait "$follower" && rc=0 || rc=$?
+cat died.ult restart.ult | "$ultron" decode -i - -o chained 2> /dev/null && want=0 || want=$?
+[ "$rc" = "$want" ] || fail "exit $rc after the rewrite, $want for the same bytes on a pipe: $(cat rewritten.err)"
+same_frames chained rewritten
+
 step "a PLY stream out of a live pipeline: frames come out while it still runs"
 # The producer sends the first segment's frames (0-4) and the rest only once
 # those five are out of the decoder: proof by order, not by a clock.

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <optional>
 #include <thread>
 
@@ -128,6 +129,33 @@ int decode_file(const DecodeOptions& o, Writer& w) {
   return 0;
 }
 
+// Has the followed file been rewritten since `*bytes_read` of its bytes were
+// read: shorter than that now, or its path a new file? Then reading starts
+// again at its byte 0 (from the new file, which replaces *fd and *in).
+Result<bool> follow_rewritten(const DecodeOptions& o, int* fd, uint64_t* bytes_read,
+                              std::unique_ptr<FdByteSource>* in) {
+  struct stat now, named;
+  if (::fstat(*fd, &now) != 0) return io_error(o.input + ": " + std::strerror(errno));
+  const bool replaced =
+      ::stat(o.input.c_str(), &named) == 0 && (named.st_ino != now.st_ino || named.st_dev != now.st_dev);
+  if (!replaced && uint64_t(now.st_size) >= *bytes_read) return false;
+  if (replaced) {
+    const int again = ::open(o.input.c_str(), O_RDONLY | O_CLOEXEC);
+    if (again < 0) return false;  // gone again: keep waiting on the old one
+    in->reset();
+    ::close(*fd);
+    *fd = again;
+    *in = std::make_unique<FdByteSource>(*fd, o.input, false, &stop_on_signals());
+  } else if (::lseek(*fd, 0, SEEK_SET) != 0) {
+    return io_error(o.input + ": cannot read it again from its start (" + std::strerror(errno) + ")");
+  }
+  if (!o.quiet)
+    std::fprintf(stderr, "ultron decode: %s was %s after %llu bytes: following the new stream from its start\n",
+                 o.input.c_str(), replaced ? "replaced" : "rewritten", (unsigned long long)*bytes_read);
+  *bytes_read = 0;
+  return true;
+}
+
 // A stream (stdin) or a file still growing (--follow): bytes are fed as they
 // come, frames are written as soon as their segment is complete.
 int decode_stream(const DecodeOptions& o, Writer& w) {
@@ -155,9 +183,10 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   options.from_segment = w.selection.from_segment;
   StreamingDecoder decoder(options);
   // Reads wait for bytes or Ctrl-C, whichever comes first.
-  FdByteSource in(fd, o.input == "-" ? "stdin" : o.input, false, &stop);
+  auto in = std::make_unique<FdByteSource>(fd, o.input == "-" ? "stdin" : o.input, false, &stop);
   std::vector<uint8_t> buf(1 << 16);
   auto last_growth = std::chrono::steady_clock::now();
+  uint64_t bytes_read = 0;  // from the followed file as it is now
   bool fatal = false;
   // A pipe's or socket's end is final, --follow or not: only a file can grow
   // after it (stdin redirected from one included).
@@ -174,7 +203,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
       const int ready = ::poll(&p, 1, static_cast<int>(std::min(o.idle_timeout * 1000.0, 2e9)));
       if (ready == 0) break;
     }
-    auto got = in.read(buf.data(), buf.size());
+    auto got = in->read(buf.data(), buf.size());
     if (!got.ok()) {
       if (got.status().code() != ErrorCode::kCancelled) w.problem(got.status());
       break;
@@ -182,6 +211,16 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
     const size_t n = *got;
     if (n == 0) {
       if (!o.follow || !can_grow || decoder.ended()) break;
+      // A live encode that restarts truncates its output in place (or the
+      // path now names a new file): what follows is a new stream from byte 0,
+      // decoded as one chained after the bytes already read, as on a pipe.
+      if (Result<bool> rewritten = follow_rewritten(o, &fd, &bytes_read, &in); !rewritten.ok()) {
+        w.problem(rewritten.status());
+        break;
+      } else if (*rewritten) {
+        last_growth = std::chrono::steady_clock::now();
+        continue;
+      }
       if (o.idle_timeout > 0 &&
           std::chrono::duration<double>(std::chrono::steady_clock::now() - last_growth).count() > o.idle_timeout) {
         char waited[32];
@@ -193,6 +232,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
       continue;
     }
     last_growth = std::chrono::steady_clock::now();
+    bytes_read += n;
     Status s = decoder.feed(buf.data(), n);
     for (const Status& p : decoder.take_problems()) w.problem(p.with_context(o.input == "-" ? "stdin" : o.input));
     while (auto f = decoder.next_frame()) {
