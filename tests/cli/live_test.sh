@@ -172,6 +172,36 @@ kill "$prod"
 grep -q "(stopped by signal)" term.err || fail "summary: $(cat term.err)"
 closed_with term.ult 7
 
+step "SIGTERM twice at once, as a supervisor relays it to its group: one stop; later, the second ends it"
+# GNU timeout sends the signal it gets to the encoder and then to its whole
+# group: two signals microseconds apart, which are one request (QA: they
+# counted as the second Ctrl-C that ends the process at once, and the open
+# segment was lost). The encoder writes to a consumer that reads only once
+# `go` exists, so that its stop takes as long as the test needs; the signals
+# are 20 ms apart, so that they cannot merge into one.
+relayed_stop() {  # SECONDS between the two signals; leaves the encoder's exit code in rc
+  rm -f blocked.fifo go
+  mkfifo blocked.fifo
+  { wait_for 600 test -e go; cat; } < blocked.fifo > relayed.ult & reader=$!; pids+=($reader)
+  "$ultron" encode -i relay_in -o - --max-segment 5 > blocked.fifo 2> relayed.err & enc=$!; pids+=($enc)
+  wait_for 20 grep -q "^segment 0:" relayed.err || fail "no segment written: $(cat relayed.err)"
+  kill -TERM "$enc"
+  sleep "$1"
+  kill -TERM "$enc" 2> /dev/null || true
+  sleep 0.3
+  touch go
+  wait_for 10 gone "$enc" || fail "encode still running after two SIGTERMs $1 s apart"
+  wait "$enc" && rc=0 || rc=$?
+  wait "$reader" || true
+}
+"$ultron" synth --kind constant --frames 90 --detail 0.2 -o relay_in 2> /dev/null  # more than a pipe holds
+relayed_stop 0.02
+[ "$rc" = 0 ] || fail "two SIGTERMs 20 ms apart: exit $rc, want 0: $(cat relayed.err)"
+grep -q "(stopped by signal)" relayed.err || fail "summary: $(cat relayed.err)"
+"$ultron" info relayed.ult | grep -q "closed (index and footer valid)" || fail "relayed.ult is not closed"
+relayed_stop 1.5
+[ "$rc" = 143 ] || fail "a second SIGTERM 1.5 s after the first: exit $rc, want 143 (ended by the signal)"
+
 step "SIGTERM while the producer on TCP is silent"
 "$ultron" encode -i tcp://127.0.0.1:0 -o term_tcp.ult --max-segment 5 --log-decisions term_tcp.log 2> term_tcp.err &
 enc=$!; pids+=($enc)
