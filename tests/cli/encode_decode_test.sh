@@ -67,6 +67,18 @@ for args in "-i open.ult" "-i - --stdin"; do
   rc=0; rm -rf o_open; run_decode -o o_open --frames 2:4 2> open.err || rc=$?
   [ "$rc" = 0 ] && [ ! -s open.err ] || fail "decode $args --frames 2:4: exit $rc, $(cat open.err)"
 done
+# Torn inside the chunk after segment 1 (a writer that crashed mid-write):
+# --segments 0:1 has all it selects (exit 0, a note), 0:2 does not (exit 1).
+head -c "$((seg1_end + 100))" seq.ult > torn.ult
+for input in "-i torn.ult" "-i -"; do
+  # shellcheck disable=SC2086
+  rc=0; rm -rf o_torn; "$ultron" decode $input -o o_torn --segments 0:1 < torn.ult 2> torn.err || rc=$?
+  [ "$rc" = 0 ] && [ "$(ls o_torn | wc -l)" = 10 ] && grep -q "^ultron decode: past the selected segments: " torn.err &&
+    ! grep -q "^ultron:" torn.err || fail "decode $input --segments 0:1 of a torn file: exit $rc, $(cat torn.err)"
+  # shellcheck disable=SC2086
+  rc=0; rm -rf o_torn; "$ultron" decode -q $input -o o_torn --segments 0:2 < torn.ult 2> torn.err || rc=$?
+  [ "$rc" = 1 ] && [ "$(ls o_torn | wc -l)" = 10 ] || fail "decode $input --segments 0:2 of a torn file: exit $rc, $(cat torn.err)"
+done
 python3 -c "b = bytearray(open('seq.ult', 'rb').read()); b[-5] ^= 1; open('bad_foot.ult', 'wb').write(b)"
 rc=0; "$ultron" decode -q -i - -o o_foot < bad_foot.ult 2> foot.err || rc=$?
 [ "$rc" = 1 ] && [ "$(wc -l < foot.err)" = 1 ] && grep -q "^ultron: stdin: footer at byte .*: checksum mismatch" foot.err ||

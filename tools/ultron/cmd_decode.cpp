@@ -110,10 +110,24 @@ int decode_file(const DecodeOptions& o, Writer& w) {
   DecoderOptions options;
   auto reader = SegmentReader::open(o.input, options);
   if (!reader.ok()) return report(about_file(o.input, reader.status()));
-  for (const ChunkProblem& p : (*reader)->container().problems()) w.problem(corrupt(o.input + ": " + p.message));
   const auto& segs = (*reader)->container().segments();
+  uint64_t selected_end = 0;  // where the last selected segment's chunk ends
+  for (const IndexEntry& e : segs) {
+    w.saw(e.number, e.first_frame + e.frame_count - 1);
+    if (w.selection.wants_segment(e.number, e.first_frame, e.frame_count))
+      selected_end = std::max(selected_end, e.offset + e.size);
+  }
+  // Damage past the selection's end (--segments A:B, --frames A:B, all of it
+  // found) cannot hold a selected frame: a note, not a failure (QA: a torn
+  // chunk after the selected segments made the decode exit 1).
+  for (const ChunkProblem& p : (*reader)->container().problems()) {
+    if (w.selection_complete() && p.offset >= selected_end) {
+      if (!o.quiet) std::fprintf(stderr, "ultron decode: past the selected segments: %s: %s\n", o.input.c_str(), p.message.c_str());
+      continue;
+    }
+    w.problem(corrupt(o.input + ": " + p.message));
+  }
   for (size_t i = 0; i < segs.size(); ++i) {
-    w.saw(segs[i].number, segs[i].first_frame + segs[i].frame_count - 1);
     if (!w.selection.wants_segment(segs[i].number, segs[i].first_frame, segs[i].frame_count)) continue;
     auto frames = (*reader)->decode(i);
     if (!frames.ok()) {
@@ -252,8 +266,13 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
     Status ws = w.write(*f);
     if (!ws.ok()) return report(ws);
   }
-  // After a fatal error finish() returns it again: it was reported once already.
-  if (!end.ok() && !stop.requested() && !fatal) w.problem(end.with_context(o.input == "-" ? "stdin" : o.input));
+  // After a fatal error finish() returns it again: it was reported once
+  // already. A torn tail past the selection's end holds no selected frame.
+  if (!end.ok() && !stop.requested() && !fatal) {
+    const Status torn = end.with_context(o.input == "-" ? "stdin" : o.input);
+    if (!w.selection_complete()) w.problem(torn);
+    else if (!o.quiet) std::fprintf(stderr, "ultron decode: past the selected segments: %s\n", torn.message().c_str());
+  }
   if (!stop.requested() && !decoder.ended() && w.footer_matters())
     w.problem(not_closed(o.input == "-" ? "stdin" : o.input));
   return 0;
