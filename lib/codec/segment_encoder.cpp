@@ -48,6 +48,7 @@ SegmentBounds bounds_of(const std::vector<const Mesh*>& frames) {
 struct SegmentEncoder::Impl {
   CodecOptions options;
   Mesh key;  // what frames are checked against (connectivity, attributes, UVs)
+  std::vector<char> on_faces;  // of the key's vertices (vertices_on_faces)
   codec::SegmentGrid grid;
   bool grid_from_key = false;  // a live segment's: fixed before the other frames were seen
   codec::SegmentHeader header;
@@ -101,6 +102,7 @@ Result<std::unique_ptr<SegmentEncoder>> SegmentEncoder::start(const Mesh& key, c
   Impl& s = *e->impl_;
   s.options = options;
   s.key = key;
+  s.on_faces = vertices_on_faces(key);
   SegmentBounds b;
   if (bounds) {
     b = *bounds;
@@ -156,6 +158,8 @@ Status SegmentEncoder::accepts(const Mesh& m) const {
   if (!same_attribute_layout(s.key, m)) return invalid_argument("attributes or texture coordinates differ from the key frame's");
   const double half = 0.5 * double(s.grid.delta());
   for (size_t i = 0; i < m.positions.size(); ++i) {
+    // A vertex on no face is not coded: it may be anywhere (NaN excepted).
+    if (!s.on_faces.empty() && !s.on_faces[i / 3] && std::isfinite(m.positions[i])) continue;
     const int axis = static_cast<int>(i % 3);
     const double x = m.positions[i];
     if (!std::isfinite(x)) return invalid_argument("vertex " + std::to_string(i / 3) + " has a non-finite coordinate");

@@ -54,15 +54,26 @@ double Bounds::max_extent() const {
 
 Bounds compute_bounds(const Mesh& mesh) {
   Bounds b;
-  if (mesh.positions.empty()) return b;
-  for (int k = 0; k < 3; ++k) b.min[k] = b.max[k] = mesh.positions[k];
-  for (size_t i = 0; i < mesh.positions.size(); i += 3) {
+  const std::vector<char> used = vertices_on_faces(mesh);
+  bool first = true;
+  for (size_t v = 0; v < mesh.vertex_count(); ++v) {
+    if (!used.empty() && !used[v]) continue;
+    const float* p = &mesh.positions[3 * v];
     for (int k = 0; k < 3; ++k) {
-      b.min[k] = std::min<double>(b.min[k], mesh.positions[i + k]);
-      b.max[k] = std::max<double>(b.max[k], mesh.positions[i + k]);
+      b.min[k] = first ? p[k] : std::min<double>(b.min[k], p[k]);
+      b.max[k] = first ? p[k] : std::max<double>(b.max[k], p[k]);
     }
+    first = false;
   }
   return b;
+}
+
+std::vector<char> vertices_on_faces(const Mesh& mesh) {
+  if (mesh.triangles.empty()) return {};
+  std::vector<char> used(mesh.vertex_count(), 0);
+  for (uint32_t v : mesh.triangles)
+    if (v < used.size()) used[v] = 1;
+  return used;
 }
 
 std::array<uint32_t, 3> rotated_triangle(uint32_t a, uint32_t b, uint32_t c) {

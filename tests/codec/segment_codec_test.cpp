@@ -240,6 +240,38 @@ TEST(SegmentCodec, CoincidentKeyVerticesStayDistinctWhenTheyMoveApart) {
   EXPECT_NEAR(d->back().positions[3 * copy_b[0]] - d->back().positions[3 * copy_a[0]], 0.1, 0.01);
 }
 
+// QA: two vertices on no face, far from the surface, made the grid cover
+// them (each triangle's error 8 times larger), and a frame where they moved
+// further would have left the grid. They are not coded: the grid is the
+// surface's, and they may go anywhere.
+TEST(SegmentCodec, VerticesOnNoFaceNeitherWidenTheGridNorLeaveIt) {
+  std::vector<Mesh> plain, stray;
+  for (int t = 0; t < 3; ++t) {
+    Mesh m = test::grid(6, 6);
+    for (size_t i = 0; i < m.vertex_count(); ++i) m.positions[3 * i + 2] = 0.02f * t * m.positions[3 * i];
+    plain.push_back(m);
+    const float far = t == 2 ? 1e6f : 50.f;
+    m.positions.insert(m.positions.end(), {far, far, far, -far, 2, 1});
+    stray.push_back(std::move(m));
+  }
+  auto key_plain = SegmentEncoder::start(plain[0], CodecOptions{});
+  auto key_stray = SegmentEncoder::start(stray[0], CodecOptions{});
+  ASSERT_TRUE(key_plain.ok() && key_stray.ok());
+  for (int t = 1; t < 3; ++t) {
+    ASSERT_TRUE((*key_plain)->add(plain[t]).ok());
+    ASSERT_TRUE((*key_stray)->accepts(stray[t]).ok()) << (*key_stray)->accepts(stray[t]).message();
+    ASSERT_TRUE((*key_stray)->add(stray[t]).ok());
+  }
+  auto a = (*key_plain)->finish(), b = (*key_stray)->finish();
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->payload, b->payload) << "the same surface, the same bytes";
+  Mesh nan_stray = stray[1];
+  nan_stray.positions.back() = NAN;
+  auto again = SegmentEncoder::start(stray[0], CodecOptions{});
+  ASSERT_TRUE(again.ok());
+  EXPECT_FALSE((*again)->accepts(nan_stray).ok()) << "a NaN is refused wherever it is";
+}
+
 TEST(SegmentCodec, DegenerateDuplicateAndNonManifoldFacesAndUnusedVertices) {
   std::vector<Mesh> frames;
   for (int f = 0; f < 4; ++f) {

@@ -38,6 +38,19 @@ TEST(FrameError, OffsetAlongTheNormalGivesThatDistance) {
   EXPECT_NEAR(e->vertex_rms.value_or(0), d, 1e-9);
 }
 
+// QA: vertices on no face widened the bounding box, and with it the PSNR
+// peak: the same RMS scored 17.6 dB higher. The peak is the surface's.
+TEST(FrameError, VerticesOnNoFaceDoNotRaiseThePeak) {
+  Mesh a = test::square(0.f), b = test::square(0.01f);
+  Mesh stray = a;
+  stray.positions.insert(stray.positions.end(), {5, 5, 5, -3, 2, 1});
+  auto plain = measure_frame_error(a, b), with_stray = measure_frame_error(stray, b);
+  ASSERT_TRUE(plain.ok() && with_stray.ok());
+  EXPECT_NEAR(with_stray->peak, std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(with_stray->psnr_db, plain->psnr_db, 1e-9);
+  EXPECT_NEAR(with_stray->rms, plain->rms, 1e-12);
+}
+
 TEST(FrameError, RigidShiftOfAClosedSurfaceMatchesBruteForce) {
   // Brute force: distance from each sample to every triangle of the other
   // mesh, computed here without CGAL.

@@ -105,7 +105,7 @@ int run_eval(const EvalOptions& o) {
                 s.psnr_db_mean, s.psnr_db_min, s.rms, s.hausdorff_max);
     if (s.vertex_max) std::printf(", vertex max %.6g, vertex RMS %.6g", *s.vertex_max, *s.vertex_rms);
     if (s.kg_error) std::printf(", KG error %.4f%%", *s.kg_error);
-    std::printf("\n(PSNR peak = bounding-box diagonal of the reference frame; identical frames report %.0f dB)\n",
+    std::printf("\n(PSNR peak = bounding-box diagonal of the reference frame's surface; identical frames report %.0f dB)\n",
                 kPsnrCapDb);
   }
   if (!count_mismatch.empty()) return report_error(count_mismatch);

@@ -54,7 +54,14 @@ struct Bounds {
   double diagonal() const;
   double max_extent() const;
 };
+// Of the surface: the vertices some triangle uses (all of them in a mesh
+// without triangles). A vertex on no face is not coded (Draco drops it) and
+// is not measured (ultron eval samples faces), so it neither widens a
+// segment's grid nor raises a PSNR peak (QA: two stray vertices made a
+// triangle's error 8 times larger and its PSNR 17.6 dB higher).
 Bounds compute_bounds(const Mesh& mesh);
+// used[v] != 0 when some triangle uses vertex v; empty for a mesh without triangles.
+std::vector<char> vertices_on_faces(const Mesh& mesh);
 
 // Area-weighted vertex normals (a sliver's normal is noise, a large
 // triangle's is the surface) of positions over triangles, computed in double
