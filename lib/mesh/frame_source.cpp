@@ -167,6 +167,12 @@ Result<std::vector<std::string>> frame_files(const std::vector<std::string>& inp
     if (in.find('%') != std::string::npos && !file_exists(in)) return expand_pattern(in);
   }
   for (const auto& f : inputs) {
+    // Several inputs are frame files, one per frame (QA: a directory among
+    // them was said to be no such file).
+    const char* kind = f == "-" ? "(stdin)" : is_directory(f) ? "a directory" : nullptr;
+    if (!kind && f.find('%') != std::string::npos && !file_exists(f)) kind = "a pattern";
+    if (kind)
+      return invalid_argument(f + (f == "-" ? " " : ": ") + kind + " must be the only input (several inputs are frame files, one a frame)");
     if (!file_exists(f)) return Status(ErrorCode::kIoError, f + ": no such file");
   }
   return inputs;

@@ -65,6 +65,13 @@ TEST(FrameSource, ListOfFilesAndMissingFile) {
   auto bad = open_frame_source({dir + "/b.ply", dir + "/missing.ply"});
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("missing.ply: no such file"), std::string::npos);
+  // A directory, pattern or stdin is a whole input, not one frame of a list.
+  for (const std::string& whole : {dir, dir + "/f_%d.ply", std::string("-")}) {
+    auto mixed = open_frame_source({dir + "/b.ply", whole});
+    ASSERT_FALSE(mixed.ok()) << whole;
+    EXPECT_EQ(mixed.status().code(), ErrorCode::kInvalidArgument) << whole;
+    EXPECT_NE(mixed.status().message().find("must be the only input"), std::string::npos) << mixed.status().message();
+  }
 }
 
 TEST(FrameSource, PlyStreamSource) {
