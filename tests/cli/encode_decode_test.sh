@@ -260,6 +260,11 @@ done
 set +e; "$ultron" decode -i seq.ult -o past --frames 60:70 2> past.err; rc=$?; set -e
 [ "$rc" = 1 ] && grep -q "^ultron: --frames 60:70: no frame of seq.ult is selected$" past.err ||
   fail "--frames past the end: exit $rc, $(cat past.err)"
+for option in --segments --frames; do  # an empty range is a mistake, not "all" (QA)
+  set +e; "$ultron" decode -i seq.ult -o empty "$option" '' 2> empty.err; rc=$?; set -e
+  [ "$rc" = 2 ] && grep -q "^ultron: $option: bad range '' (expected A:B, A: or A)" empty.err && [ ! -e empty ] ||
+    fail "$option '': exit $rc, $(cat empty.err)"
+done
 "$ultron" extract-key seq.ult --segment 1 -o - > key_stdout.drc
 cmp -s key.drc key_stdout.drc || fail "extract-key -o - differs from -o key.drc"
 [ ! -e ./- ] || fail "extract-key -o - wrote a file named -"

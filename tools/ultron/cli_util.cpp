@@ -34,6 +34,15 @@ CLI::Validator a_path() {
                         "PATH");
 }
 
+CLI::Validator a_range() {
+  return CLI::Validator(
+      [](std::string& text) {
+        const Result<Range> r = parse_range(text);
+        return r.ok() ? std::string() : r.status().message();
+      },
+      "A:B");
+}
+
 bool same_file(const std::string& a, const std::string& b) {
   struct stat sa, sb;
   return ::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0 && sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;

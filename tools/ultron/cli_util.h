@@ -42,6 +42,10 @@ CLI::Validator number_in(double lo, double hi, const std::string& what = "a numb
 // bad command line (exit 2), not a file that cannot be created.
 CLI::Validator a_path();
 
+// A range as parse_range reads it, checked as the command line is read: an
+// empty one ("--segments ''") is refused (exit 2), not taken for no range.
+CLI::Validator a_range();
+
 // --fps of encode and synth: a second's frames from a thousandth to a million.
 constexpr double kMinFps = 0.001, kMaxFps = 1e6;
 

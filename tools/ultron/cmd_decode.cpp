@@ -373,8 +373,8 @@ void register_decode(CLI::App& root, int& exit_code) {
   c->add_option("-o,--output", o->output, "Directory (frame_%05d.ply), pattern (.ply/.obj), or - for a PLY stream")
       ->required()
       ->check(a_path());
-  c->add_option("--segments", o->segments, "Only these segments, A:B (0-based, inclusive)");
-  c->add_option("--frames", o->frames, "Only these frames, A:B (0-based, inclusive)");
+  c->add_option("--segments", o->segments, "Only these segments, A:B (0-based, inclusive)")->check(a_range());
+  c->add_option("--frames", o->frames, "Only these frames, A:B (0-based, inclusive)")->check(a_range());
   // An unsigned option takes "-1" as 2^64-1: refused here instead.
   c->add_option("--from-segment", o->from_segment, "Start at segment N (skip the earlier ones undecoded)")
       ->check(number_in(0, 1e18));
