@@ -1,5 +1,7 @@
 #include "ultron/frame_sink.h"
 
+#include "frame_pattern.h"
+
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -85,14 +87,8 @@ class PlyStreamSink : public FrameSink {
 // "%lld" so the pattern can be fed a 64-bit frame index: rewrite the one
 // integer conversion of a user pattern (%05d) into its long long form.
 Result<std::string> widen_pattern(const std::string& pattern) {
-  size_t p = pattern.find('%');
-  if (p == std::string::npos || pattern.find('%', p + 1) != std::string::npos)
-    return invalid_argument(pattern + ": an output pattern needs exactly one conversion such as %05d");
-  size_t q = p + 1;
-  while (q < pattern.size() && (std::isdigit(static_cast<unsigned char>(pattern[q])) || pattern[q] == '0')) ++q;
-  if (q >= pattern.size() || (pattern[q] != 'd' && pattern[q] != 'i' && pattern[q] != 'u'))
-    return invalid_argument(pattern + ": the output pattern's conversion must be %d (with an optional width)");
-  return pattern.substr(0, q) + "lld" + pattern.substr(q + 1);
+  ULTRON_ASSIGN_OR_RETURN(const FrameConversion c, find_frame_conversion(pattern, "an output pattern"));
+  return pattern.substr(0, c.conversion) + "lld" + pattern.substr(c.conversion + 1);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "ultron/obj.h"
 #include "ultron/ply.h"
+#include "frame_pattern.h"
 
 namespace ultron {
 namespace {
@@ -80,14 +81,7 @@ class PlyStreamSource : public FrameSource {
 // Expands a printf pattern with one integer conversion, from index 0 (or 1,
 // when 0 is absent) until the first missing file.
 Result<std::vector<std::string>> expand_pattern(const std::string& pattern) {
-  size_t percent = pattern.find('%');
-  size_t conv = pattern.find_first_of("diu", percent);
-  if (conv == std::string::npos || pattern.find('%', percent + 1) != std::string::npos)
-    return invalid_argument(pattern + ": a frame pattern needs exactly one integer conversion such as %05d");
-  for (size_t i = percent + 1; i < conv; ++i) {
-    if (!std::isdigit(static_cast<unsigned char>(pattern[i])))
-      return invalid_argument(pattern + ": only width flags are allowed in a frame pattern");
-  }
+  ULTRON_RETURN_IF_ERROR(find_frame_conversion(pattern, "a frame pattern").status());
   auto name_of = [&](long i) {
     char buf[4096];
     std::snprintf(buf, sizeof buf, pattern.c_str(), i);

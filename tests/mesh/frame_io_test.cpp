@@ -104,6 +104,26 @@ TEST(FrameSink, DirectoryAndPatternAndObj) {
   EXPECT_FALSE(open_frame_sink(dir + "/bad_%s.ply").ok());
 }
 
+// "%%" is a percent sign in a frame pattern (QA: refused as a second
+// conversion); a width past 32 is refused rather than made into a name.
+TEST(FramePattern, PercentSignsAndWidth) {
+  const std::string dir = test::temp_dir("pattern_percent");
+  auto sink = open_frame_sink(dir + "/f_%03d%%.ply");
+  ASSERT_TRUE(sink.ok()) << sink.status().message();
+  for (uint64_t i = 0; i < 2; ++i) ASSERT_TRUE((*sink)->write(i, test::cube(), std::nullopt).ok());
+  ASSERT_TRUE(read_ply_file(dir + "/f_001%.ply").ok());
+  auto src = open_frame_source({dir + "/f_%03d%%.ply"});
+  ASSERT_TRUE(src.ok()) << src.status().message();
+  EXPECT_EQ((*src)->size_hint().value_or(0), 2u);
+  EXPECT_TRUE(open_frame_sink(dir + "/g_%0032d.ply").ok());
+  for (const char* bad : {"/g_%33d.ply", "/g_%099999d.ply", "/g_%d%d.ply", "/g_%%.ply"}) {
+    auto refused = open_frame_sink(dir + bad);
+    ASSERT_FALSE(refused.ok()) << bad;
+    EXPECT_EQ(refused.status().code(), ErrorCode::kInvalidArgument) << bad;
+  }
+  EXPECT_FALSE(open_frame_source({dir + "/f_%40d.ply"}).ok());
+}
+
 TEST(Mesh, ValidateNamesTheProblem) {
   Mesh m = test::cube();
   EXPECT_TRUE(validate_mesh(m).ok());
