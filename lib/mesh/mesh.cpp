@@ -24,7 +24,7 @@ Status validate_mesh(const Mesh& mesh) {
                             " vertices of " + std::to_string(mesh.color_channels) + " channels");
   for (size_t i = 0; i < mesh.positions.size(); ++i) {
     if (!std::isfinite(mesh.positions[i]))
-      return invalid_argument("vertex " + std::to_string(i / 3) + " has a non-finite coordinate");
+      return invalid_argument("vertex " + std::to_string(i / 3) + " has a non-finite coordinate (NaN, infinite or past float's 3.4e38)");
   }
   for (size_t i = 0; i < mesh.normals.size(); ++i) {
     if (!std::isfinite(mesh.normals[i]))

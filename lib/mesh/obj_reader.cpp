@@ -97,7 +97,7 @@ Result<Frame> read_obj(const char* text, size_t size, const std::string& name, M
       }
       if (got < 3) return fail("'" + kw + "' needs three coordinates");
       for (int k = 0; k < 3; ++k)
-        if (!std::isfinite(x[k])) return fail("non-finite coordinate");
+        if (!std::isfinite(x[k])) return fail("non-finite coordinate (NaN, infinite or past float's 3.4e38)");
       auto& dst = kw == "v" ? v : vn;
       dst.insert(dst.end(), x, x + 3);
       if (kw == "v") {

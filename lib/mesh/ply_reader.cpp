@@ -462,7 +462,7 @@ Result<std::optional<Frame>> PlyStreamReader::Impl::next() {
         ULTRON_RETURN_IF_ERROR(end_of_record(h.format, "vertex " + std::to_string(i)));
         for (int k = 0; k < 3; ++k) {
           if (!std::isfinite(xyz[k]))
-            return where(corrupt("vertex " + std::to_string(i) + " has a non-finite coordinate"));
+            return where(corrupt("vertex " + std::to_string(i) + " has a non-finite coordinate (NaN, infinite or past float's 3.4e38)"));
         }
         m.positions.insert(m.positions.end(), xyz, xyz + 3);
         if (normals) m.normals.insert(m.normals.end(), n, n + 3);

@@ -47,9 +47,9 @@ bad_frame() {  # bad_frame NAME CONTENT(printf format) MESSAGE_AFTER_NAME [EXTEN
   expect_failure "$name" "ultron: in_$name/frame_00004.$ext: $message" 4 \
     "$ultron" encode -i "in_$name" -o "$name.ult" --max-segment 2 -q
 }
-bad_frame nan "${header}0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n" "byte 167: vertex 1 has a non-finite coordinate"
-bad_frame inf "${header}0 0 0\n1 0 -inf\n0 1 0\n3 0 1 2\n" "byte 168: vertex 1 has a non-finite coordinate"
-bad_frame float_overflow "${header}0 0 0\n1 1e39 0\n0 1 0\n3 0 1 2\n" "byte 168: vertex 1 has a non-finite coordinate"
+bad_frame nan "${header}0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n" "byte 167: vertex 1 has a non-finite coordinate (NaN, infinite or past float's 3.4e38)"
+bad_frame inf "${header}0 0 0\n1 0 -inf\n0 1 0\n3 0 1 2\n" "byte 168: vertex 1 has a non-finite coordinate (NaN, infinite or past float's 3.4e38)"
+bad_frame float_overflow "${header}0 0 0\n1 1e39 0\n0 1 0\n3 0 1 2\n" "byte 168: vertex 1 has a non-finite coordinate (NaN, infinite or past float's 3.4e38)"
 bad_frame index_out_of_range "${header}0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n" "byte 179: face 0 index 3 out of range (3 vertices)"
 bad_frame negative_index "${header}0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n" "byte 180: face 0 index -1 out of range (3 vertices)"
 bad_frame negative_count "ply\nformat ascii 1.0\nelement vertex -3\nproperty float x\n" \
@@ -71,7 +71,7 @@ bad_frame zero_bytes "" "empty file"
 bad_frame nan_normal "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\nproperty float nz\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0 nan 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n" \
   "frame 4: vertex 0 has a non-finite normal"
 bad_frame obj_index "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n" "line 4: position index 4 out of range (3 defined)" obj
-bad_frame obj_nan "v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n" "line 2: non-finite coordinate" obj
+bad_frame obj_nan "v 0 0 0\nv 1 nan 0\nv 0 1 0\nf 1 2 3\n" "line 2: non-finite coordinate (NaN, infinite or past float's 3.4e38)" obj
 # A binary frame whose face list lies: 1000 faces announced, one present.
 python3 - << 'PY'
 import struct
