@@ -86,7 +86,7 @@ expect_failure binary_lies "ultron: in_binary_lies/frame_00004.ply: byte 221: st
 # The same bad frame in a stream on stdin: the message names the frame and its byte in the stream.
 size4=$(cat good/frame_0000[0-3].ply | wc -c)
 (cat good/frame_0000[0-3].ply; printf "${header}0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n") > bad_stream.ply
-expect_failure stdin_nan "ultron: stdin frame 4: byte $((size4 + 167)): vertex 1 has a non-finite coordinate" 4 \
+expect_failure stdin_nan "ultron: stdin frame 4: byte $((size4 + 167)): vertex 1 has a non-finite coordinate (NaN, infinite or past float's 3.4e38)" 4 \
   bash -c "'$ultron' encode -i - -o stdin_nan.ult --max-segment 2 -q < bad_stream.ply"
 
 # Streams on a pipe.
