@@ -98,6 +98,20 @@ struct CutOutput {
   }
 };
 
+// What was written, counted on the way: the size of the output file is not
+// it when the file is /dev/null or a FIFO (QA: "wrote /dev/null: 0 bytes").
+struct CountingSink : ByteSink {
+  explicit CountingSink(ByteSink& to) : inner(to) {}
+  Status write(const uint8_t* data, size_t size) override {
+    ULTRON_RETURN_IF_ERROR(inner.write(data, size));
+    bytes += size;
+    return ok_status();
+  }
+  Status flush() override { return inner.flush(); }
+  ByteSink& inner;
+  uint64_t bytes = 0;
+};
+
 int run_cut(const CutOptions& o) {
   auto range = parse_range(o.segments);
   if (!range.ok()) return report(range.status().with_context("--segments"));
@@ -114,7 +128,8 @@ int run_cut(const CutOptions& o) {
 
   CutOutput out;
   if (Status s = out.open(o.output); !s.ok()) return report(s);
-  FdByteSink sink(out.fd, o.output == "-" ? "stdout" : o.output);
+  FdByteSink file(out.fd, o.output == "-" ? "stdout" : o.output);
+  CountingSink sink(file);
   Status spliced = splice_segments(**reader, first, last, sink);
   if (spliced.ok()) spliced = sink.flush();
   if (!spliced.ok()) {
@@ -124,10 +139,9 @@ int run_cut(const CutOptions& o) {
   if (Status s = out.commit(); !s.ok()) return report(s);
   uint64_t frames = 0;
   for (size_t i = first; i <= last; ++i) frames += (*reader)->segments()[i].frame_count;
-  struct stat st_out;
-  if (o.output != "-" && ::stat(o.output.c_str(), &st_out) == 0)
-    std::fprintf(stderr, "ultron cut: wrote %s: %lld bytes, segments %llu:%llu (%zu segments, %llu frames)\n",
-                 o.output.c_str(), static_cast<long long>(st_out.st_size),
+  if (o.output != "-")
+    std::fprintf(stderr, "ultron cut: wrote %s: %llu bytes, segments %llu:%llu (%zu segments, %llu frames)\n",
+                 o.output.c_str(), static_cast<unsigned long long>(sink.bytes),
                  static_cast<unsigned long long>((*reader)->segments()[first].number),
                  static_cast<unsigned long long>((*reader)->segments()[last].number), last - first + 1,
                  static_cast<unsigned long long>(frames));

@@ -49,7 +49,9 @@ grep -q "a.ult: ok: 5 segments, 150 frames" v.txt || fail "verify output: $(cat 
 
 # cut: a splice of bytes that is itself valid, and keeps the segment numbers.
 "$ultron" cut a.ult --segments 1:3 -o c.ult 2> cut.err
-grep -q "ultron cut: wrote c.ult: .* bytes, segments 1:3 (3 segments, 90 frames)" cut.err || fail "cut: $(cat cut.err)"
+grep -q "ultron cut: wrote c.ult: $(stat -c %s c.ult) bytes, segments 1:3 (3 segments, 90 frames)" cut.err || fail "cut: $(cat cut.err)"
+"$ultron" cut a.ult --segments 1:3 -o /dev/null 2> cut_null.err  # the bytes written, not the size of /dev/null
+grep -q "ultron cut: wrote /dev/null: $(stat -c %s c.ult) bytes," cut_null.err || fail "cut -o /dev/null: $(cat cut_null.err)"
 "$ultron" verify c.ult > /dev/null || fail "the cut is not a valid file"
 "$ultron" info c.ult --json > c.json
 python3 - <<'PY'
