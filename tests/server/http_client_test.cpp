@@ -40,6 +40,18 @@ TEST(HttpUrl, Parse) {
   u = parse_http_url("http://[::1]:9/a");
   ASSERT_TRUE(u.ok());
   EXPECT_EQ(u->host, "::1");
+  // A fragment is not sent; a query may follow the authority directly.
+  u = parse_http_url("http://h:9/x.ult?segments=1:2#frame3");
+  ASSERT_TRUE(u.ok());
+  EXPECT_EQ(u->path, "/x.ult?segments=1:2");
+  u = parse_http_url("http://h:9#top");
+  ASSERT_TRUE(u.ok());
+  EXPECT_EQ(u->port, "9");
+  EXPECT_EQ(u->path, "/");
+  u = parse_http_url("http://h:9?a=1");
+  ASSERT_TRUE(u.ok());
+  EXPECT_EQ(u->port, "9");
+  EXPECT_EQ(u->path, "/?a=1");
   for (const char* bad : {"https://h/x", "http://", "http://:80/x", "http://h:0/x", "http://h:99999/x", "http://h:x/",
                           "http://u@h/x", "http://[::1/x"})
     EXPECT_FALSE(parse_http_url(bad).ok()) << bad;

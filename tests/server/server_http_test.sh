@@ -185,6 +185,29 @@ for f in d_from2/*; do cmp -s "$f" "ref/$(basename "$f")" || fail "frame $f diff
 if "$ultron" decode -i "$url/bad.ult" --from-segment 2 -o d_bad 2> d.err; then fail "decode of a damaged segment exited 0"; fi
 grep -q "bad.ult: segment 2 at byte $seg2: checksum mismatch" d.err || fail "the damaged segment's offset over http: $(cat d.err)"
 [ "$(ls d_bad | wc -l)" = 16 ] || fail "the segments after the damaged one over http"
+# A server that drops the connection in the middle of segment 2 (a one-shot
+# fake): one line for it, not a second for the chunk it cut (QA), and the
+# frames of segments 0 and 1; a fragment in the URL is not sent.
+cut_at=$((seg2 + 100))
+python3 - "$cut_at" > fake.port <<'PY' & fake=$!; pids+=("$fake")
+import socket, sys
+body = open("root/x.ult", "rb").read()
+s = socket.socket(); s.bind(("127.0.0.1", 0)); s.listen(1)
+print(s.getsockname()[1], flush=True)
+c, _ = s.accept()
+request = c.recv(65536).decode()
+target = request.split(" ")[1]
+c.sendall(b"HTTP/1.1 200 OK\r\nContent-Length: %d\r\nX-Target: %s\r\n\r\n" % (len(body), target.encode()))
+c.sendall(body[:int(sys.argv[1])])
+c.close()
+assert target == "/x.ult", target
+PY
+for _ in $(seq 200); do [ -s fake.port ] && break; sleep 0.05; done
+rc=0; "$ultron" decode -q -i "http://127.0.0.1:$(cat fake.port)/x.ult#frag" -o d_cut 2> d.err || rc=$?
+wait "$fake" || fail "the fake server was asked for another target than /x.ult"
+[ "$rc" = 1 ] && [ "$(wc -l < d.err)" = 1 ] && grep -q "closed before the end of the response body" d.err ||
+  fail "a connection cut mid-segment: exit $rc, $(cat d.err)"
+[ "$(ls d_cut | wc -l)" = 16 ] || fail "the frames before the cut: $(ls d_cut | wc -l)"
 if "$ultron" decode -i "$url/missing.ult" -o d_missing 2> d.err; then fail "decode of a missing URL succeeded"; fi
 grep -q "HTTP status 404$" d.err || fail "decode of a missing URL: $(cat d.err)"
 

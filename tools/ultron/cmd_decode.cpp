@@ -304,7 +304,9 @@ int decode_http(const DecodeOptions& o, Writer& w) {
   while (!stop.requested()) {
     Result<size_t> n = (*source)->read(buf.data(), buf.size());
     if (!n.ok() || *n == 0) {
-      if (!n.ok()) w.problem(n.status());
+      // A connection that failed mid-chunk is the one reason: the decoder's
+      // "ends inside a chunk" would be a second line for it (QA).
+      if (!n.ok()) w.problem(n.status()), fatal = true;
       break;
     }
     decoder.set_source_offset((*source)->last_read_offset());

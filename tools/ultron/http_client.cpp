@@ -88,10 +88,12 @@ bool is_http_url(const std::string& s) { return s.rfind("http://", 0) == 0; }
 Result<HttpUrl> parse_http_url(const std::string& s) {
   if (!is_http_url(s)) return invalid_argument(s + ": not an http:// URL");
   HttpUrl u;
-  std::string rest = s.substr(7);
-  const size_t slash = rest.find('/');
+  // A fragment is the client's own (RFC 3986 3.5): never sent (QA: '#frag'
+  // went into the request target and got a 404).
+  std::string rest = s.substr(7, s.find('#') == std::string::npos ? std::string::npos : s.find('#') - 7);
+  const size_t slash = rest.find_first_of("/?");
   std::string authority = rest.substr(0, slash);
-  if (slash != std::string::npos) u.path = rest.substr(slash);
+  if (slash != std::string::npos) u.path = rest[slash] == '?' ? "/" + rest.substr(slash) : rest.substr(slash);
   if (authority.find('@') != std::string::npos) return invalid_argument(s + ": user info is not supported");
   if (!authority.empty() && authority.front() == '[') {
     const size_t close = authority.find(']');
