@@ -77,6 +77,9 @@ struct StreamEncoder::Impl {
   EncoderTotals totals;
   bool finished = false;
   Status stopped;  // a key frame that could not be coded: no frame joins after it
+  // False for a key without a triangle once merged (all corners at one point):
+  // nothing is tracked onto it, frames of other connectivity start segments.
+  bool key_has_surface = true;
   std::function<void(const DecisionRecord&)> on_decision;
   std::function<void(const SegmentWritten&)> on_segment;
 
@@ -313,12 +316,14 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   // points smaller in Draco, and the tracker's walks and smoothness cross the
   // seams instead of letting the pieces drift apart. Without tracking every
   // vertex stays, coincident or not: a later frame may move the copies apart.
-  const bool tracking = s.tracker && s.options.machine.tolerance;
+  bool tracking = s.tracker && s.options.machine.tolerance;
   Mesh welded;
   if (tracking) {
     welded = weld_coincident_vertices(mesh);
-    ULTRON_RETURN_IF_ERROR(
-        validate_mesh(welded).with_context("frame " + std::to_string(s.totals.frames) + " (coincident vertices merged)"));
+    // A frame that merging leaves without a triangle (all its corners at one
+    // point) has no surface to track or be tracked to: it is coded as it is,
+    // as without --tolerance (QA: the encode stopped at it).
+    if (!validate_mesh(welded).ok()) tracking = false;
   }
   const Mesh& frame = tracking ? welded : mesh;
 
@@ -339,7 +344,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
       facts.on_grid = s.segment->accepts(frame).ok();
     }
-    if (!facts.same_connectivity && facts.compatible && tracking &&
+    if (!facts.same_connectivity && facts.compatible && tracking && s.key_has_surface &&
         s.machine.has_room(time_seconds)) {
       const bool measured = known.has_value();
       auto t = known ? s.tracker->measure(frame, std::move(*known)) : s.tracker->track(frame);
@@ -393,7 +398,8 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   std::string key_note;  // what simplification did to a new key
   switch (d.role) {
     case FrameRole::kKey: {
-      if (s.options.key_error > 0) {
+      s.key_has_surface = tracking || !s.tracker;
+      if (s.options.key_error > 0 && s.key_has_surface) {
         Result<std::string> note = s.start_simplified_key(frame);
         if (!note.ok()) return note.status().with_context(where);
         key_note = std::move(*note);
@@ -403,7 +409,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
       }
       s.starting_frame = s.totals.frames;
       s.start_coding();
-      if (s.tracker && !s.reduction) s.tracker->start_segment(s.key, frame.vertex_count());
+      if (s.tracker && !s.reduction && s.key_has_surface) s.tracker->start_segment(s.key, frame.vertex_count());
       ++s.totals.key_frames;
       break;
     }

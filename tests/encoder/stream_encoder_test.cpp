@@ -192,6 +192,26 @@ TEST(StreamEncoder, ASimplifiedKeyTheNextFrameMissesIsCodedWholeWhenThatTakesIt)
   for (const DecodedFrame& f : decoded) EXPECT_EQ(f.mesh.vertex_count(), frames[0].vertex_count());
 }
 
+// QA: a frame whose corners all coincide has no triangle once merged, and
+// stopped the encode with --tolerance (without it, it is coded as it is). It
+// is now a key coded as it is, and nothing is tracked onto it.
+TEST(StreamEncoder, AFrameWithoutASurfaceOnceMergedIsAKeyOfItsOwn) {
+  std::vector<Mesh> frames = sample(SampleKind::kVarying, 3, 0.1);
+  Mesh point;
+  point.positions.assign(9, 0.5f);
+  point.triangles = {0, 1, 2};
+  frames.insert(frames.begin() + 1, point);
+  ScriptedTracker tracker = whole_or_simplified(0.0005, 0.0005);
+  std::vector<DecisionRecord> log;
+  const std::vector<DecodedFrame> decoded = stream_decode(encode_simplified(frames, &tracker, &log), 4096);
+  ASSERT_EQ(log.size(), 4u);
+  const FrameRole roles[] = {FrameRole::kKey, FrameRole::kKey, FrameRole::kKey, FrameRole::kTracked};
+  for (size_t f = 0; f < 4; ++f) EXPECT_EQ(log[f].role, roles[f]) << f << ": " << log[f].reason;
+  ASSERT_EQ(decoded.size(), 4u);
+  EXPECT_EQ(decoded[1].mesh.vertex_count(), 3u);
+  EXPECT_EQ(decoded[1].mesh.triangle_count(), 1u);
+}
+
 // When the whole key misses the frame too, the frame is a key of its own and
 // the segment before it keeps its simplified key.
 TEST(StreamEncoder, ASimplifiedKeyStaysWhenTheWholeOneMissesTheFrameToo) {
