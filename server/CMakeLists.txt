@@ -17,7 +17,7 @@ add_library(ultron_server_core STATIC
   range.cpp request_target.cpp catalogue.cpp served_file.cpp http_request.cpp response.cpp splice_plan.cpp
   index_json.cpp chunk_check.cpp body_source.cpp routes.cpp request_log.cpp live_tail.cpp connection.cpp server.cpp socket_address.cpp)
 target_include_directories(ultron_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ultron_server_core PUBLIC ultron_container ultron_llhttp PkgConfig::LIBUV
+target_link_libraries(ultron_server_core PUBLIC ultron_container ultron_net ultron_llhttp PkgConfig::LIBUV
                       PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(ultron-server main.cpp)

@@ -1,5 +1,7 @@
 #include "server.h"
 
+#include "ultron/net.h"
+
 #include <cmath>
 #include <csignal>
 #include <cstring>
@@ -85,24 +87,10 @@ class Server {
     listener_.data = this;
     // A name (localhost) as well as an address; IPv4 first, as most clients
     // mean it by "localhost".
-    addrinfo hints{};
-    hints.ai_family = AF_UNSPEC;
-    hints.ai_socktype = SOCK_STREAM;
-    hints.ai_flags = AI_PASSIVE;
-    uv_getaddrinfo_t resolve;
-    int r = uv_getaddrinfo(ctx_.loop, &resolve, nullptr, options_.host.c_str(), std::to_string(options_.port).c_str(),
-                           &hints);  // synchronous: no callback
-    if (r != 0) return Status(ErrorCode::kIoError, "--listen: cannot resolve " + options_.host + ": " + uv_strerror(r));
-    const addrinfo* chosen = resolve.addrinfo;
-    for (const addrinfo* a = resolve.addrinfo; a; a = a->ai_next)
-      if (a->ai_family == AF_INET) {
-        chosen = a;
-        break;
-      }
-    sockaddr_storage addr{};
-    std::memcpy(&addr, chosen->ai_addr, chosen->ai_addrlen);
-    uv_freeaddrinfo(resolve.addrinfo);
-    r = uv_tcp_bind(&listener_, reinterpret_cast<const sockaddr*>(&addr), 0);
+    Result<sockaddr_storage> resolved = resolve_tcp_address(options_.host, options_.port, true);
+    if (!resolved.ok()) return resolved.status().with_context("--listen");
+    const sockaddr_storage addr = *resolved;
+    int r = uv_tcp_bind(&listener_, reinterpret_cast<const sockaddr*>(&addr), 0);
     if (r == 0) r = uv_listen(reinterpret_cast<uv_stream_t*>(&listener_), 4096, on_connection);
     if (r != 0)
       return Status(ErrorCode::kIoError, "cannot listen on " + options_.host + ":" + std::to_string(options_.port) + ": " + uv_strerror(r));

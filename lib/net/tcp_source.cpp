@@ -216,25 +216,11 @@ struct TcpByteSource::Impl {
       if (r == 0) r = uv_poll_start(&stop_poll, UV_READABLE, on_stop);
       if (r < 0) return fail_now("cannot watch the stop signal", r);
     }
-    addrinfo hints{};
-    hints.ai_family = AF_UNSPEC;
-    hints.ai_socktype = SOCK_STREAM;
-    if (endpoint.mode == TcpEndpoint::Mode::kListen) hints.ai_flags = AI_PASSIVE;
-    uv_getaddrinfo_t resolve;
-    const std::string port = std::to_string(endpoint.port);
-    int r = uv_getaddrinfo(&loop, &resolve, nullptr, endpoint.host.c_str(), port.c_str(), &hints);  // synchronous
-    if (r < 0) return fail_now("cannot resolve " + endpoint.host, r);
-    // IPv4 first: "localhost" then means the address most producers use.
-    const addrinfo* chosen = resolve.addrinfo;
-    for (const addrinfo* a = resolve.addrinfo; a; a = a->ai_next) {
-      if (a->ai_family == AF_INET) {
-        chosen = a;
-        break;
-      }
-    }
-    sockaddr_storage address{};
-    std::memcpy(&address, chosen->ai_addr, chosen->ai_addrlen);
-    uv_freeaddrinfo(resolve.addrinfo);
+    Result<sockaddr_storage> resolved =
+        resolve_tcp_address(endpoint.host, endpoint.port, endpoint.mode == TcpEndpoint::Mode::kListen);
+    if (!resolved.ok()) return resolved.status().with_context(endpoint.url);
+    const sockaddr_storage address = *resolved;
+    int r;
     const sockaddr* sa = reinterpret_cast<const sockaddr*>(&address);
 
     if (endpoint.mode == TcpEndpoint::Mode::kListen) {

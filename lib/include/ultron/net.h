@@ -5,6 +5,8 @@
 // (connect_tcp_sink).
 #pragma once
 
+#include <sys/socket.h>
+
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -28,6 +30,10 @@ bool is_tcp_url(const std::string& text);
 // For an input, tcp:// listens for one producer and tcp-connect:// connects to
 // one; for an output both connect (the .ult goes to a listener).
 Result<TcpEndpoint> parse_tcp_url(const std::string& text);
+
+// The address to listen on (`passive`) or connect to: getaddrinfo's, an
+// IPv4 one when there is one. Errors read "cannot resolve HOST: why".
+Result<sockaddr_storage> resolve_tcp_address(const std::string& host, uint16_t port, bool passive);
 
 struct TcpSourceOptions {
   // Reading from the socket pauses (uv_read_stop) while this many bytes wait
