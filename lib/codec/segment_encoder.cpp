@@ -84,6 +84,10 @@ uint32_t SegmentEncoder::frames() const { return impl_->frames; }
 
 Status check_codec_options(const CodecOptions& options) {
   using namespace codec;
+  // Each is refused here, before the first frame, not by the first key's
+  // coding (QA: position_bits 0 passed create() and then every frame failed).
+  if (options.position_bits < 1 || options.position_bits > 24) return invalid_argument("--qp must be in 1..24");
+  if (options.compression_level < 0 || options.compression_level > 10) return invalid_argument("--cl must be in 0..10");
   if (options.uv_bits < 1 || options.uv_bits > kMaxUvBits)
     return invalid_argument("--qt must be in 1.." + std::to_string(kMaxUvBits));
   if (options.normal_bits < 2 || options.normal_bits > 16) return invalid_argument("--qn must be in 2..16");
@@ -91,6 +95,42 @@ Status check_codec_options(const CodecOptions& options) {
   if (!(options.surface_lambda >= 0 && options.surface_lambda <= 1e6))
     return invalid_argument("--tracked-lambda must be in [0, 1e6]");
   return ok_status();
+}
+
+namespace {
+
+// A live segment's box: the key's grown by grid_margin on every side.
+SegmentBounds key_bounds(const Mesh& key, const CodecOptions& options) {
+  SegmentBounds b;
+  const Bounds kb = compute_bounds(key);
+  const double margin = options.grid_margin * kb.max_extent();
+  for (int k = 0; k < 3; ++k) b.min[k] = kb.min[k] - margin, b.max[k] = kb.max[k] + margin;
+  // 5% finer than the key frame's Draco step: frames whose extent is up to
+  // 5% smaller than the key's still get a step no coarser than per-frame
+  // Draco's (measured: +1.9% bytes on vlasic-samba, max error 0.00145 ->
+  // 0.00139 against Draco's 0.00143).
+  b.finest_extent = kb.max_extent() * codec::kLiveStepScale;
+  return b;
+}
+
+Result<codec::SegmentGrid> segment_grid(const SegmentBounds& b, const CodecOptions& options) {
+  ULTRON_ASSIGN_OR_RETURN(codec::SegmentGrid grid, codec::choose_grid(b, options.position_bits, options.grid));
+  if (grid.bits > codec::kMaxGridBits) return invalid_argument("segment needs a grid of more than 22 bits: lower --qp");
+  return grid;
+}
+
+}  // namespace
+
+Status check_key_frame(const Mesh& key, const CodecOptions& options) {
+  ULTRON_RETURN_IF_ERROR(validate_mesh(key));
+  ULTRON_RETURN_IF_ERROR(check_codec_options(options));
+  bool any = false;
+  for (size_t t = 0; t < key.triangle_count() && !any; ++t) {
+    const uint32_t* f = &key.triangles[3 * t];
+    any = f[0] != f[1] && f[1] != f[2] && f[0] != f[2];
+  }
+  if (!any) return invalid_argument("key frame has no non-degenerate triangle (each repeats a corner)");
+  return segment_grid(key_bounds(key, options), options).status();
 }
 
 Result<std::unique_ptr<SegmentEncoder>> SegmentEncoder::start(const Mesh& key, const CodecOptions& options,
@@ -103,22 +143,8 @@ Result<std::unique_ptr<SegmentEncoder>> SegmentEncoder::start(const Mesh& key, c
   s.options = options;
   s.key = key;
   s.on_faces = vertices_on_faces(key);
-  SegmentBounds b;
-  if (bounds) {
-    b = *bounds;
-  } else {
-    s.grid_from_key = true;
-    const Bounds kb = compute_bounds(key);
-    const double margin = options.grid_margin * kb.max_extent();
-    for (int k = 0; k < 3; ++k) b.min[k] = kb.min[k] - margin, b.max[k] = kb.max[k] + margin;
-    // 5% finer than the key frame's Draco step: frames whose extent is up to
-    // 5% smaller than the key's still get a step no coarser than per-frame
-    // Draco's (measured: +1.9% bytes on vlasic-samba, max error 0.00145 ->
-    // 0.00139 against Draco's 0.00143).
-    b.finest_extent = kb.max_extent() * codec::kLiveStepScale;
-  }
-  ULTRON_ASSIGN_OR_RETURN(s.grid, codec::choose_grid(b, options.position_bits, options.grid));
-  if (s.grid.bits > kMaxGridBits) return invalid_argument("segment needs a grid of more than 22 bits: lower --qp");
+  s.grid_from_key = !bounds;
+  ULTRON_ASSIGN_OR_RETURN(s.grid, segment_grid(bounds ? *bounds : key_bounds(key, options), options));
 
   KeyFrameContent content;
   content.uvs = key.has_uvs();

@@ -76,6 +76,7 @@ struct StreamEncoder::Impl {
   double ticks_per_second = 1e6;
   EncoderTotals totals;
   bool finished = false;
+  Status finish_status;  // what finish() returned
   Status stopped;  // a key frame that could not be coded: no frame joins after it
   // False for a key without a triangle once merged (all corners at one point):
   // nothing is tracked onto it, frames of other connectivity start segments.
@@ -276,6 +277,16 @@ StreamEncoder::~StreamEncoder() = default;
 Result<std::unique_ptr<StreamEncoder>> StreamEncoder::create(ByteSink& sink, const StreamEncoderOptions& options,
                                                              FrameTracker* tracker) {
   if (options.machine.max_segment_frames < 1) return invalid_argument("--max-segment must be at least 1 frame");
+  // Each of these as NaN or negative passed, and then made every frame a key
+  // or was ignored (QA).
+  const MachineOptions& m = options.machine;
+  if (m.max_segment_seconds && !(*m.max_segment_seconds > 0 && *m.max_segment_seconds <= kMaxFrameSeconds))
+    return invalid_argument("--max-segment in seconds must be more than 0");
+  if (options.frame_interval_seconds &&
+      !(*options.frame_interval_seconds > 0 && *options.frame_interval_seconds <= kMaxFrameSeconds))
+    return invalid_argument("the frame interval (--fps) must be more than 0 s");
+  if (m.tolerance && !(*m.tolerance > 0 && *m.tolerance < 1))
+    return invalid_argument("--tolerance is a distance relative to the bounding-box diagonal, more than 0 and less than 1");
   ULTRON_RETURN_IF_ERROR(check_codec_options(options.codec));
   if (!(options.key_error >= 0 && options.key_error <= kMaxKeyError)) {
     char limit[32];
@@ -284,6 +295,7 @@ Result<std::unique_ptr<StreamEncoder>> StreamEncoder::create(ByteSink& sink, con
   }
   if (options.key_error > 0 && !(tracker && options.machine.tolerance))
     return invalid_argument("--key-error needs --tolerance: frames are held to it against the simplified key");
+  if (m.tolerance && !tracker) return invalid_argument("--tolerance needs a tracker: there is nothing to track frames with");
   std::unique_ptr<StreamEncoder> e(new StreamEncoder());
   Impl& s = *e->impl_;
   s.options = options;
@@ -326,6 +338,11 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
     if (!validate_mesh(welded).ok()) tracking = false;
   }
   const Mesh& frame = tracking ? welded : mesh;
+  // A frame that could not be a key is refused now, the stream as it was: its
+  // coding as a key runs on another core, and a failure there stops the
+  // stream (QA: a coordinate of 3e38 left no grid, and every later frame was
+  // refused with that error).
+  ULTRON_RETURN_IF_ERROR(check_key_frame(frame, s.options.codec).with_context("frame " + std::to_string(s.totals.frames)));
 
   FrameFacts facts;
   facts.time_seconds = time_seconds;
@@ -466,7 +483,8 @@ Status StreamEncoder::wait_for_key_frame() {
 
 Status StreamEncoder::finish() {
   Impl& s = *impl_;
-  if (s.finished) return ok_status();
+  // Asked again, the answer is the same: a failed finish stays failed (QA).
+  if (s.finished) return s.finish_status;
   s.finished = true;
   s.machine.finish();
   Status st = s.close_segment();
@@ -474,7 +492,8 @@ Status StreamEncoder::finish() {
   // everything written before stays indexed.
   Status closed = s.writer->close();
   s.totals.bytes_written = s.writer->bytes_written();
-  return st.ok() ? closed : st;
+  s.finish_status = st.ok() ? closed : st;
+  return s.finish_status;
 }
 
 void StreamEncoder::on_decision(std::function<void(const DecisionRecord&)> callback) { impl_->on_decision = std::move(callback); }

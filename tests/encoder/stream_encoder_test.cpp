@@ -524,33 +524,72 @@ TEST(StreamEncoder, CodecOptionsAreCheckedBeforeTheFirstFrame) {
   EXPECT_NE(enc.status().message().find("--qt must be in 1.."), std::string::npos) << enc.status().message();
 }
 
-// A key frame is coded on another core: its failure (here every triangle
-// repeats a corner, which Draco cannot keep) comes out of
-// wait_for_key_frame() or the next add_frame, names its frame, and stops the
-// stream after what was written before it.
-TEST(StreamEncoder, KeyThatCannotBeCodedIsReportedWithItsFrameAndStopsTheStream) {
+// A frame that could not be coded as a key (every triangle repeats a corner;
+// a coordinate so large that no grid spans it) is refused by add_frame with
+// its reason and the stream goes on (QA: the key's coding, on another core,
+// failed later and stopped the stream, every later frame refused with it).
+TEST(StreamEncoder, AFrameThatCannotBeAKeyIsRefusedAndTheStreamGoesOn) {
   std::vector<Mesh> frames = sample(SampleKind::kConstant, 2, 0.05);
   Mesh collapsed;
   collapsed.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
   collapsed.triangles = {0, 0, 1, 1, 2, 2};
+  Mesh huge = frames[1];
+  huge.positions[0] = 3.0e38f;
   MemoryByteSink sink;
   auto enc = StreamEncoder::create(sink, StreamEncoderOptions{});
   ASSERT_TRUE(enc.ok());
   ASSERT_TRUE((*enc)->add_frame(frames[0], 0).ok());
-  ASSERT_TRUE((*enc)->wait_for_key_frame().ok());
-  ASSERT_TRUE((*enc)->add_frame(collapsed, 0.1).ok());  // a key: frame 0's segment is written
-  Status s = (*enc)->wait_for_key_frame();
-  ASSERT_FALSE(s.ok());
+  Status s = (*enc)->add_frame(collapsed, 0.1);
   EXPECT_EQ(s.message().rfind("frame 1: ", 0), 0u) << s.message();
   EXPECT_NE(s.message().find("no non-degenerate triangle"), std::string::npos) << s.message();
-  Status after = (*enc)->add_frame(frames[1], 0.2);
-  EXPECT_EQ(after.message(), s.message());
+  s = (*enc)->add_frame(huge, 0.1);
+  EXPECT_EQ(s.message().rfind("frame 1: ", 0), 0u) << s.message();
+  EXPECT_NE(s.message().find("grid"), std::string::npos) << s.message();
+  ASSERT_TRUE((*enc)->add_frame(frames[1], 0.1).ok());
   ASSERT_TRUE((*enc)->finish().ok());
   auto reader = UltReader::open_bytes(sink.bytes);
   ASSERT_TRUE(reader.ok()) << reader.status().message();
   ASSERT_EQ((*reader)->segments().size(), 1u);
-  EXPECT_EQ((*reader)->segments()[0].frame_count, 1u);
+  EXPECT_EQ((*reader)->segments()[0].frame_count, 2u);
   EXPECT_TRUE((*reader)->has_footer());
+}
+
+// Options that would make every frame a key, or be ignored, are refused by
+// create(); a failed finish() stays failed when asked again (QA).
+TEST(StreamEncoder, NonsenseOptionsAreRefusedAndAFailedFinishStaysFailed) {
+  MemoryByteSink sink;
+  auto refused = [&](auto&& change) {
+    StreamEncoderOptions o;
+    change(o);
+    return !StreamEncoder::create(sink, o).ok();
+  };
+  EXPECT_TRUE(refused([](StreamEncoderOptions& o) { o.codec.position_bits = 0; }));
+  EXPECT_TRUE(refused([](StreamEncoderOptions& o) { o.codec.position_bits = 40; }));
+  EXPECT_TRUE(refused([](StreamEncoderOptions& o) { o.codec.compression_level = 99; }));
+  EXPECT_TRUE(refused([](StreamEncoderOptions& o) { o.machine.max_segment_seconds = NAN; }));
+  EXPECT_TRUE(refused([](StreamEncoderOptions& o) { o.machine.max_segment_seconds = -1; }));
+  EXPECT_TRUE(refused([](StreamEncoderOptions& o) { o.frame_interval_seconds = NAN; }));
+  EXPECT_TRUE(refused([](StreamEncoderOptions& o) { o.frame_interval_seconds = -1; }));
+  EXPECT_TRUE(refused([](StreamEncoderOptions& o) { o.machine.tolerance = 0.001; }));  // no tracker
+  EXPECT_FALSE(refused([](StreamEncoderOptions& o) { o.machine.max_segment_seconds = 1.5; }));
+
+  struct FailingSink : ByteSink {
+    size_t budget = 200;  // the header fits, the first segment does not
+    Status write(const uint8_t*, size_t size) override {
+      if (size > budget) return io_error("disk full");
+      budget -= size;
+      return ok_status();
+    }
+    Status flush() override { return ok_status(); }
+  } full;
+  auto enc = StreamEncoder::create(full, StreamEncoderOptions{});
+  ASSERT_TRUE(enc.ok()) << enc.status().message();
+  ASSERT_TRUE((*enc)->add_frame(sample(SampleKind::kConstant, 1, 0.05)[0], 0).ok());
+  const Status first = (*enc)->finish();
+  ASSERT_FALSE(first.ok());
+  const Status again = (*enc)->finish();
+  EXPECT_FALSE(again.ok());
+  EXPECT_EQ(again.message(), first.message());
 }
 
 TEST(StreamEncoder, FrameLeavingTheKeysGridStartsASegment) {

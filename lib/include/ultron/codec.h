@@ -101,6 +101,12 @@ struct EncodedSegment {
 // checked by the stream encoder before its first frame, too.
 Status check_codec_options(const CodecOptions& options);
 
+// What SegmentEncoder::start refuses of a key frame before coding it: not a
+// valid mesh, no triangle with three different corners, or a box its grid
+// cannot span at this --qp. Cheap (no Draco): the stream encoder asks it of
+// a frame before the frame can become a key, whose coding runs on another core.
+Status check_key_frame(const Mesh& key, const CodecOptions& options);
+
 // Codes a segment frame by frame, each frame when it arrives, so that closing
 // the segment only flushes. Holds three frames of predictor state, not the
 // frames.

@@ -41,13 +41,19 @@ class StreamingDecoder {
   // Fatal problems (not a .ult, another codec) are returned; a bad segment is
   // skipped and reported by take_problems(), decoding goes on.
   Status feed(const uint8_t* data, size_t size);
-  // End of input: a stream cut inside a chunk is reported (kTruncated).
+  // End of input: a stream cut inside a chunk is reported (kTruncated). The
+  // decoder is then done: later feeds are refused (or, after a failed
+  // finish, return its error again); frames already decoded still come out.
   Status finish();
+  // Frames in order. Several streams fed one after another (chained: a new
+  // stream header after a footer) each number their frames from 0.
   std::optional<DecodedFrame> next_frame();
   std::vector<Status> take_problems();
 
   // From now on, skip segments numbered below `segment` (a player seeking
-  // forward in a live stream).
+  // forward in a live stream); decoded frames of those segments not yet
+  // taken by next_frame() are dropped too. A chained stream's segments are
+  // numbered from 0 again and are skipped the same way.
   void seek(uint64_t segment);
   // The bytes fed next are their file's from byte `offset` on (after a gap,
   // e.g. byte ranges fetched over HTTP); problems name the file's offsets.

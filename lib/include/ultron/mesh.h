@@ -80,7 +80,8 @@ bool same_connectivity(const Mesh& a, const Mesh& b);
 std::array<uint32_t, 3> rotated_triangle(uint32_t a, uint32_t b, uint32_t c);
 
 // The per-vertex values (`per_vertex` of them each, as in Mesh's arrays) of
-// the vertices `which`, in that order.
+// the vertices `which`, in that order. Every index in `which` must be a
+// vertex of `values` (not checked: callers pass indices they made).
 template <class T>
 std::vector<T> gather_vertex_values(const std::vector<T>& values, size_t per_vertex, const std::vector<uint32_t>& which) {
   std::vector<T> out;

@@ -55,8 +55,13 @@ template <typename T>
 class [[nodiscard]] Result {
  public:
   Result(T value) : data_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
-  Result(Status status) : data_(std::move(status)) {  // NOLINT(google-explicit-constructor)
-    assert(!std::get<Status>(data_).ok() && "a Result built from a Status must carry an error");
+  // A Result built from an ok Status has neither a value nor an error: it is
+  // made an error here (and asserts in debug builds), so that ok() and
+  // status().ok() never both say "fine" without a value to read (QA).
+  Result(Status status)  // NOLINT(google-explicit-constructor)
+      : data_(status.ok() ? invalid_argument("a Result was built from an ok Status, without a value")
+                          : std::move(status)) {
+    assert(!status.ok() && "a Result built from a Status must carry an error");
   }
 
   bool ok() const { return std::holds_alternative<T>(data_); }
@@ -64,6 +69,7 @@ class [[nodiscard]] Result {
     static const Status kOk;
     return ok() ? kOk : std::get<Status>(data_);
   }
+  // Only when ok(): on an error std::get throws std::bad_variant_access.
   T& value() & { return std::get<T>(data_); }
   const T& value() const& { return std::get<T>(data_); }
   T&& value() && { return std::get<T>(std::move(data_)); }

@@ -108,19 +108,26 @@ class StreamEncoder {
   ~StreamEncoder();
 
   // Adds a frame (time in seconds; times are kept non-decreasing). A frame
-  // that is not a valid mesh is refused with the reason, the stream is left as
-  // it was: finish() still writes everything before it.
+  // that is not a valid mesh, or could not be coded as a key frame
+  // (check_key_frame), is refused with the reason, the stream is left as it
+  // was: later frames are taken, and finish() still writes everything before.
   Status add_frame(const Mesh& mesh, double time_seconds);
   // Closes the open segment now and writes it (a live source went quiet for
   // longer than the segment's time bound); the next frame starts a new one.
   Status close_segment();
-  // Closes the open segment and writes the index and footer.
+  // Closes the open segment and writes the index and footer. Asked again, it
+  // returns what it returned the first time. A StreamEncoder destroyed without
+  // finish() writes nothing more: the open segment is lost and the stream has
+  // no footer (readers still read every segment written before).
   Status finish();
   // Frames in the open segment (0: none open).
   size_t open_frames() const;
   // Waits for the open segment's key frame, coded on another core since the
-  // add_frame that made it a key, and returns that coding's error (once: the
-  // segment is then dropped, as the next add_frame or finish() would).
+  // add_frame that made it a key, and returns that coding's error: Draco
+  // itself failed, on a frame check_key_frame let through. The stream then
+  // stops there: its segment is dropped, every later add_frame returns that
+  // error again, and finish() writes the index and footer of what was
+  // written before it (and returns ok: those bytes are a complete stream).
   Status wait_for_key_frame();
 
   void on_decision(std::function<void(const DecisionRecord&)> callback);
