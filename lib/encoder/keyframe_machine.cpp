@@ -1,5 +1,6 @@
 #include "ultron/keyframe_machine.h"
 
+#include <cmath>
 #include <cstdio>
 
 namespace ultron {
@@ -26,8 +27,20 @@ Decision KeyframeMachine::on_frame(const FrameFacts& facts) {
   Decision d;
   d.closes_previous = open_length_ > 0;
   char buf[160];
-  if (open_length_ == 0) {
+  if (open_length_ == 0 && frames_seen_ == 0) {
     d.reason = "first frame";
+  } else if (open_length_ == 0) {
+    // The previous segment was closed when its last frame came (QA: the
+    // next key was logged as the "first frame").
+    if (closed_length_ >= options_.max_segment_frames) {
+      std::snprintf(buf, sizeof buf, "the previous segment was full (%u frames)", options_.max_segment_frames);
+    } else if (options_.max_segment_seconds) {
+      std::snprintf(buf, sizeof buf, "the previous segment was closed at its duration (%.3f s) or when the input went quiet",
+                    *options_.max_segment_seconds);
+    } else {
+      std::snprintf(buf, sizeof buf, "the previous segment was closed");
+    }
+    d.reason = buf;
   } else if (open_length_ >= options_.max_segment_frames) {
     std::snprintf(buf, sizeof buf, "segment full (%u frames)", options_.max_segment_frames);
     d.reason = buf;
@@ -52,10 +65,13 @@ Decision KeyframeMachine::on_frame(const FrameFacts& facts) {
     std::snprintf(buf, sizeof buf, "tracked: distortion %.6g within tolerance %.6g", *facts.distortion,
                   *options_.tolerance);
     d.reason = buf;
+  } else if (!std::isfinite(*facts.distortion)) {
+    d.reason = "the deformation folded or collapsed more triangles than allowed";
   } else {
     std::snprintf(buf, sizeof buf, "distortion %.6g over tolerance %.6g", *facts.distortion, *options_.tolerance);
     d.reason = buf;
   }
+  ++frames_seen_;
   if (d.role == FrameRole::kKey) {
     open_length_ = 1;
     segment_start_ = facts.time_seconds;
@@ -67,6 +83,7 @@ Decision KeyframeMachine::on_frame(const FrameFacts& facts) {
 
 bool KeyframeMachine::finish() {
   const bool was_open = open_length_ > 0;
+  if (was_open) closed_length_ = open_length_;
   open_length_ = 0;
   return was_open;
 }

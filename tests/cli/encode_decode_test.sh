@@ -201,6 +201,17 @@ set +e
 code=$?
 set -e
 [ $code = 2 ] && grep -q "key-error needs --tolerance" keyerr2.err || fail "--key-error without --tolerance: exit $code, $(cat keyerr2.err)"
+# The other tracking options too, and an empty tolerance (an unset variable) is
+# a mistake, not "no tracking" (QA).
+for args in "--fit-rounds 3" "--tracked-lambda 5"; do
+  # shellcheck disable=SC2086
+  set +e; "$ultron" encode -i var4 -o x.ult $args 2> track.err; code=$?; set -e
+  [ $code = 2 ] && grep -q "^ultron: ${args% *} needs --tolerance" track.err || fail "$args without --tolerance: exit $code, $(cat track.err)"
+done
+for bad in "" 1 999dB; do
+  set +e; "$ultron" encode -i var4 -o x.ult --tolerance "$bad" 2> track.err; code=$?; set -e
+  [ $code = 2 ] && grep -q "^ultron: --tolerance: " track.err || fail "--tolerance '$bad': exit $code, $(cat track.err)"
+done
 
 # Bad input: one line, non-zero exit, what came before is kept.
 cp -r input badin && printf 'ply\nformat ascii 1.0\nelement vertex 1\nend_header\n' > badin/frame_00006.ply

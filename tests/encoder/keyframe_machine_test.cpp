@@ -1,6 +1,8 @@
 // The key-frame machine decides from facts: every rule on its own.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "ultron/keyframe_machine.h"
 
 namespace ultron {
@@ -115,7 +117,28 @@ TEST(KeyframeMachine, FinishClosesTheOpenSegment) {
   m.on_frame(same(0));
   EXPECT_TRUE(m.finish());
   EXPECT_FALSE(m.open());
-  EXPECT_EQ(m.on_frame(same(1)).reason, "first frame");
+  // The next key says why it is one: not the first frame (QA).
+  EXPECT_EQ(m.on_frame(same(1)).reason, "the previous segment was closed");
+  MachineOptions two;
+  two.max_segment_frames = 2;
+  KeyframeMachine full(two);
+  full.on_frame(same(0));
+  full.on_frame(same(1));
+  EXPECT_TRUE(full.finish());  // as the stream encoder does when the segment is full
+  EXPECT_EQ(full.on_frame(same(2)).reason, "the previous segment was full (2 frames)");
+}
+
+TEST(KeyframeMachine, AnIllBehavedDeformationIsNamedNotInfinite) {
+  MachineOptions o;
+  o.tolerance = 0.001;
+  KeyframeMachine m(o);
+  m.on_frame(same(0));
+  FrameFacts f = same(1);
+  f.same_connectivity = false;
+  f.distortion = std::numeric_limits<double>::infinity();
+  const Decision d = m.on_frame(f);
+  EXPECT_EQ(d.role, FrameRole::kKey);
+  EXPECT_EQ(d.reason, "the deformation folded or collapsed more triangles than allowed");
 }
 
 }  // namespace

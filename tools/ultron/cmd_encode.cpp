@@ -35,6 +35,7 @@ struct EncodeOptions {
   std::string max_segment;
   double fps = 0;  // 0 when not given
   bool fps_given = false;
+  std::string tracking_only_given;  // a "With --tolerance" option given (its name), for the check
   std::string log_decisions;
   std::string metadata;
   std::string tolerance;
@@ -64,11 +65,12 @@ Result<double> parse_tolerance(const std::string& text) {
   std::string unit;
   const std::optional<double> v = leading_number(text, &unit);
   if (v && (unit == "dB" || unit == "db")) {
-    if (!(*v > 0 && *v < 400)) return invalid_argument("--tolerance in dB must be a PSNR floor such as 70dB");
+    if (!(*v > 0 && *v < 400)) return invalid_argument("in dB it is a PSNR from 0 to 400 dB (such as 70dB), not '" + text + "'");
     return std::pow(10.0, -*v / 20.0);
   }
   if (!v || !unit.empty() || !(*v > 0 && *v < 1))
-    return invalid_argument("--tolerance is a distance relative to the bounding-box diagonal (0.0005) or a PSNR floor (70dB), not '" + text + "'");
+    return invalid_argument("a distance relative to the bounding-box diagonal, more than 0 and less than 1 (such as 0.0005), "
+                            "or a PSNR (such as 70dB), not '" + text + "'");
   return *v;
 }
 
@@ -221,10 +223,13 @@ int run_encode(const EncodeOptions& o) {
       return report(invalid_argument("--metadata is one JSON object, e.g. '{\"source\": \"rig 2\"}'"));
   }
   options.metadata_json = o.metadata;
+  // Like --key-error: without tracking they would be silently ignored (QA).
+  if (o.tolerance.empty() && !o.tracking_only_given.empty())
+    return report(invalid_argument(o.tracking_only_given + " needs --tolerance: it is about tracked frames"));
   std::unique_ptr<MeshTracker> tracker;
   if (!o.tolerance.empty()) {
     auto tol = parse_tolerance(o.tolerance);
-    if (!tol.ok()) return report(tol.status());
+    if (!tol.ok()) return report(tol.status().with_context("--tolerance"));
     options.machine.tolerance = *tol;
     TrackerOptions tracking;
     tracking.fit_rounds = o.fit_rounds;
@@ -346,17 +351,25 @@ void register_encode(CLI::App& root, int& exit_code) {
   CLI::Option* fps = c->add_option("--fps", o->fps, "Frame rate for frames without a time (default 30; streams default to arrival time)");
   c->add_option("--tolerance", o->tolerance,
                 "Track frames of other connectivity: accept the deformed key frame when its error is at most this "
-                "(relative to the bounding-box diagonal, e.g. 0.0005, or a PSNR floor, e.g. 70dB)");
+                "(relative to the bounding-box diagonal, e.g. 0.0005, or the same as a PSNR, e.g. 70dB; "
+                "the grid's quantization comes on top)")
+      // An empty value (an unset variable) would silently mean no tracking (QA).
+      ->check(CLI::Validator(
+          [](std::string& text) {
+            const Result<double> t = parse_tolerance(text);
+            return t.ok() ? std::string() : t.status().message();
+          },
+          "TOL"));
   c->add_option("--key-error", o->key_error,
                 "With --tolerance: simplify key frames onto their own vertices while the estimated deviation stays within "
                 "this distance (relative to the bounding-box diagonal, e.g. 0.00015; 0: keep them whole; auto: half the "
                 "tolerance)")
       ->capture_default_str();
-  c->add_option("--fit-rounds", o->fit_rounds,
+  CLI::Option* fit_rounds = c->add_option("--fit-rounds", o->fit_rounds,
                  "With --tolerance: least-squares fits of each tracked frame to the real one (0: one cheaper pull step)")
       ->capture_default_str()
       ->check(CLI::Range(0, 8));
-  c->add_option("--tracked-lambda", o->tracked_lambda,
+  CLI::Option* tracked_lambda = c->add_option("--tracked-lambda", o->tracked_lambda,
                 "With --tolerance: coding of tracked frames, bits worth one square grid step of error along the "
                 "surface normal (larger: closer, more bytes; 0: every coordinate on its own grid cell)")
       ->capture_default_str()
@@ -368,8 +381,10 @@ void register_encode(CLI::App& root, int& exit_code) {
   c->add_option("--on-overflow", o->on_overflow, "When the queue is full: block (slow the producer down) or drop (count and warn)")
       ->capture_default_str();
   c->add_flag("-q,--quiet", o->quiet, "No progress or summary on stderr");
-  c->callback([o, fps, &exit_code] {
+  c->callback([o, fps, fit_rounds, tracked_lambda, &exit_code] {
     o->fps_given = fps->count() > 0;
+    if (fit_rounds->count() > 0) o->tracking_only_given = "--fit-rounds";
+    if (tracked_lambda->count() > 0) o->tracking_only_given = "--tracked-lambda";
     exit_code = run_encode(*o);
   });
 }

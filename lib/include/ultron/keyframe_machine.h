@@ -57,6 +57,8 @@ class KeyframeMachine {
   MachineOptions options_;
   uint32_t open_length_ = 0;
   double segment_start_ = 0;
+  uint64_t frames_seen_ = 0;
+  uint32_t closed_length_ = 0;  // of the segment finish() closed last
 };
 
 const char* role_name(FrameRole role);

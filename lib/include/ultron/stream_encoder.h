@@ -25,7 +25,8 @@ class FrameTracker {
   virtual void start_segment(const Mesh& key, size_t frame_vertices) = 0;
   struct Tracked {
     Mesh deformed;       // the key frame's connectivity, moved onto the target
-    double distortion;   // in the units of MachineOptions::tolerance
+    double distortion;   // in the units of MachineOptions::tolerance; infinite when
+                         // the deformation folds or collapses more triangles than allowed
     int iterations = 0;
   };
   virtual Result<Tracked> track(const Mesh& target) = 0;
