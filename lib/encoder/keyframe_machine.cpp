@@ -48,7 +48,7 @@ Decision KeyframeMachine::on_frame(const FrameFacts& facts) {
     std::snprintf(buf, sizeof buf, "segment duration reached (%.3f s)", *options_.max_segment_seconds);
     d.reason = buf;
   } else if (!facts.compatible) {
-    d.reason = "attributes differ from the key frame";
+    d.reason = "attributes differ from the key frame (normals or colours, or texture coordinates, which are the key's for its whole segment)";
   } else if (!facts.on_grid) {
     d.reason = "off the segment's quantization grid (outside it, or too small for its step)";
   } else if (facts.same_connectivity) {
