@@ -321,6 +321,13 @@ void Demuxer::Impl::on_segment(const ult::ChunkHeader& h, uint64_t chunk_at, con
   entry.first_frame = info.first_frame;
   entry.frame_count = info.frame_count();
   entry.first_timestamp = info.timestamps.front();
+  // A segment numbered no higher than the one before it repeats frames
+  // already given out (a splice of bytes that overlap): reported and skipped,
+  // or its frames would come out twice, numbered backwards (QA; ult.md §12).
+  if (last && entry.number <= last->number) {
+    error(chunk_at, corrupt(what + ": " + ult::sequence_error(*last, entry) + ": a repeat (segment skipped)"));
+    return;
+  }
   if (last && !skipped) {
     std::string s = ult::sequence_error(*last, entry);
     if (s.empty() && entry.first_timestamp < last_timestamp)

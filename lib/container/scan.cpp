@@ -200,9 +200,17 @@ class Scanner {
                         ", before the last frame of the previous segment (" + std::to_string(st_.last_timestamp) + ")");
       st_.last_timestamp = t.back();
     }
+    bool previous_damaged = false;
     if (!sequence.empty() && !st_.skipped) {
-      ULTRON_ASSIGN_OR_RETURN(const bool previous_damaged, drop_damaged_previous());
-      if (!previous_damaged) problem(at, what + ": " + sequence);
+      ULTRON_ASSIGN_OR_RETURN(previous_damaged, drop_damaged_previous());
+      if (!previous_damaged && fixed->number > st_.segments.back().number) problem(at, what + ": " + sequence);
+    }
+    // A segment numbered no higher than the one before it repeats frames
+    // already listed (bytes that overlap): reported and skipped (ult.md §12).
+    if (!st_.segments.empty() && fixed->number <= st_.segments.back().number) {
+      st_.data_end = end;
+      return skip_segment(at, what + ": " + sequence_error(st_.segments.back(), entry_for(*fixed, at, h.total())) +
+                                  ": a repeat");
     }
     st_.segments.push_back(entry_for(*fixed, at, h.total()));
     st_.last_verified = verified;

@@ -113,6 +113,33 @@ TEST(Demuxer, ACorruptSegmentIsReportedAndSkipped) {
   EXPECT_EQ(events.back(), "status ok ");  // the index still lists segment 2, which is right
 }
 
+// QA: bytes that overlap (segments 0-1, then 1 again and on, as a careless
+// splice makes) gave segment 1's frames twice, numbered backwards. A segment
+// numbered no higher than the one before it is reported and skipped, by the
+// demuxer and by a reader's walk alike.
+TEST(Demuxer, ARepeatedSegmentIsReportedAndSkipped) {
+  const TestFile f = make_file();
+  std::vector<uint8_t> b = test::slice(f.bytes, 0, f.index[2].offset);
+  const std::vector<uint8_t> rest = test::slice(f.bytes, f.index[1].offset, f.bytes.size() - f.index[1].offset);
+  b.insert(b.end(), rest.begin(), rest.end());
+  const auto events = demux_events(b, {5});
+  std::vector<std::string> segments;
+  bool reported = false;
+  for (const std::string& e : events) {
+    if (e.find(" segment ") != std::string::npos && e.find("error") == std::string::npos) segments.push_back(e);
+    reported |= e.find("segment 1 follows segment 1: a repeat (segment skipped)") != std::string::npos;
+  }
+  EXPECT_EQ(segments.size(), 4u) << join(events);
+  EXPECT_TRUE(reported) << join(events);
+  auto reader = UltReader::open_bytes(b);
+  ASSERT_TRUE(reader.ok()) << reader.status().message();
+  ASSERT_EQ((*reader)->segments().size(), 4u);
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ((*reader)->segments()[i].number, i);
+  bool walk_reported = false;
+  for (const ChunkProblem& p : (*reader)->problems()) walk_reported |= p.message.find("a repeat") != std::string::npos;
+  EXPECT_TRUE(walk_reported);
+}
+
 // A client that fetched the prefix and then segments 2.. by range requests:
 // the damaged segment is named at its offset in the file, the events keep
 // counting the bytes fed.
