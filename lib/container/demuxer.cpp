@@ -316,7 +316,8 @@ void Demuxer::Impl::on_segment(const ult::ChunkHeader& h, uint64_t chunk_at, con
   const SegmentInfo& info = packet->info;
   IndexEntry entry;
   entry.number = info.number;
-  entry.offset = chunk_at - stream_start;
+  // In the source's numbering, like the index (a range fetch leaves gaps).
+  entry.offset = source_at(chunk_at) - source_at(stream_start);
   entry.size = h.total();
   entry.first_frame = info.first_frame;
   entry.frame_count = info.frame_count();
@@ -349,11 +350,15 @@ void Demuxer::Impl::on_footer(const ult::ChunkHeader& h, uint64_t chunk_at, cons
   const uint64_t rel = chunk_at - stream_start;
   if (!points_to.ok()) {
     error(chunk_at, points_to.status());
-  } else if (!expect_footer || *points_to != index_at || index_end != rel) {
+  } else if (!expect_footer || *points_to != source_at(stream_start + index_at) - source_at(stream_start) ||
+             index_end != rel) {
     error(chunk_at, corrupt(what + ": points to byte " + std::to_string(*points_to) +
                             " of the stream, which is not an index chunk just before it"));
   } else {
-    const std::string mismatch = ult::index_mismatch(index, seen, !had_error);
+    // Bytes left out (set_source_offset past a gap) may hold segments the
+    // index lists: then it need only agree on those fed.
+    const bool gap = source_at(stream_start + index_at) - source_at(stream_start) != index_at;
+    const std::string mismatch = ult::index_mismatch(index, seen, !had_error && !gap);
     if (!mismatch.empty()) error(stream_start + index_at, corrupt("index disagrees with the chunks: " + mismatch));
   }
   expect_footer = false;

@@ -167,6 +167,43 @@ TEST(Demuxer, MessagesNameTheSourcesOffsetsAfterAGap) {
   EXPECT_EQ(segments[0], prefix + (f.index[3].offset - from));
 }
 
+// QA: the prefix, then segments 2.. to the end of the file, index and footer
+// included (a player seeking by ranges): the footer was said to point
+// elsewhere, as the check used the bytes fed, not the file's offsets. It
+// agrees now, and the index need only agree on the segments fed.
+TEST(Demuxer, AFooterFetchedAfterAGapIsTheFilesOwn) {
+  const TestFile f = make_file();
+  const uint64_t prefix = f.index[0].offset, from = f.index[2].offset;
+  for (const bool damaged_index : {false, true}) {
+    std::vector<uint8_t> b = f.bytes;
+    if (damaged_index) {  // the index's entry for segment 3 says another frame count, checksum resealed
+      const uint64_t index_chunk = f.data_end;
+      test::put_u32(b, index_chunk + 8 + 8 + 3 * 44 + 32, 99);  // chunk header, count, entries 0-2, frame_count
+      test::reseal_chunk(b, index_chunk);
+    }
+    Demuxer d;
+    ASSERT_TRUE(d.feed(b.data(), prefix).ok());
+    d.set_source_offset(from);
+    ASSERT_TRUE(d.feed(b.data() + from, b.size() - from).ok());
+    ASSERT_TRUE(d.finish().ok());
+    std::vector<std::string> errors;
+    size_t segments = 0, footers = 0;
+    while (auto e = d.next()) {
+      if (e->kind == Demuxer::Event::Kind::kError) errors.push_back(e->error.message());
+      segments += e->kind == Demuxer::Event::Kind::kSegment;
+      footers += e->kind == Demuxer::Event::Kind::kEnd;
+    }
+    EXPECT_EQ(segments, 2u);
+    EXPECT_EQ(footers, 1u);
+    if (!damaged_index) {
+      EXPECT_TRUE(errors.empty()) << errors.front();
+    } else {
+      ASSERT_EQ(errors.size(), 1u);
+      EXPECT_NE(errors[0].find("index disagrees with the chunks"), std::string::npos) << errors[0];
+    }
+  }
+}
+
 TEST(Demuxer, ResynchronisesAfterGarbage) {
   const TestFile f = make_file();
   const uint64_t at = f.index[3].offset;
