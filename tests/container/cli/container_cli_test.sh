@@ -52,6 +52,9 @@ grep -q "a.ult: ok: 5 segments, 150 frames" v.txt || fail "verify output: $(cat 
 grep -q "ultron cut: wrote c.ult: $(stat -c %s c.ult) bytes, segments 1:3 (3 segments, 90 frames)" cut.err || fail "cut: $(cat cut.err)"
 "$ultron" cut a.ult --segments 1:3 -o /dev/null 2> cut_null.err  # the bytes written, not the size of /dev/null
 grep -q "ultron cut: wrote /dev/null: $(stat -c %s c.ult) bytes," cut_null.err || fail "cut -o /dev/null: $(cat cut_null.err)"
+mkdir -p cut_dir
+rc=0; "$ultron" cut a.ult --segments 1:3 -o cut_dir 2> cut_dir.err || rc=$?
+[ "$rc" = 2 ] && grep -q "cut_dir: is a directory" cut_dir.err || fail "cut -o a directory: exit $rc, $(cat cut_dir.err)"
 "$ultron" verify c.ult > /dev/null || fail "the cut is not a valid file"
 "$ultron" info c.ult --json > c.json
 python3 - <<'PY'
