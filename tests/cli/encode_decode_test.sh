@@ -79,6 +79,21 @@ for input in "-i torn.ult" "-i -"; do
   rc=0; rm -rf o_torn; "$ultron" decode -q $input -o o_torn --segments 0:2 < torn.ult 2> torn.err || rc=$?
   [ "$rc" = 1 ] && [ "$(ls o_torn | wc -l)" = 10 ] || fail "decode $input --segments 0:2 of a torn file: exit $rc, $(cat torn.err)"
 done
+# A damaged selected segment is never excused, however far the file goes on:
+# segment 1 of --segments 0:1 flipped, segment 2 intact, no index (review: the
+# damage was taken for a note past the selection, exit 0).
+seg1=$("$ultron" info seq.ult --json | python3 -c 'import json,sys; print(json.load(sys.stdin)["segments"][1]["offset"])')
+python3 - "$seg1" <<'PY'
+import sys
+b = bytearray(open("seq.ult", "rb").read())
+b[int(sys.argv[1]) + 1] ^= 0x40  # its length: the walk drops it and resynchronises
+open("bad1.ult", "wb").write(b)
+PY
+data_end=$("$ultron" info seq.ult --json | python3 -c 'import json,sys; s=json.load(sys.stdin)["segments"][-1]; print(s["offset"] + s["size"])')
+head -c "$data_end" bad1.ult > bad1_open.ult  # without its index and footer: read by a walk
+rc=0; rm -rf o_bad1; "$ultron" decode -q -i bad1_open.ult -o o_bad1 --segments 0:1 2> bad1.err || rc=$?
+[ "$rc" = 1 ] && [ "$(ls o_bad1 | wc -l)" = 5 ] && grep -q "at byte $seg1: " bad1.err ||
+  fail "decode --segments 0:1 with segment 1 damaged: exit $rc, $(cat bad1.err)"
 python3 -c "b = bytearray(open('seq.ult', 'rb').read()); b[-5] ^= 1; open('bad_foot.ult', 'wb').write(b)"
 rc=0; "$ultron" decode -q -i - -o o_foot < bad_foot.ult 2> foot.err || rc=$?
 [ "$rc" = 1 ] && [ "$(wc -l < foot.err)" = 1 ] && grep -q "^ultron: stdin: footer at byte .*: checksum mismatch" foot.err ||

@@ -111,17 +111,30 @@ int decode_file(const DecodeOptions& o, Writer& w) {
   auto reader = SegmentReader::open(o.input, options);
   if (!reader.ok()) return report(about_file(o.input, reader.status()));
   const auto& segs = (*reader)->container().segments();
-  uint64_t selected_end = 0;  // where the last selected segment's chunk ends
-  for (const IndexEntry& e : segs) {
-    w.saw(e.number, e.first_frame + e.frame_count - 1);
-    if (w.selection.wants_segment(e.number, e.first_frame, e.frame_count))
-      selected_end = std::max(selected_end, e.offset + e.size);
+  // Where the segment holding the selection's end (segment B of --segments
+  // A:B, the one with frame B of --frames A:B) ends, when it was found: damage
+  // past it cannot hold a selected frame, so it is a note, not a failure (QA:
+  // a torn chunk after the selected segments made the decode exit 1). A
+  // selected segment that is damaged is not found, and nothing is excused.
+  std::optional<uint64_t> selection_end;
+  const Range& by_segment = w.selection.segments;
+  const Range& by_frame = w.selection.frames;
+  bool end_found = by_segment.last || by_frame.last;
+  uint64_t end_offset = 0;
+  for (const bool segment_bound : {true, false}) {
+    const std::optional<uint64_t>& last = segment_bound ? by_segment.last : by_frame.last;
+    if (!last) continue;
+    bool found = false;
+    for (const IndexEntry& e : segs) {
+      const bool holds = segment_bound ? e.number == *last : e.first_frame <= *last && *last - e.first_frame < e.frame_count;
+      if (holds) found = true, end_offset = std::max(end_offset, e.offset + e.size);
+    }
+    end_found = end_found && found;
   }
-  // Damage past the selection's end (--segments A:B, --frames A:B, all of it
-  // found) cannot hold a selected frame: a note, not a failure (QA: a torn
-  // chunk after the selected segments made the decode exit 1).
+  if (end_found) selection_end = end_offset;
+  for (const IndexEntry& e : segs) w.saw(e.number, e.first_frame + e.frame_count - 1);
   for (const ChunkProblem& p : (*reader)->container().problems()) {
-    if (w.selection_complete() && p.offset >= selected_end) {
+    if (selection_end && p.offset >= *selection_end) {
       if (!o.quiet) std::fprintf(stderr, "ultron decode: past the selected segments: %s: %s\n", o.input.c_str(), p.message.c_str());
       continue;
     }
