@@ -179,16 +179,17 @@ step "SIGTERM twice at once, as a supervisor relays it to its group: one stop; l
 # segment was lost). The encoder writes to a consumer that reads only once
 # `go` exists, so that its stop takes as long as the test needs; the signals
 # are 20 ms apart, so that they cannot merge into one.
-log_stalled() { local before; before=$(wc -c < "$1"); sleep 0.5; [ "$(wc -c < "$1")" = "$before" ]; }
+# The process is asleep in a write to a full pipe (wchan: pipe_write, or
+# anon_pipe_write on newer kernels), not merely starved of CPU (review).
+blocked_on_pipe() { grep -q "pipe_write" "/proc/$1/wchan" 2> /dev/null; }
 relayed_stop() {  # SECONDS between the two signals; leaves the encoder's exit code in rc
   rm -f blocked.fifo go
   mkfifo blocked.fifo
   { wait_for 600 test -e go; cat; } < blocked.fifo > relayed.ult & reader=$!; pids+=($reader)
   "$ultron" encode -i relay_in -o - --max-segment 5 > blocked.fifo 2> relayed.err & enc=$!; pids+=($enc)
-  # Once the pipe is full the encoder blocks (its log stops growing): its
-  # stop then waits on the consumer.
+  # Once the pipe is full the encoder blocks: its stop then waits on the consumer.
   wait_for 20 grep -q "^segment 3:" relayed.err || fail "no segments written: $(cat relayed.err)"
-  wait_for 20 log_stalled relayed.err || fail "the encoder never blocked: $(cat relayed.err)"
+  wait_for 20 blocked_on_pipe "$enc" || fail "the encoder never blocked: $(cat relayed.err)"
   grep -q "^segment 17:" relayed.err && fail "the pipe took every segment: $(cat relayed.err)"
   kill -TERM "$enc"
   sleep "$1"

@@ -1,38 +1,45 @@
 #include "stop_on_signals.h"
 
+#include <atomic>
 #include <csignal>
+#include <cstdint>
 #include <ctime>
 
 namespace ultron::cli {
 namespace {
 
 StopSignal* g_stop = nullptr;
-volatile std::sig_atomic_t g_signals = 0;
-timespec g_first{};  // when the first signal came
+// Lock-free atomics (async-signal-safe): the encoder's worker threads may run
+// a handler too, and a plain store of the first time could be seen after the
+// count by another thread's handler (review).
+std::atomic<int> g_signals{0};
+std::atomic<int64_t> g_first_ns{0};  // when the first signal came; 0 until it is stored
+static_assert(std::atomic<int>::is_always_lock_free && std::atomic<int64_t>::is_always_lock_free);
 
 // A signal this soon after the first is the same request delivered twice, not
 // a user's second Ctrl-C: GNU timeout (and other supervisors) relay a signal
 // to the process and then to its whole group, microseconds apart (QA: the
 // encoder under `timeout` died at once and lost its open segment).
-constexpr double kSameRequestSeconds = 1.0;
+constexpr int64_t kSameRequestNs = 1000000000;
 
 // Async-signal-safe only: request() is a store and a write(); signal(),
 // raise() and clock_gettime() are on the POSIX list.
 void on_signal(int sig) {
   timespec now{};
   clock_gettime(CLOCK_MONOTONIC, &now);
-  if (g_signals > 0) {
-    const double since = double(now.tv_sec - g_first.tv_sec) + 1e-9 * double(now.tv_nsec - g_first.tv_nsec);
-    if (since < kSameRequestSeconds) return;
-    std::signal(sig, SIG_DFL);
-    std::raise(sig);
+  const int64_t now_ns = int64_t(now.tv_sec) * 1000000000 + now.tv_nsec;
+  int none = 0;
+  if (g_signals.compare_exchange_strong(none, 1)) {
+    g_first_ns.store(now_ns);
+    g_stop->request();
     return;
   }
-  // The time first: another signal arriving in between sees no signal yet
-  // and only requests the stop again.
-  g_first = now;
-  g_signals = 1;
-  g_stop->request();
+  g_signals.fetch_add(1);
+  const int64_t first = g_first_ns.load();
+  // The first handler has not stored its time yet: the same moment.
+  if (first == 0 || now_ns - first < kSameRequestNs) return;
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
 }
 
 }  // namespace
@@ -53,6 +60,6 @@ StopSignal& stop_on_signals() {
   return stop;
 }
 
-bool stopped_by_signal() { return g_signals > 0; }
+bool stopped_by_signal() { return g_signals.load() > 0; }
 
 }  // namespace ultron::cli
