@@ -207,10 +207,13 @@ class Scanner {
     }
     // A segment numbered no higher than the one before it repeats frames
     // already listed (bytes that overlap): reported and skipped (ult.md §12).
+    // Not a bad range: the next segment's sequence is still checked against
+    // the one before the repeat (review: a gap after a repeat went unsaid).
     if (!st_.segments.empty() && fixed->number <= st_.segments.back().number) {
       st_.data_end = end;
-      return skip_segment(at, what + ": " + sequence_error(st_.segments.back(), entry_for(*fixed, at, h.total())) +
-                                  ": a repeat");
+      problem(at, what + ": " + sequence_error(st_.segments.back(), entry_for(*fixed, at, h.total())) +
+                      ": a repeat (segment skipped)");
+      return true;
     }
     st_.segments.push_back(entry_for(*fixed, at, h.total()));
     st_.last_verified = verified;

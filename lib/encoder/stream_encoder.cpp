@@ -281,10 +281,10 @@ Result<std::unique_ptr<StreamEncoder>> StreamEncoder::create(ByteSink& sink, con
   // or was ignored (QA).
   const MachineOptions& m = options.machine;
   if (m.max_segment_seconds && !(*m.max_segment_seconds > 0 && *m.max_segment_seconds <= kMaxFrameSeconds))
-    return invalid_argument("--max-segment in seconds must be more than 0");
+    return invalid_argument("--max-segment in seconds must be more than 0 and at most 1e9");
   if (options.frame_interval_seconds &&
       !(*options.frame_interval_seconds > 0 && *options.frame_interval_seconds <= kMaxFrameSeconds))
-    return invalid_argument("the frame interval (--fps) must be more than 0 s");
+    return invalid_argument("the frame interval (--fps) must be more than 0 s and at most 1e9 s");
   if (m.tolerance && !(*m.tolerance > 0 && *m.tolerance < 1))
     return invalid_argument("--tolerance is a distance relative to the bounding-box diagonal, more than 0 and less than 1");
   ULTRON_RETURN_IF_ERROR(check_codec_options(options.codec));
@@ -415,7 +415,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   std::string key_note;  // what simplification did to a new key
   switch (d.role) {
     case FrameRole::kKey: {
-      s.key_has_surface = tracking || !s.tracker;
+      s.key_has_surface = tracking || !(s.tracker && s.options.machine.tolerance);
       if (s.options.key_error > 0 && s.key_has_surface) {
         Result<std::string> note = s.start_simplified_key(frame);
         if (!note.ok()) return note.status().with_context(where);

@@ -138,6 +138,18 @@ TEST(Demuxer, ARepeatedSegmentIsReportedAndSkipped) {
   bool walk_reported = false;
   for (const ChunkProblem& p : (*reader)->problems()) walk_reported |= p.message.find("a repeat") != std::string::npos;
   EXPECT_TRUE(walk_reported);
+  // A repeat is not a bad range: a gap after it is still said (review).
+  std::vector<uint8_t> gap = test::slice(f.bytes, 0, f.index[2].offset);
+  const std::vector<uint8_t> again = test::slice(f.bytes, f.index[1].offset, f.index[1].size);
+  const std::vector<uint8_t> last = test::slice(f.bytes, f.index[3].offset, f.data_end - f.index[3].offset);
+  gap.insert(gap.end(), again.begin(), again.end());
+  gap.insert(gap.end(), last.begin(), last.end());
+  auto gapped = UltReader::open_bytes(gap);
+  ASSERT_TRUE(gapped.ok()) << gapped.status().message();
+  std::string said;
+  for (const ChunkProblem& p : (*gapped)->problems()) said += p.message + "\n";
+  EXPECT_NE(said.find("a repeat (segment skipped)"), std::string::npos) << said;
+  EXPECT_NE(said.find("segment 3 follows segment 1"), std::string::npos) << said;
 }
 
 // A client that fetched the prefix and then segments 2.. by range requests:

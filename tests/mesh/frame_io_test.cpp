@@ -121,7 +121,9 @@ TEST(FramePattern, PercentSignsAndWidth) {
     ASSERT_FALSE(refused.ok()) << bad;
     EXPECT_EQ(refused.status().code(), ErrorCode::kInvalidArgument) << bad;
   }
-  EXPECT_FALSE(open_frame_source({dir + "/f_%40d.ply"}).ok());
+  auto wide = open_frame_source({dir + "/f_%40d.ply"});
+  ASSERT_FALSE(wide.ok());
+  EXPECT_NE(wide.status().message().find("width is at most 32"), std::string::npos) << wide.status().message();
 }
 
 TEST(Mesh, ValidateNamesTheProblem) {

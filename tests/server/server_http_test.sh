@@ -202,7 +202,8 @@ c.sendall(body[:int(sys.argv[1])])
 c.close()
 assert target == "/x.ult", target
 PY
-for _ in $(seq 200); do [ -s fake.port ] && break; sleep 0.05; done
+for _ in $(seq 600); do [ -s fake.port ] && break; sleep 0.05; done
+[ -s fake.port ] || fail "the fake server did not start in 30 s"
 rc=0; "$ultron" decode -q -i "http://127.0.0.1:$(cat fake.port)/x.ult#frag" -o d_cut 2> d.err || rc=$?
 wait "$fake" || fail "the fake server was asked for another target than /x.ult"
 [ "$rc" = 1 ] && [ "$(wc -l < d.err)" = 1 ] && grep -q "closed before the end of the response body" d.err ||

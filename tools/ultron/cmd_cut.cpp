@@ -54,7 +54,9 @@ struct CutOutput {
     const bool exists = ::lstat(out.c_str(), &st) == 0;
     errno = 0;
     // A directory is a bad command line (exit 2), as for encode's -o.
-    if (exists && S_ISDIR(st.st_mode)) return invalid_argument(out + ": is a directory; -o names the .ult file to write");
+    struct stat target;  // through a symbolic link too
+    if (::stat(out.c_str(), &target) == 0 && S_ISDIR(target.st_mode))
+      return invalid_argument(out + ": is a directory; -o names the .ult file to write");
     if (exists && !S_ISREG(st.st_mode)) {
       fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
       return fd >= 0 ? ok_status() : io_error("cannot write " + out);

@@ -58,11 +58,7 @@ class [[nodiscard]] Result {
   // A Result built from an ok Status has neither a value nor an error: it is
   // made an error here (and asserts in debug builds), so that ok() and
   // status().ok() never both say "fine" without a value to read (QA).
-  Result(Status status)  // NOLINT(google-explicit-constructor)
-      : data_(status.ok() ? invalid_argument("a Result was built from an ok Status, without a value")
-                          : std::move(status)) {
-    assert(!status.ok() && "a Result built from a Status must carry an error");
-  }
+  Result(Status status) : data_(an_error(std::move(status))) {}  // NOLINT(google-explicit-constructor)
 
   bool ok() const { return std::holds_alternative<T>(data_); }
   const Status& status() const {
@@ -79,6 +75,10 @@ class [[nodiscard]] Result {
   const T& operator*() const& { return value(); }
 
  private:
+  static Status an_error(Status status) {
+    assert(!status.ok() && "a Result built from a Status must carry an error");
+    return status.ok() ? invalid_argument("a Result was built from an ok Status, without a value") : status;
+  }
   std::variant<T, Status> data_;
 };
 
