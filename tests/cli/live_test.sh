@@ -282,6 +282,32 @@ wait "$follower" && rc=0 || rc=$?
 cat died.ult restart.ult | "$ultron" decode -i - -o chained 2> /dev/null && want=0 || want=$?
 [ "$rc" = "$want" ] || fail "exit $rc after the rewrite, $want for the same bytes on a pipe: $(cat rewritten.err)"
 same_frames chained rewritten
+# The new stream shorter than what the old torn chunk still lacked: the old
+# stream ends where it was cut, it does not wait for bytes of the new one
+# (review); then the new stream grows past the old length between two polls,
+# which only the last bytes read, no longer there, tell.
+seg2=$("$ultron" info ref.ult --json | python3 -c 'import json,sys; print(json.load(sys.stdin)["segments"][2]["offset"])')
+"$ultron" synth --kind constant --frames 3 --detail 0.05 -o tiny_in 2> /dev/null
+"$ultron" encode -i tiny_in -o tiny.ult -q
+head -c "$((seg2 + 100))" ref.ult > rewritten2.ult
+"$ultron" decode --follow -i rewritten2.ult -o rewritten2 --idle-timeout 20 2> rewritten2.err & follower=$!; pids+=($follower)
+wait_for 20 test -e rewritten2/frame_00009.ply || fail "the first two segments were not followed: $(cat rewritten2.err)"
+: > rewritten2.ult
+wait_for 20 grep -q "was rewritten after" rewritten2.err || fail "the rewrite was not noticed: $(cat rewritten2.err)"
+cat tiny.ult >> rewritten2.ult
+wait_for 20 gone "$follower" || fail "decode --follow waited for the torn chunk: $(cat rewritten2.err)"
+wait "$follower" && rc=0 || rc=$?
+[ "$rc" = 1 ] && [ "$(ls rewritten2 | wc -l)" = 13 ] || fail "after a short rewrite: exit $rc, $(ls rewritten2 | wc -l) frames: $(cat rewritten2.err)"
+tiny_end=$("$ultron" info tiny.ult --json | python3 -c 'import json,sys; s=json.load(sys.stdin)["segments"][-1]; print(s["offset"] + s["size"])')
+head -c "$tiny_end" tiny.ult > rewritten3.ult  # its segment, no footer: still being written
+"$ultron" decode --follow -i rewritten3.ult -o rewritten3 --idle-timeout 20 2> rewritten3.err & follower=$!; pids+=($follower)
+wait_for 20 test -e rewritten3/frame_00002.ply || fail "tiny.ult was not followed: $(cat rewritten3.err)"
+sleep 0.2
+cp ref.ult rewritten3.ult  # in place, at once, longer than tiny.ult: no shorter moment to see
+wait_for 20 gone "$follower" || fail "decode --follow did not stop at ref.ult's footer: $(cat rewritten3.err)"
+wait "$follower" || true
+grep -q "was rewritten after" rewritten3.err || fail "a rewrite that grew past the old length was not noticed: $(cat rewritten3.err)"
+[ "$(ls rewritten3 | wc -l)" = 27 ] || fail "tiny.ult then ref.ult: $(ls rewritten3 | wc -l) frames, want 3 + 24"
 
 step "a PLY stream out of a live pipeline: frames come out while it still runs"
 # The producer sends the first segment's frames (0-4) and the rest only once

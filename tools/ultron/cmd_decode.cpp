@@ -156,16 +156,40 @@ int decode_file(const DecodeOptions& o, Writer& w) {
   return 0;
 }
 
+// The last bytes read from a followed file, to tell whether they are still there.
+struct Seal {
+  uint8_t bytes[8];
+  size_t size = 0;
+  void after(const uint8_t* data, size_t n) {
+    if (n >= sizeof bytes) {
+      std::memcpy(bytes, data + n - sizeof bytes, sizeof bytes);
+      size = sizeof bytes;
+      return;
+    }
+    const size_t keep = std::min(size, sizeof bytes - n);  // of the bytes before
+    std::memmove(bytes, bytes + size - keep, keep);
+    std::memcpy(bytes + keep, data, n);
+    size = keep + n;
+  }
+};
+
 // Has the followed file been rewritten since `*bytes_read` of its bytes were
-// read: shorter than that now, or its path a new file? Then reading starts
-// again at its byte 0 (from the new file, which replaces *fd and *in).
-Result<bool> follow_rewritten(const DecodeOptions& o, int* fd, uint64_t* bytes_read,
+// read: shorter than that now, the last bytes read no longer there (it grew
+// again past them), or its path a new file? Then reading starts again at its
+// byte 0 (from the new file, which replaces *fd and *in).
+Result<bool> follow_rewritten(const DecodeOptions& o, int* fd, uint64_t* bytes_read, Seal* seal,
                               std::unique_ptr<FdByteSource>* in) {
   struct stat now, named;
   if (::fstat(*fd, &now) != 0) return io_error(o.input + ": " + std::strerror(errno));
   const bool replaced =
       ::stat(o.input.c_str(), &named) == 0 && (named.st_ino != now.st_ino || named.st_dev != now.st_dev);
-  if (!replaced && uint64_t(now.st_size) >= *bytes_read) return false;
+  bool rewritten = uint64_t(now.st_size) < *bytes_read;
+  if (!replaced && !rewritten && seal->size > 0) {
+    uint8_t there[sizeof seal->bytes];
+    const ssize_t got = ::pread(*fd, there, seal->size, off_t(*bytes_read - seal->size));
+    rewritten = got != ssize_t(seal->size) || std::memcmp(there, seal->bytes, seal->size) != 0;
+  }
+  if (!replaced && !rewritten) return false;
   if (replaced) {
     const int again = ::open(o.input.c_str(), O_RDONLY | O_CLOEXEC);
     if (again < 0) return false;  // gone again: keep waiting on the old one
@@ -180,6 +204,7 @@ Result<bool> follow_rewritten(const DecodeOptions& o, int* fd, uint64_t* bytes_r
     std::fprintf(stderr, "ultron decode: %s was %s after %llu bytes: following the new stream from its start\n",
                  o.input.c_str(), replaced ? "replaced" : "rewritten", (unsigned long long)*bytes_read);
   *bytes_read = 0;
+  seal->size = 0;
   return true;
 }
 
@@ -208,9 +233,17 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   }
   DecoderOptions options;
   options.from_segment = w.selection.from_segment;
-  StreamingDecoder decoder(options);
+  auto decoder = std::make_unique<StreamingDecoder>(options);
+  const std::string name = o.input == "-" ? "stdin" : o.input;
+  // The decoder's problems and frames so far out; a frame that cannot be written is the error.
+  auto drain = [&]() -> Status {
+    for (const Status& p : decoder->take_problems()) w.problem(p.with_context(name));
+    while (auto f = decoder->next_frame()) ULTRON_RETURN_IF_ERROR(w.write(*f));
+    return ok_status();
+  };
   // Reads wait for bytes or Ctrl-C, whichever comes first.
-  auto in = std::make_unique<FdByteSource>(fd, o.input == "-" ? "stdin" : o.input, false, &stop);
+  auto in = std::make_unique<FdByteSource>(fd, name, false, &stop);
+  Seal seal;
   std::vector<uint8_t> buf(1 << 16);
   auto last_growth = std::chrono::steady_clock::now();
   uint64_t bytes_read = 0;  // from the followed file as it is now
@@ -225,10 +258,28 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   while (!stop.requested()) {
     // On a pipe, after a stream's footer, --idle-timeout is how long to wait
     // for another stream; without it the input is read to its end, as cat does.
-    if (!o.follow && decoder.ended() && o.idle_timeout > 0) {
+    if (!o.follow && decoder->ended() && o.idle_timeout > 0) {
       pollfd p{fd, POLLIN, 0};
       const int ready = ::poll(&p, 1, static_cast<int>(std::min(o.idle_timeout * 1000.0, 2e9)));
       if (ready == 0) break;
+    }
+    // A live encode that restarts truncates its output in place (or the path
+    // now names a new file): what follows is a new stream from byte 0. The
+    // old stream ends where it was cut (a torn chunk must not wait for bytes
+    // of the new one), and the new one is decoded after it, as on a pipe.
+    if (o.follow && can_grow) {
+      Result<bool> rewritten = follow_rewritten(o, &fd, &bytes_read, &seal, &in);
+      if (!rewritten.ok()) {
+        w.problem(rewritten.status());
+        break;
+      }
+      if (*rewritten) {
+        const Status end = decoder->finish();
+        if (Status ws = drain(); !ws.ok()) return report(ws);
+        if (!end.ok()) w.problem(end.with_context(name));
+        decoder = std::make_unique<StreamingDecoder>(options);
+        last_growth = std::chrono::steady_clock::now();
+      }
     }
     auto got = in->read(buf.data(), buf.size());
     if (!got.ok()) {
@@ -237,17 +288,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
     }
     const size_t n = *got;
     if (n == 0) {
-      if (!o.follow || !can_grow || decoder.ended()) break;
-      // A live encode that restarts truncates its output in place (or the
-      // path now names a new file): what follows is a new stream from byte 0,
-      // decoded as one chained after the bytes already read, as on a pipe.
-      if (Result<bool> rewritten = follow_rewritten(o, &fd, &bytes_read, &in); !rewritten.ok()) {
-        w.problem(rewritten.status());
-        break;
-      } else if (*rewritten) {
-        last_growth = std::chrono::steady_clock::now();
-        continue;
-      }
+      if (!o.follow || !can_grow || decoder->ended()) break;
       if (o.idle_timeout > 0 &&
           std::chrono::duration<double>(std::chrono::steady_clock::now() - last_growth).count() > o.idle_timeout) {
         char waited[32];
@@ -260,25 +301,18 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
     }
     last_growth = std::chrono::steady_clock::now();
     bytes_read += n;
-    Status s = decoder.feed(buf.data(), n);
-    for (const Status& p : decoder.take_problems()) w.problem(p.with_context(o.input == "-" ? "stdin" : o.input));
-    while (auto f = decoder.next_frame()) {
-      Status ws = w.write(*f);
-      if (!ws.ok()) return report(ws);
-    }
+    seal.after(buf.data(), n);
+    Status s = decoder->feed(buf.data(), n);
+    if (Status ws = drain(); !ws.ok()) return report(ws);
     if (!s.ok()) {
-      w.problem(s.with_context(o.input == "-" ? "stdin" : o.input));
+      w.problem(s.with_context(name));
       fatal = true;
       break;
     }
   }
   if (fd != STDIN_FILENO) ::close(fd);
-  Status end = decoder.finish();
-  for (const Status& p : decoder.take_problems()) w.problem(p.with_context(o.input == "-" ? "stdin" : o.input));
-  while (auto f = decoder.next_frame()) {
-    Status ws = w.write(*f);
-    if (!ws.ok()) return report(ws);
-  }
+  Status end = decoder->finish();
+  if (Status ws = drain(); !ws.ok()) return report(ws);
   // After a fatal error finish() returns it again: it was reported once
   // already. A torn tail past the selection's end holds no selected frame.
   if (!end.ok() && !stop.requested() && !fatal) {
@@ -286,8 +320,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
     if (!w.selection_complete()) w.problem(torn);
     else if (!o.quiet) std::fprintf(stderr, "ultron decode: past the selected segments: %s\n", torn.message().c_str());
   }
-  if (!stop.requested() && !decoder.ended() && w.footer_matters())
-    w.problem(not_closed(o.input == "-" ? "stdin" : o.input));
+  if (!stop.requested() && !decoder->ended() && w.footer_matters()) w.problem(not_closed(name));
   return 0;
 }
 
