@@ -348,16 +348,17 @@ void Demuxer::Impl::on_segment(const ult::ChunkHeader& h, uint64_t chunk_at, con
 void Demuxer::Impl::on_footer(const ult::ChunkHeader& h, uint64_t chunk_at, const std::string& what) {
   Result<uint64_t> points_to = ult::decode_footer(at(chunk_at) + ult::kChunkHeaderSize, h.length, what);
   const uint64_t rel = chunk_at - stream_start;
+  // The index chunk's offset as the file numbers it (bytes may have been left out).
+  const uint64_t index_in_source = source_at(stream_start + index_at) - source_at(stream_start);
   if (!points_to.ok()) {
     error(chunk_at, points_to.status());
-  } else if (!expect_footer || *points_to != source_at(stream_start + index_at) - source_at(stream_start) ||
-             index_end != rel) {
+  } else if (!expect_footer || *points_to != index_in_source || index_end != rel) {
     error(chunk_at, corrupt(what + ": points to byte " + std::to_string(*points_to) +
                             " of the stream, which is not an index chunk just before it"));
   } else {
     // Bytes left out (set_source_offset past a gap) may hold segments the
     // index lists: then it need only agree on those fed.
-    const bool gap = source_at(stream_start + index_at) - source_at(stream_start) != index_at;
+    const bool gap = index_in_source != index_at;
     const std::string mismatch = ult::index_mismatch(index, seen, !had_error && !gap);
     if (!mismatch.empty()) error(stream_start + index_at, corrupt("index disagrees with the chunks: " + mismatch));
   }

@@ -200,10 +200,10 @@ class Scanner {
                         ", before the last frame of the previous segment (" + std::to_string(st_.last_timestamp) + ")");
       st_.last_timestamp = t.back();
     }
+    const bool sequence_broken = !sequence.empty() && !st_.skipped;
     bool previous_damaged = false;
-    if (!sequence.empty() && !st_.skipped) {
+    if (sequence_broken) {
       ULTRON_ASSIGN_OR_RETURN(previous_damaged, drop_damaged_previous());
-      if (!previous_damaged && fixed->number > st_.segments.back().number) problem(at, what + ": " + sequence);
     }
     // A segment numbered no higher than the one before it repeats frames
     // already listed (bytes that overlap): reported and skipped (ult.md §12).
@@ -215,6 +215,7 @@ class Scanner {
                       ": a repeat (segment skipped)");
       return true;
     }
+    if (sequence_broken && !previous_damaged) problem(at, what + ": " + sequence);
     st_.segments.push_back(entry_for(*fixed, at, h.total()));
     st_.last_verified = verified;
     st_.skipped = false;

@@ -150,6 +150,7 @@ std::unique_ptr<FrameSource> make_ply_stream_source(std::unique_ptr<ByteSource> 
 
 Result<std::vector<std::string>> frame_files(const std::vector<std::string>& inputs) {
   if (inputs.empty()) return invalid_argument("no input given");
+  auto is_pattern = [](const std::string& in) { return in.find('%') != std::string::npos && !file_exists(in); };
   if (inputs.size() == 1) {
     const std::string& in = inputs[0];
     if (in == "-") return std::vector<std::string>();
@@ -158,13 +159,13 @@ Result<std::vector<std::string>> frame_files(const std::vector<std::string>& inp
       if (files.empty()) return Status(ErrorCode::kIoError, in + ": no .ply or .obj files in the directory");
       return files;
     }
-    if (in.find('%') != std::string::npos && !file_exists(in)) return expand_pattern(in);
+    if (is_pattern(in)) return expand_pattern(in);
   }
   for (const auto& f : inputs) {
     // Several inputs are frame files, one per frame (QA: a directory among
     // them was said to be no such file).
     const char* kind = f == "-" ? "(stdin)" : is_directory(f) ? "a directory" : nullptr;
-    if (!kind && f.find('%') != std::string::npos && !file_exists(f)) kind = "a pattern";
+    if (!kind && is_pattern(f)) kind = "a pattern";
     if (kind)
       return invalid_argument(f + (f == "-" ? " " : ": ") + kind + " must be the only input (several inputs are frame files, one a frame)");
     if (!file_exists(f)) return Status(ErrorCode::kIoError, f + ": no such file");

@@ -34,14 +34,7 @@ CLI::Validator a_path() {
                         "PATH");
 }
 
-CLI::Validator a_range() {
-  return CLI::Validator(
-      [](std::string& text) {
-        const Result<Range> r = parse_range(text);
-        return r.ok() ? std::string() : r.status().message();
-      },
-      "A:B");
-}
+CLI::Validator a_range() { return parsed_by(parse_range, "A:B"); }
 
 bool same_file(const std::string& a, const std::string& b) {
   struct stat sa, sb;

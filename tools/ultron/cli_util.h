@@ -42,6 +42,18 @@ CLI::Validator number_in(double lo, double hi, const std::string& what = "a numb
 // bad command line (exit 2), not a file that cannot be created.
 CLI::Validator a_path();
 
+// A value read by `parse` (text -> Result<T>), refused with parse's reason
+// as the command line is read (exit 2).
+template <class Parse>
+CLI::Validator parsed_by(Parse parse, const std::string& name) {
+  return CLI::Validator(
+      [parse](std::string& text) {
+        const auto r = parse(text);
+        return r.ok() ? std::string() : r.status().message();
+      },
+      name);
+}
+
 // A range as parse_range reads it, checked as the command line is read: an
 // empty one ("--segments ''") is refused (exit 2), not taken for no range.
 CLI::Validator a_range();

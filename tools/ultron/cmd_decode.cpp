@@ -116,22 +116,22 @@ int decode_file(const DecodeOptions& o, Writer& w) {
   // past it cannot hold a selected frame, so it is a note, not a failure (QA:
   // a torn chunk after the selected segments made the decode exit 1). A
   // selected segment that is damaged is not found, and nothing is excused.
+  auto end_of = [&](auto&& holds) -> std::optional<uint64_t> {
+    for (const IndexEntry& e : segs)
+      if (holds(e)) return e.offset + e.size;
+    return std::nullopt;
+  };
+  const std::optional<uint64_t>& last_segment = w.selection.segments.last;
+  const std::optional<uint64_t>& last_frame = w.selection.frames.last;
+  const std::optional<uint64_t> segment_end =
+      last_segment ? end_of([&](const IndexEntry& e) { return e.number == *last_segment; }) : uint64_t{0};
+  const std::optional<uint64_t> frame_end =
+      last_frame ? end_of([&](const IndexEntry& e) {
+        return e.first_frame <= *last_frame && *last_frame - e.first_frame < e.frame_count;
+      })
+                 : uint64_t{0};
   std::optional<uint64_t> selection_end;
-  const Range& by_segment = w.selection.segments;
-  const Range& by_frame = w.selection.frames;
-  bool end_found = by_segment.last || by_frame.last;
-  uint64_t end_offset = 0;
-  for (const bool segment_bound : {true, false}) {
-    const std::optional<uint64_t>& last = segment_bound ? by_segment.last : by_frame.last;
-    if (!last) continue;
-    bool found = false;
-    for (const IndexEntry& e : segs) {
-      const bool holds = segment_bound ? e.number == *last : e.first_frame <= *last && *last - e.first_frame < e.frame_count;
-      if (holds) found = true, end_offset = std::max(end_offset, e.offset + e.size);
-    }
-    end_found = end_found && found;
-  }
-  if (end_found) selection_end = end_offset;
+  if ((last_segment || last_frame) && segment_end && frame_end) selection_end = std::max(*segment_end, *frame_end);
   for (const IndexEntry& e : segs) w.saw(e.number, e.first_frame + e.frame_count - 1);
   for (const ChunkProblem& p : (*reader)->container().problems()) {
     if (selection_end && p.offset >= *selection_end) {

@@ -354,12 +354,7 @@ void register_encode(CLI::App& root, int& exit_code) {
                 "(relative to the bounding-box diagonal, e.g. 0.0005, or the same as a PSNR, e.g. 70dB; "
                 "the grid's quantization comes on top)")
       // An empty value (an unset variable) would silently mean no tracking (QA).
-      ->check(CLI::Validator(
-          [](std::string& text) {
-            const Result<double> t = parse_tolerance(text);
-            return t.ok() ? std::string() : t.status().message();
-          },
-          "TOL"));
+      ->check(parsed_by(parse_tolerance, "TOL"));
   c->add_option("--key-error", o->key_error,
                 "With --tolerance: simplify key frames onto their own vertices while the estimated deviation stays within "
                 "this distance (relative to the bounding-box diagonal, e.g. 0.00015; 0: keep them whole; auto: half the "
