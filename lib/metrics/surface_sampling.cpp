@@ -20,9 +20,14 @@ double unit(uint64_t h) { return static_cast<double>(h >> 11) * (1.0 / 900719925
 }  // namespace
 
 std::vector<double> sample_surface(const Mesh& mesh, const SamplingOptions& options) {
+  return sample_surface_with_origins(mesh, options).points;
+}
+
+SurfaceSamples sample_surface_with_origins(const Mesh& mesh, const SamplingOptions& options) {
   const size_t n = mesh.vertex_count();
   const size_t t_count = mesh.triangle_count();
-  std::vector<double> samples;
+  SurfaceSamples out;
+  std::vector<double>& samples = out.points;
   std::vector<char> used(n, 0);
   std::vector<double> cumulative(t_count);
   double total = 0;
@@ -44,12 +49,15 @@ std::vector<double> sample_surface(const Mesh& mesh, const SamplingOptions& opti
   for (size_t i = 0; i < n; ++i) {
     if (!used[i]) continue;
     for (int k = 0; k < 3; ++k) samples.push_back(mesh.positions[3 * i + k]);
+    out.origin.push_back(static_cast<uint32_t>(i));
   }
+  out.vertex_samples = out.origin.size();
 
-  if (!(total > 0)) return samples;
+  if (!(total > 0)) return out;
   const size_t count = std::max(options.min_area_samples,
                                 static_cast<size_t>(std::ceil(options.samples_per_triangle * double(t_count))));
   samples.reserve(samples.size() + 3 * count);
+  out.origin.reserve(out.origin.size() + count);
   for (size_t s = 0; s < count; ++s) {
     const uint64_t h = mix(s);
     const double target = (double(s) + unit(h)) / double(count) * total;
@@ -62,8 +70,9 @@ std::vector<double> sample_surface(const Mesh& mesh, const SamplingOptions& opti
     const float* b = &mesh.positions[3 * mesh.triangles[3 * t + 1]];
     const float* c = &mesh.positions[3 * mesh.triangles[3 * t + 2]];
     for (int k = 0; k < 3; ++k) samples.push_back(wa * a[k] + wb * b[k] + wc * c[k]);
+    out.origin.push_back(static_cast<uint32_t>(t));
   }
-  return samples;
+  return out;
 }
 
 }  // namespace ultron

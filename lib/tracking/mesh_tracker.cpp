@@ -54,31 +54,52 @@ struct MeshTracker::Impl {
   size_t bad_triangle_budget = 0;
   TrackingReport report;
 
-  // ultron eval's symmetric metric on vertex samples: every key vertex to
-  // the frame (`distance`), a strided subset of the frame's vertices to the
-  // key at `positions` (its surface: `key_surface`, searches started from
-  // `key_near`). Fills the report's distances; returns the RMS over the
-  // frame's diagonal.
-  double measure_distortion(const Mesh& target, double diagonal, const SurfaceQuery& key_surface,
+  // ultron eval's symmetric metric, on eval's samples: the key at
+  // `positions` (as floats in `key_mesh`) to the frame, its vertices'
+  // distances given (`distance`) and its area samples' squared distances
+  // asked of `key_area(point, key triangle)`; the frame's samples to the
+  // key's surface (`key_surface`, searches started from `key_near`). On a
+  // sample of vertices alone (every fifth frame vertex) the frame side had
+  // come out 1.5 times under eval's on tvm-mitch, whose error is a few
+  // dozen vertices where the key lacks a part. Fills the report's
+  // distances; returns the RMS over the frame's diagonal.
+  template <typename KeyArea>
+  double measure_distortion(const Mesh& target, double diagonal, const Mesh& key_mesh, const SurfaceQuery& key_surface,
                             const std::vector<double>& positions, const std::vector<double>& distance,
-                            const std::vector<uint32_t>& key_near) {
-    double forward = 0;
-    size_t forward_n = 0;
-    for (size_t v = 0; v < distance.size(); ++v) {
-      if (vertex_triangle[v] == UINT32_MAX) continue;  // on no face
-      forward += distance[v] * distance[v];
-      ++forward_n;
+                            const std::vector<uint32_t>& key_near, KeyArea&& key_area) {
+    const double zero_below = kDistanceResolution * std::max(diagonal, compute_bounds(key_mesh).diagonal());
+    auto counted = [&](double d2) { return d2 < zero_below * zero_below ? 0.0 : d2; };
+    const SurfaceSamples key_samples = sample_surface_with_origins(key_mesh);
+    std::vector<double> forward(key_samples.origin.size());
+    for (size_t i = 0; i < key_samples.vertex_samples; ++i) {
+      const double d = distance[key_samples.origin[i]];
+      forward[i] = counted(d * d);
     }
-    const size_t stride = std::max<size_t>(1, target.vertex_count() / std::max<size_t>(1, options.max_metric_samples));
-    const double backward_mse = tracking::frame_to_key(target, key_surface, positions, key.triangles, key_near,
-                                                       vertex_triangle, stride, nullptr, nullptr);
-    const double forward_mse = forward_n ? forward / double(forward_n) : 0.0;
+    tracking::split_on_two_cores(forward.size() - key_samples.vertex_samples, [&](size_t first, size_t last) {
+      for (size_t i = key_samples.vertex_samples + first; i < key_samples.vertex_samples + last; ++i)
+        forward[i] = counted(key_area(&key_samples.points[3 * i], key_samples.origin[i]));
+    });
+    double forward_sum = 0;
+    for (double d2 : forward) forward_sum += d2;
+    const double forward_mse = forward.empty() ? 0.0 : forward_sum / double(forward.size());
+    const double backward_mse =
+        tracking::frame_samples_to_key(target, sample_surface_with_origins(target), key_surface, registrar->key_walk(),
+                                       fit_key.walk_reach, positions, key_near, vertex_triangle, zero_below);
     const double mse = std::max(forward_mse, backward_mse);
     report.rms = std::sqrt(mse);
     report.to_frame_rms = std::sqrt(forward_mse);
     report.from_frame_rms = std::sqrt(backward_mse);
     report.psnr_db = mse > 0 ? 10 * std::log10(diagonal * diagonal / mse) : std::numeric_limits<double>::infinity();
     return report.rms / std::max(diagonal, 1e-30);
+  }
+
+  // An area sample of the key on key triangle `tri` to the frame `t`: walked
+  // from the frame triangle one of its corners landed on (`landed`).
+  static double key_area_to_frame(const tracking::Target& t, const Mesh& key, const std::vector<uint32_t>& landed,
+                                  const double* p, uint32_t tri) {
+    uint32_t start = UINT32_MAX;
+    for (int k = 0; k < 3 && start == UINT32_MAX; ++k) start = landed[key.triangles[3 * size_t(tri) + k]];
+    return tracking::closest_near(t, p, start).squared_distance;
   }
 
   // `known` (on the key's triangles; `positions`, its positions as doubles)
@@ -189,7 +210,7 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
   if (s.options.fit_rounds <= 0 && s.options.pull_rate > 0) {
     ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> surface_now, key_surface());
     std::vector<double> pull(positions.size(), 0.0), weight(positions.size() / 3, 0.0);
-    tracking::frame_to_key(target, *surface_now, positions, s.key.triangles, key_near, s.vertex_triangle, 1, &pull,
+    tracking::frame_to_key(target, *surface_now, positions, s.key.triangles, key_near, s.vertex_triangle, &pull,
                            &weight);
     const std::vector<double> before = positions;
     std::vector<char> moved(weight.size(), 0);
@@ -234,7 +255,9 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
   tracking::transfer_attributes(t, &deformed);
 
   const bool ill_behaved = s.report.bad_triangles > s.bad_triangle_budget;
-  const double distortion = s.measure_distortion(target, t.diagonal, **deformed_surface, positions, distance, key_near);
+  const double distortion =
+      s.measure_distortion(target, t.diagonal, deformed, **deformed_surface, positions, distance, key_near,
+                           [&](const double* p, uint32_t tri) { return Impl::key_area_to_frame(t, s.key, landed, p, tri); });
   out.distortion = ill_behaved ? std::numeric_limits<double>::infinity() : distortion;
   s.follow(std::move(positions));
   out.deformed = std::move(deformed);
@@ -263,7 +286,9 @@ Result<double> MeshTracker::Impl::measure_known(const Mesh& target, const Mesh& 
       });
   ULTRON_RETURN_IF_ERROR(known_surface.status());
   new_report();
-  return measure_distortion(target, t.diagonal, **known_surface, positions, distance, key_vertices_near(target, landed));
+  return measure_distortion(target, t.diagonal, known, **known_surface, positions, distance,
+                            key_vertices_near(target, landed),
+                            [&](const double* p, uint32_t tri) { return key_area_to_frame(t, key, landed, p, tri); });
 }
 
 Result<FrameTracker::Tracked> MeshTracker::measure(const Mesh& target, Mesh known) {
@@ -276,9 +301,8 @@ Result<FrameTracker::Tracked> MeshTracker::measure(const Mesh& target, Mesh know
   return out;
 }
 
-// The key's vertices are the frame's own, on its surface: only the frame's
-// side is measured, and it needs no tree of the frame (on tvm-basketball's
-// frame 0 measuring both sides took 53 ms of CPU, 103 of wall clock).
+// The key's vertices are the frame's own, on its surface (distance 0); its
+// triangles' interiors and the frame's samples are measured.
 Result<double> MeshTracker::key_distortion(const Mesh& frame, const std::vector<uint32_t>& kept) {
   Impl& s = *impl_;
   if (!s.registrar) return invalid_argument("tracker has no key frame");
@@ -296,11 +320,33 @@ Result<double> MeshTracker::key_distortion(const Mesh& frame, const std::vector<
     if (kept[k] >= frame_triangle_of.size()) return invalid_argument("kept vertices are not the frame's");
     landed[k] = frame_triangle_of[kept[k]];
   }
-  ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SurfaceQuery> key_surface, SurfaceQuery::build(s.key, false));
+  // An area sample of the key is walked over the frame from the triangle
+  // around one of its corners (frame vertices) and taken within a tenth of
+  // an edge, else the frame's tree is asked: a walk can stop at a fold (on
+  // tvm-thomas, 143 of 30000 samples of a key against its own frame ended up
+  // to 0.07 away). Both trees take hinted searches alone: one on each core.
+  Result<std::unique_ptr<SurfaceQuery>> key_surface = invalid_argument("key's tree not built");
+  Result<std::unique_ptr<SurfaceQuery>> frame_surface = invalid_argument("frame's tree not built");
+  double frame_reach = 0;
+  tracking::on_two_cores([&] { key_surface = SurfaceQuery::build(s.key, false); },
+                         [&] {
+                           frame_surface = SurfaceQuery::build(frame, false);
+                           frame_reach = tracking::kWalkReach * tracking::mean_edge_length(frame.positions, frame.triangles);
+                         });
+  ULTRON_RETURN_IF_ERROR(key_surface.status());
+  ULTRON_RETURN_IF_ERROR(frame_surface.status());
+  const tracking::SurfaceWalk frame_walk(frame.triangles, frame.vertex_count());
+  auto key_area = [&](const double* p, uint32_t tri) {
+    SurfaceQuery::Hit start{};
+    start.triangle = landed[s.key.triangles[3 * size_t(tri)]];
+    const SurfaceQuery::Hit walked = frame_walk.closest(frame.positions.data(), p, start.triangle);
+    if (walked.squared_distance <= frame_reach * frame_reach) return walked.squared_distance;
+    return (*frame_surface)->closest(p, start).squared_distance;
+  };
   const std::vector<double> positions(s.key.positions.begin(), s.key.positions.end());
   s.new_report();
-  return s.measure_distortion(frame, compute_bounds(frame).diagonal(), *key_surface, positions,
-                              std::vector<double>(s.key.vertex_count(), 0.0), key_vertices_near(frame, landed));
+  return s.measure_distortion(frame, compute_bounds(frame).diagonal(), s.key, **key_surface, positions,
+                              std::vector<double>(s.key.vertex_count(), 0.0), key_vertices_near(frame, landed), key_area);
 }
 
 }  // namespace ultron

@@ -46,6 +46,16 @@ size_t put_back_corners(const std::vector<uint32_t>& tri, const std::vector<doub
   return reverted;
 }
 
+// The key vertex landed around frame vertex v, as a search start.
+bool hint_of(const std::vector<double>& key, const std::vector<uint32_t>& hint_vertex,
+             const std::vector<uint32_t>& vertex_triangle, size_t v, SurfaceQuery::Hit* hint) {
+  const uint32_t near = hint_vertex[v];
+  if (near == UINT32_MAX || vertex_triangle[near] == UINT32_MAX) return false;
+  hint->point = {key[3 * near], key[3 * near + 1], key[3 * near + 2]};
+  hint->triangle = vertex_triangle[near];
+  return true;
+}
+
 }  // namespace
 
 void barycentric(const double* p, const float* a, const float* b, const float* c, double w[3]) {
@@ -122,55 +132,18 @@ size_t undo_flips(const std::vector<double>& before, const std::vector<uint32_t>
 
 double frame_to_key(const Mesh& frame, const SurfaceQuery& key_surface, const std::vector<double>& key,
                     const std::vector<uint32_t>& key_triangles, const std::vector<uint32_t>& hint_vertex,
-                    const std::vector<uint32_t>& vertex_triangle, size_t stride, std::vector<double>* pull,
+                    const std::vector<uint32_t>& vertex_triangle, std::vector<double>* pull,
                     std::vector<double>* pull_weight) {
   std::vector<char> used(frame.vertex_count(), 0);
   for (uint32_t v : frame.triangles) used[v] = 1;
-  // The key vertex landed around frame vertex v, as a search start.
-  auto hint_of = [&](size_t v, SurfaceQuery::Hit* hint) {
-    const uint32_t near = hint_vertex[v];
-    if (near == UINT32_MAX || vertex_triangle[near] == UINT32_MAX) return false;
-    hint->point = {key[3 * near], key[3 * near + 1], key[3 * near + 2]};
-    hint->triangle = vertex_triangle[near];
-    return true;
-  };
-  if (!pull) {
-    // Only the distances: half the vertices on each core (a hint only speeds
-    // a search up), summed in order afterwards.
-    std::vector<size_t> measured;
-    for (size_t v = 0; v < frame.vertex_count(); v += stride)
-      if (used[v]) measured.push_back(v);
-    std::vector<double> squared(measured.size());
-    split_on_two_cores(measured.size(), [&](size_t first, size_t last) {
-      // Without a key vertex landed around it, a frame vertex starts from the
-      // previous one's answer (meshes number nearby vertices close together)
-      // or, first in its half, from any hint there: an unhinted query would
-      // build the key tree's search tree.
-      SurfaceQuery::Hit last_hit;
-      bool have_last = false;
-      for (size_t i = first; i < last && !have_last; ++i) have_last = hint_of(measured[i], &last_hit);
-      for (size_t i = first; i < last; ++i) {
-        const size_t v = measured[i];
-        const double q[3] = {frame.positions[3 * v], frame.positions[3 * v + 1], frame.positions[3 * v + 2]};
-        SurfaceQuery::Hit hint;
-        if (hint_of(v, &hint)) last_hit = key_surface.closest(q, hint);
-        else last_hit = have_last ? key_surface.closest(q, last_hit) : key_surface.closest(q);
-        have_last = true;
-        squared[i] = last_hit.squared_distance;
-      }
-    });
-    double sum = 0;
-    for (double d2 : squared) sum += d2;
-    return measured.empty() ? 0.0 : sum / double(measured.size());
-  }
   double sum = 0;
   size_t count = 0;
   SurfaceQuery::Hit last;
-  for (size_t v = 0; v < frame.vertex_count(); v += stride) {
+  for (size_t v = 0; v < frame.vertex_count(); ++v) {
     if (!used[v]) continue;
     const double q[3] = {frame.positions[3 * v], frame.positions[3 * v + 1], frame.positions[3 * v + 2]};
     SurfaceQuery::Hit hit, hint;
-    if (hint_of(v, &hint)) {
+    if (hint_of(key, hint_vertex, vertex_triangle, v, &hint)) {
       hit = key_surface.closest(q, hint);
     } else if (count > 0) {
       // No key vertex landed around it: the previous frame vertex's answer
@@ -194,6 +167,82 @@ double frame_to_key(const Mesh& frame, const SurfaceQuery& key_surface, const st
       for (int c = 0; c < 3; ++c) (*pull)[3 * f[k] + c] += wk * (q[c] - hit.point[c]);
     }
   }
+  return count ? sum / double(count) : 0.0;
+}
+
+double frame_samples_to_key(const Mesh& frame, const SurfaceSamples& samples, const SurfaceQuery& key_surface,
+                            const SurfaceWalk& key_walk, double walk_reach, const std::vector<double>& key,
+                            const std::vector<uint32_t>& hint_vertex, const std::vector<uint32_t>& vertex_triangle,
+                            double zero_below) {
+  const size_t count = samples.origin.size();
+  const size_t vertices = samples.vertex_samples;
+  // Per frame vertex, the key triangle its sample found: an area sample,
+  // or a vertex with no key vertex landed around it, starts from a corner's
+  // or a neighbour's, a walk of a few steps.
+  std::vector<uint32_t> found(frame.vertex_count(), UINT32_MAX);
+  std::vector<double> squared(count);
+  // The samples `which`, each walk started from triangle `start_of(i)`
+  // (UINT32_MAX: nowhere known, the tree alone), half on each core.
+  auto measure = [&](const std::vector<size_t>& which, auto&& start_of) {
+    split_on_two_cores(which.size(), [&](size_t first, size_t last) {
+      for (size_t j = first; j < last; ++j) {
+        const size_t i = which[j];
+        const double* q = &samples.points[3 * i];
+        SurfaceQuery::Hit hit;
+        hit.triangle = start_of(i);
+        if (hit.triangle != UINT32_MAX) {
+          // Walked first: the tree, even from a hint, descends from its root
+          // (60k samples of a 20k-vertex frame took 100 ms of CPU so). A
+          // walk's point is on the key, never nearer than the closest point.
+          const SurfaceQuery::Hit start = hit;
+          hit = key_walk.closest(key.data(), q, start.triangle);
+          if (!(hit.squared_distance <= walk_reach * walk_reach)) hit = key_surface.closest(q, start);
+        } else {
+          hit = key_surface.closest(q);
+        }
+        squared[i] = hit.squared_distance < zero_below * zero_below ? 0.0 : hit.squared_distance;
+        if (i < vertices) found[samples.origin[i]] = hit.triangle;
+      }
+    });
+  };
+  std::vector<uint32_t> start(frame.vertex_count(), UINT32_MAX);
+  std::vector<size_t> hinted, unhinted;
+  for (size_t i = 0; i < vertices; ++i) {
+    SurfaceQuery::Hit hint;
+    if (hint_of(key, hint_vertex, vertex_triangle, samples.origin[i], &hint)) {
+      start[samples.origin[i]] = hint.triangle;
+      hinted.push_back(i);
+    } else {
+      unhinted.push_back(i);
+    }
+  }
+  auto vertex_start = [&](size_t i) { return start[samples.origin[i]]; };
+  measure(hinted, vertex_start);
+  if (!unhinted.empty()) {
+    // Starts spread from the vertices measured, a ring of triangles a pass.
+    for (bool spread = true; spread;) {
+      spread = false;
+      for (size_t t = 0; t < frame.triangle_count(); ++t) {
+        const uint32_t* f = &frame.triangles[3 * t];
+        uint32_t from = UINT32_MAX;
+        for (int k = 0; k < 3 && from == UINT32_MAX; ++k) from = found[f[k]] != UINT32_MAX ? found[f[k]] : start[f[k]];
+        if (from == UINT32_MAX) continue;
+        for (int k = 0; k < 3; ++k)
+          if (start[f[k]] == UINT32_MAX) start[f[k]] = from, spread = true;
+      }
+    }
+    measure(unhinted, vertex_start);
+  }
+  std::vector<size_t> area(count - vertices);
+  for (size_t j = 0; j < area.size(); ++j) area[j] = vertices + j;
+  measure(area, [&](size_t i) {
+    const uint32_t* f = &frame.triangles[3 * size_t(samples.origin[i])];
+    for (int k = 0; k < 3; ++k)
+      if (found[f[k]] != UINT32_MAX) return found[f[k]];
+    return UINT32_MAX;
+  });
+  double sum = 0;
+  for (double d2 : squared) sum += d2;
   return count ? sum / double(count) : 0.0;
 }
 

@@ -27,18 +27,30 @@ ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>&
                               const std::vector<const SurfaceQuery::Hit*>& hints, std::vector<double>* positions,
                               std::vector<double>* distances, std::vector<uint32_t>* hit_triangles);
 
-// The frame's vertices measured against the deformed key frame. For each
-// frame vertex in steps of `stride`, the closest point on `key_surface`
-// (the deformed key); `hint_vertex[v]` names a key vertex near frame vertex
-// v (or UINT32_MAX) and `vertex_triangle` a key triangle around each key
-// vertex, to start the searches. Returns the mean squared distance. With
-// `pull` (3 per key vertex, zeroed by the caller) and `pull_weight` (1 per
-// key vertex), adds to each corner of the triangle hit its barycentric share
-// of the offset to the frame vertex.
+// Pulls the deformed key frame towards the frame's vertices: for each frame
+// vertex, the closest point on `key_surface` (the deformed key at
+// `key_positions`); `hint_vertex[v]` names a key vertex near frame vertex v
+// (or UINT32_MAX) and `vertex_triangle` a key triangle around each key
+// vertex, to start the searches. Adds to each corner of the triangle hit its
+// barycentric share of the offset to the frame vertex in `pull` (3 per key
+// vertex, zeroed by the caller) and the share in `pull_weight` (1 per key
+// vertex). Returns the mean squared distance.
 double frame_to_key(const Mesh& frame, const SurfaceQuery& key_surface, const std::vector<double>& key_positions,
                     const std::vector<uint32_t>& key_triangles, const std::vector<uint32_t>& hint_vertex,
-                    const std::vector<uint32_t>& vertex_triangle, size_t stride, std::vector<double>* pull,
+                    const std::vector<uint32_t>& vertex_triangle, std::vector<double>* pull,
                     std::vector<double>* pull_weight);
+
+// ultron eval's frame side of the metric: `samples` (the frame's, from
+// sample_surface_with_origins) measured on the deformed key. A vertex's
+// search starts from the hints of frame_to_key (or, without one, where a
+// neighbouring vertex's ended), an area sample's where one of its
+// triangle's corners' ended; walked over the key (`key_walk`) and taken
+// within `walk_reach`, else the tree's. Distances under `zero_below` count
+// as 0, as in eval. Returns the mean squared distance.
+double frame_samples_to_key(const Mesh& frame, const SurfaceSamples& samples, const SurfaceQuery& key_surface,
+                            const SurfaceWalk& key_walk, double walk_reach, const std::vector<double>& key_positions,
+                            const std::vector<uint32_t>& hint_vertex, const std::vector<uint32_t>& vertex_triangle,
+                            double zero_below);
 
 // Barycentric coordinates of p in triangle (a, b, c) (p is on the triangle;
 // a degenerate triangle gives (1, 0, 0)).

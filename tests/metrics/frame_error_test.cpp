@@ -162,6 +162,38 @@ TEST(FrameError, ZeroAreaFaceAwayFromTheSurfaceIsNotSampled) {
   EXPECT_EQ(e->mse, 0.0);
 }
 
+TEST(SurfaceSampling, OriginsNameEachSamplesVertexOrTriangle) {
+  // The tracker measures eval's samples itself, starting each search near
+  // its answer: the samples are eval's, each vertex sample is its vertex and
+  // each area sample lies in its triangle.
+  Mesh m = test::grid(6, 5);
+  m.positions.insert(m.positions.end(), {9.f, 9.f, 9.f});  // on no face: no sample
+  const SamplingOptions so;
+  const SurfaceSamples s = sample_surface_with_origins(m, so);
+  EXPECT_EQ(s.points, sample_surface(m, so));
+  ASSERT_EQ(s.points.size(), 3 * s.origin.size());
+  EXPECT_EQ(s.vertex_samples, m.vertex_count() - 1);
+  EXPECT_GE(s.origin.size() - s.vertex_samples, so.min_area_samples);
+  for (size_t i = 0; i < s.vertex_samples; ++i)
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(s.points[3 * i + c], m.positions[3 * size_t(s.origin[i]) + c]) << i;
+  for (size_t i = s.vertex_samples; i < s.origin.size(); ++i) {
+    ASSERT_LT(s.origin[i], m.triangle_count());
+    const uint32_t* f = &m.triangles[3 * size_t(s.origin[i])];
+    // Inside the triangle: the sub-triangles' areas (in the grid's plane) sum to its own.
+    auto area = [](const double* a, const double* b, const double* c) {
+      return std::abs((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
+    };
+    double corner[3][3];
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c) corner[k][c] = m.positions[3 * size_t(f[k]) + c];
+    const double* p = &s.points[3 * i];
+    const double whole = area(corner[0], corner[1], corner[2]);
+    ASSERT_GT(whole, 0) << i;
+    const double parts = area(p, corner[1], corner[2]) + area(corner[0], p, corner[2]) + area(corner[0], corner[1], p);
+    EXPECT_NEAR(parts, whole, 1e-9 * whole) << i;
+  }
+}
+
 TEST(KgError, MatchesTheDefinition) {
   Mesh a = test::square(0.f), b = a;
   b.positions[0] += 0.1f;

@@ -73,6 +73,45 @@ TEST(Tracking, ReMeshedCopyOfAFrameIsTrackedClosely) {
   EXPECT_NEAR(t->distortion, tracker.last_report().rms / compute_bounds(copy).diagonal(), 1e-12);
 }
 
+TEST(Tracking, TheDistortionIsWhatEvalMeasures) {
+  // The key-frame decision takes ultron eval's metric on eval's samples
+  // (vertices and one area sample per triangle, both directions): a tracked
+  // frame, a frame at known positions and a simplified key against its own
+  // frame each measure what measure_frame_error gives for the same meshes.
+  // On vertices alone (every fifth frame vertex) the decision had come out
+  // 1.5 times under eval on a capture; walks may only come out over it.
+  const Mesh key = sample(SampleKind::kVarying, 2, 0.3, 0), frame = sample(SampleKind::kVarying, 3, 0.3, 1);
+  auto eval_distortion = [](const Mesh& reference, const Mesh& test) {
+    auto e = measure_frame_error(reference, test);
+    EXPECT_TRUE(e.ok());
+    return e.ok() ? e->rms / e->peak : -1.0;
+  };
+  MeshTracker tracker;
+  tracker.start_segment(key);
+  auto t = tracker.track(frame);
+  ASSERT_TRUE(t.ok()) << t.status().message();
+  const double tracked = eval_distortion(frame, t->deformed);
+  EXPECT_GT(tracked, 1e-4);
+  EXPECT_GE(t->distortion, 0.999 * tracked);
+  EXPECT_LE(t->distortion, 1.01 * tracked);
+
+  tracker.start_segment(key);
+  auto known = tracker.measure(frame, t->deformed);
+  ASSERT_TRUE(known.ok()) << known.status().message();
+  EXPECT_GE(known->distortion, 0.999 * tracked);
+  EXPECT_LE(known->distortion, 1.01 * tracked);
+
+  const SimplifiedKey simplified = simplify_key(frame, 2e-3);
+  ASSERT_LT(simplified.mesh.vertex_count(), frame.vertex_count() / 2);
+  tracker.start_segment(simplified.mesh, frame.vertex_count());
+  auto own = tracker.key_distortion(frame, simplified.source_vertices);
+  ASSERT_TRUE(own.ok()) << own.status().message();
+  const double simplified_error = eval_distortion(frame, simplified.mesh);
+  EXPECT_GT(simplified_error, 1e-4);
+  EXPECT_GE(*own, 0.999 * simplified_error);
+  EXPECT_LE(*own, 1.01 * simplified_error);
+}
+
 TEST(Tracking, SurfaceFitBeatsThePullOnAReMeshedCopy) {
   // Two triangulations of one pose: the fit balances both directions of
   // eval's metric, the pull only moves vertices half-way.

@@ -52,6 +52,16 @@ struct SamplingOptions {
 // stratified points (the same mesh always gives the same samples).
 std::vector<double> sample_surface(const Mesh& mesh, const SamplingOptions& options = {});
 
+// The same samples with where each came from, for a caller that measures
+// them itself and starts each search near its answer (the tracker's
+// key-frame decision measures what ultron eval measures).
+struct SurfaceSamples {
+  std::vector<double> points;    // 3 per sample: the vertex samples, then the area samples
+  std::vector<uint32_t> origin;  // per sample: its vertex (vertex samples) or its triangle
+  size_t vertex_samples = 0;
+};
+SurfaceSamples sample_surface_with_origins(const Mesh& mesh, const SamplingOptions& options = {});
+
 struct DirectionalError {
   double mean = 0;  // mean distance
   double mse = 0;   // mean squared distance

@@ -33,7 +33,6 @@ struct TrackerOptions {
   // sequence worse at one of the two (a key frame more, or moved later at
   // 0.7-0.8 dB less), and so did 10 Gauss-Newton iterations with 4000.
   size_t max_samples = 4000;
-  size_t max_metric_samples = 4000;  // frame vertices measured against the deformed key
   double reject_spacings = 3;   // pairs farther than this many node spacings are dropped (first iteration)
   // Weight of the frame-to-key pairs in registration (0: key-to-frame only).
   // A limb that moved farther than the gap to another part loses the key's
@@ -65,10 +64,10 @@ struct TrackerOptions {
 
 // What MeshTracker::track measured, in addition to FrameTracker::Tracked.
 struct TrackingReport {
-  double rms = 0;            // symmetric RMS point-to-surface distance (eval's metric on vertex samples)
+  double rms = 0;            // symmetric RMS point-to-surface distance (ultron eval's metric and samples)
   double psnr_db = 0;        // with the frame's bounding-box diagonal as peak
-  double to_frame_rms = 0;    // deformed key vertices to the frame's surface (an upper bound after a pull)
-  double from_frame_rms = 0;  // the frame's vertices to the deformed key's surface
+  double to_frame_rms = 0;    // the deformed key's samples to the frame's surface (an upper bound after a pull)
+  double from_frame_rms = 0;  // the frame's samples to the deformed key's surface
   double registration_rms = 0;
   size_t bad_triangles = 0;
   size_t projected = 0;      // vertices moved onto the frame's surface
