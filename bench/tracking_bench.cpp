@@ -147,12 +147,21 @@ void BM_NormalMatrixFactorization(benchmark::State& state) {
   state.counters["nodes"] = double(g.size());
 }
 
+// The key-frame decision's metric on frame 1 and the key tracked onto it:
+// Arg 0, ultron eval's (measure_frame_error, its tree for every sample, the
+// frame's tree built beforehand); 1, the tracker's on the same samples
+// (MeshTracker::measure: the frame's tree, walk and kd-tree, the deformed
+// key's tree, walks from nearby answers).
 void BM_Metric(benchmark::State& state) {
+  MeshTracker tracker;
+  tracker.start_segment(frames()[0]);
+  auto tracked = tracker.track(frames()[1]);
+  if (!tracked.ok()) return state.SkipWithError("not tracked");
   auto q = SurfaceQuery::build(frames()[1]);
-  SamplingOptions vertices_only;
-  vertices_only.samples_per_triangle = 0;
-  vertices_only.min_area_samples = 0;
-  for (auto _ : state) benchmark::DoNotOptimize(measure_frame_error(frames()[1], **q, frames()[0], vertices_only));
+  for (auto _ : state) {
+    if (state.range(0) == 0) benchmark::DoNotOptimize(measure_frame_error(frames()[1], **q, tracked->deformed));
+    else benchmark::DoNotOptimize(tracker.measure(frames()[1], tracked->deformed));
+  }
 }
 
 // Arg: TrackerOptions::fit_rounds (0: the pull step instead of the fit), so
@@ -227,7 +236,7 @@ BENCHMARK(BM_Correspondence)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NearbyClosestPoint)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RegistrationSolve)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NormalMatrixFactorization)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Metric)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Metric)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrackFrame)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SimplifyKey)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_KeyDistortion)->Unit(benchmark::kMillisecond);

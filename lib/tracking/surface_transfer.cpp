@@ -188,7 +188,7 @@ double frame_samples_to_key(const Mesh& frame, const SurfaceSamples& samples, co
       for (size_t j = first; j < last; ++j) {
         const size_t i = which[j];
         const double* q = &samples.points[3 * i];
-        SurfaceQuery::Hit hit;
+        SurfaceQuery::Hit hit{};
         hit.triangle = start_of(i);
         if (hit.triangle != UINT32_MAX) {
           // Walked first: the tree, even from a hint, descends from its root
