@@ -54,37 +54,50 @@ struct MeshTracker::Impl {
   size_t bad_triangle_budget = 0;
   TrackingReport report;
 
-  // ultron eval's symmetric metric, on eval's samples: the key at
-  // `positions` (as floats in `key_mesh`) to the frame, its vertices'
-  // distances given (`distance`) and its area samples' squared distances
-  // asked of `key_area(point, key triangle)`; the frame's samples to the
-  // key's surface (`key_surface`, searches started from `key_near`). On a
-  // sample of vertices alone (every fifth frame vertex) the frame side had
-  // come out 1.5 times under eval's on tvm-mitch, whose error is a few
-  // dozen vertices where the key lacks a part. Fills the report's
-  // distances; returns the RMS over the frame's diagonal.
-  template <typename KeyArea>
+  // ultron eval's symmetric metric on eval's samples: the key (`key_mesh`)
+  // to the frame, its vertices' distances bounded by `distance` and asked
+  // exactly of `key_vertex(vertex)`, its area samples' squared distances
+  // of `key_area(point, key triangle, exact)`; the frame's samples to the
+  // key's surface (`key_surface`, searches started from `key_near`). Each
+  // side first bounded (walks taken within a tenth of an edge, as the fit
+  // takes them), and measured exactly when its bound is over
+  // options.measure_exactly_over. On a sample of vertices alone (every
+  // fifth frame vertex) the frame side had come out 1.5 times under eval's
+  // on tvm-mitch, whose error is a few dozen vertices where the key lacks a
+  // part. Fills the report's distances; returns the RMS over the frame's
+  // diagonal.
+  template <typename KeyVertex, typename KeyArea>
   double measure_distortion(const Mesh& target, double diagonal, const Mesh& key_mesh, const SurfaceQuery& key_surface,
-                            const std::vector<double>& positions, const std::vector<double>& distance,
-                            const std::vector<uint32_t>& key_near, KeyArea&& key_area) {
+                            const std::vector<double>& distance, const std::vector<uint32_t>& key_near,
+                            KeyVertex&& key_vertex, KeyArea&& key_area) {
     const double zero_below = kDistanceResolution * std::max(diagonal, compute_bounds(key_mesh).diagonal());
     auto counted = [&](double d2) { return d2 < zero_below * zero_below ? 0.0 : d2; };
     const SurfaceSamples key_samples = sample_surface_with_origins(key_mesh);
-    std::vector<double> forward(key_samples.origin.size());
-    for (size_t i = 0; i < key_samples.vertex_samples; ++i) {
-      const double d = distance[key_samples.origin[i]];
-      forward[i] = counted(d * d);
-    }
-    tracking::split_on_two_cores(forward.size() - key_samples.vertex_samples, [&](size_t first, size_t last) {
-      for (size_t i = key_samples.vertex_samples + first; i < key_samples.vertex_samples + last; ++i)
-        forward[i] = counted(key_area(&key_samples.points[3 * i], key_samples.origin[i]));
-    });
-    double forward_sum = 0;
-    for (double d2 : forward) forward_sum += d2;
-    const double forward_mse = forward.empty() ? 0.0 : forward_sum / double(forward.size());
+    const SurfaceSamples frame_samples = sample_surface_with_origins(target);
+    const size_t vertex_samples = key_samples.vertex_samples;
+    const double exact_over = std::pow(options.measure_exactly_over * diagonal, 2);
+    auto forward_at = [&](bool exact) {
+      std::vector<double> forward(key_samples.origin.size());
+      tracking::split_on_two_cores(forward.size(), [&](size_t first, size_t last) {
+        for (size_t i = first; i < last; ++i) {
+          const uint32_t o = key_samples.origin[i];
+          double d2;
+          if (i >= vertex_samples) d2 = key_area(&key_samples.points[3 * i], o, exact);
+          else if (exact) d2 = key_vertex(o);
+          else d2 = distance[o] * distance[o];
+          forward[i] = counted(d2);
+        }
+      });
+      double sum = 0;
+      for (double d2 : forward) sum += d2;
+      return forward.empty() ? 0.0 : sum / double(forward.size());
+    };
+    // Each side exact only when its bound is over: the larger decides.
+    double forward_mse = forward_at(false);
+    if (forward_mse > exact_over) forward_mse = forward_at(true);
     const double backward_mse =
-        tracking::frame_samples_to_key(target, sample_surface_with_origins(target), key_surface, registrar->key_walk(),
-                                       fit_key.walk_reach, positions, key_near, vertex_triangle, zero_below);
+        tracking::frame_samples_to_key(target, frame_samples, key_surface, registrar->key_walk(), key_mesh.positions,
+                                       key_near, vertex_triangle, zero_below, fit_key.walk_reach, exact_over);
     const double mse = std::max(forward_mse, backward_mse);
     report.rms = std::sqrt(mse);
     report.to_frame_rms = std::sqrt(forward_mse);
@@ -93,13 +106,18 @@ struct MeshTracker::Impl {
     return report.rms / std::max(diagonal, 1e-30);
   }
 
-  // An area sample of the key on key triangle `tri` to the frame `t`: walked
-  // from the frame triangle one of its corners landed on (`landed`).
-  static double key_area_to_frame(const tracking::Target& t, const Mesh& key, const std::vector<uint32_t>& landed,
-                                  const double* p, uint32_t tri) {
+  // An area sample of the key on key triangle `tri` to the frame (its walk
+  // and tree: closest_exactly with `exact_below`), started from the frame
+  // triangle one of its corners landed on (`landed`). `reach`: a tenth of
+  // the frame's mean edge, the walks the bound takes.
+  static double key_area_to_frame(const tracking::SurfaceWalk& walk, const SurfaceQuery& tree,
+                                  const std::vector<float>& frame_positions, const Mesh& key,
+                                  const std::vector<uint32_t>& landed, const double* p, uint32_t tri,
+                                  double exact_below) {
     uint32_t start = UINT32_MAX;
     for (int k = 0; k < 3 && start == UINT32_MAX; ++k) start = landed[key.triangles[3 * size_t(tri) + k]];
-    return tracking::closest_near(t, p, start).squared_distance;
+    if (start == UINT32_MAX) return tree.closest(p).squared_distance;
+    return tracking::closest_exactly(walk, tree, frame_positions.data(), p, start, exact_below).squared_distance;
   }
 
   // `known` (on the key's triangles; `positions`, its positions as doubles)
@@ -234,19 +252,26 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
   // built on one core while the other measures the key side: on
   // tvm-basketball the tree took 10-18 ms a frame alone, then the re-measure
   // 2-7 ms on both cores; both together now take 12-20 ms.
+  // Key vertex v to the frame, from where it landed (closest_exactly).
+  const double frame_reach = tracking::kWalkReach * t.mean_edge_length;
+  auto exact_to_frame = [&](size_t v, double exact_below) {
+    const double* p = &positions[3 * v];
+    if (landed[v] == UINT32_MAX) return t.surface->closest(p).squared_distance;
+    return tracking::closest_exactly(*t.walk, *t.surface, target.positions.data(), p, landed[v], exact_below)
+        .squared_distance;
+  };
   Result<std::unique_ptr<SurfaceQuery>> deformed_surface = invalid_argument("deformed key's tree not built");
   tracking::on_two_cores(
       [&] { deformed_surface = key_surface(); },
       [&] {
         // The fit moves vertices off the frame's surface on purpose: measure
-        // again what the metric takes. A walk from the triangle the vertex
-        // landed on answers where it ends near; a walk's point is on the
-        // surface, so it is never nearer than the closest point and the
-        // distortion never comes out lower than the tree's.
+        // again what the metric takes, walked from the triangle the vertex
+        // landed on (a bound; measure_distortion asks again exactly where
+        // that matters).
         if (s.options.fit_rounds > 0) {
           for (size_t v = 0; v < distance.size(); ++v) {
             if (s.vertex_triangle[v] == UINT32_MAX) continue;
-            distance[v] = std::sqrt(tracking::closest_near(t, &positions[3 * v], landed[v]).squared_distance);
+            distance[v] = std::sqrt(exact_to_frame(v, frame_reach));
           }
         }
         s.report.bad_triangles = tracking::count_bad_triangles(s.key, turned, positions);
@@ -256,8 +281,12 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
 
   const bool ill_behaved = s.report.bad_triangles > s.bad_triangle_budget;
   const double distortion =
-      s.measure_distortion(target, t.diagonal, deformed, **deformed_surface, positions, distance, key_near,
-                           [&](const double* p, uint32_t tri) { return Impl::key_area_to_frame(t, s.key, landed, p, tri); });
+      s.measure_distortion(target, t.diagonal, deformed, **deformed_surface, distance, key_near,
+                           [&](uint32_t v) { return exact_to_frame(v, 0.0); },
+                           [&](const double* p, uint32_t tri, bool exact) {
+                             return Impl::key_area_to_frame(*t.walk, *t.surface, target.positions, s.key, landed, p,
+                                                            tri, exact ? 0.0 : frame_reach);
+                           });
   out.distortion = ill_behaved ? std::numeric_limits<double>::infinity() : distortion;
   s.follow(std::move(positions));
   out.deformed = std::move(deformed);
@@ -286,9 +315,13 @@ Result<double> MeshTracker::Impl::measure_known(const Mesh& target, const Mesh& 
       });
   ULTRON_RETURN_IF_ERROR(known_surface.status());
   new_report();
-  return measure_distortion(target, t.diagonal, known, **known_surface, positions, distance,
-                            key_vertices_near(target, landed),
-                            [&](const double* p, uint32_t tri) { return key_area_to_frame(t, key, landed, p, tri); });
+  // The key's vertices were measured by the tree: exact already.
+  return measure_distortion(target, t.diagonal, known, **known_surface, distance, key_vertices_near(target, landed),
+                            [&](uint32_t v) { return distance[v] * distance[v]; },
+                            [&](const double* p, uint32_t tri, bool exact) {
+                              return key_area_to_frame(*t.walk, *t.surface, target.positions, key, landed, p, tri,
+                                                       exact ? 0.0 : tracking::kWalkReach * t.mean_edge_length);
+                            });
 }
 
 Result<FrameTracker::Tracked> MeshTracker::measure(const Mesh& target, Mesh known) {
@@ -310,21 +343,20 @@ Result<double> MeshTracker::key_distortion(const Mesh& frame, const std::vector<
   // Each kept vertex lies on the frame's triangles around it: the searches'
   // starts, as for a tracked frame's vertices where they landed.
   std::vector<uint32_t> frame_triangle_of(frame.vertex_count(), UINT32_MAX);
-  for (size_t t = 0; t < frame.triangle_count(); ++t)
+  for (size_t t = 0; t < frame.triangle_count(); ++t) {
+    const uint32_t* f = &frame.triangles[3 * t];
+    if (f[0] == f[1] || f[1] == f[2] || f[0] == f[2]) continue;  // a walk cannot start there
     for (int c = 0; c < 3; ++c) {
-      uint32_t& slot = frame_triangle_of[frame.triangles[3 * t + c]];
+      uint32_t& slot = frame_triangle_of[f[c]];
       if (slot == UINT32_MAX) slot = static_cast<uint32_t>(t);
     }
+  }
   std::vector<uint32_t> landed(kept.size());
   for (size_t k = 0; k < kept.size(); ++k) {
     if (kept[k] >= frame_triangle_of.size()) return invalid_argument("kept vertices are not the frame's");
     landed[k] = frame_triangle_of[kept[k]];
   }
-  // An area sample of the key is walked over the frame from the triangle
-  // around one of its corners (frame vertices) and taken within a tenth of
-  // an edge, else the frame's tree is asked: a walk can stop at a fold (on
-  // tvm-thomas, 143 of 30000 samples of a key against its own frame ended up
-  // to 0.07 away). Both trees take hinted searches alone: one on each core.
+  // Both trees take hinted searches alone: one on each core.
   Result<std::unique_ptr<SurfaceQuery>> key_surface = invalid_argument("key's tree not built");
   Result<std::unique_ptr<SurfaceQuery>> frame_surface = invalid_argument("frame's tree not built");
   double frame_reach = 0;
@@ -336,17 +368,14 @@ Result<double> MeshTracker::key_distortion(const Mesh& frame, const std::vector<
   ULTRON_RETURN_IF_ERROR(key_surface.status());
   ULTRON_RETURN_IF_ERROR(frame_surface.status());
   const tracking::SurfaceWalk frame_walk(frame.triangles, frame.vertex_count());
-  auto key_area = [&](const double* p, uint32_t tri) {
-    SurfaceQuery::Hit start{};
-    start.triangle = landed[s.key.triangles[3 * size_t(tri)]];
-    const SurfaceQuery::Hit walked = frame_walk.closest(frame.positions.data(), p, start.triangle);
-    if (walked.squared_distance <= frame_reach * frame_reach) return walked.squared_distance;
-    return (*frame_surface)->closest(p, start).squared_distance;
+  auto key_area = [&](const double* p, uint32_t tri, bool exact) {
+    return Impl::key_area_to_frame(frame_walk, **frame_surface, frame.positions, s.key, landed, p, tri,
+                                   exact ? 0.0 : frame_reach);
   };
-  const std::vector<double> positions(s.key.positions.begin(), s.key.positions.end());
   s.new_report();
-  return s.measure_distortion(frame, compute_bounds(frame).diagonal(), s.key, **key_surface, positions,
-                              std::vector<double>(s.key.vertex_count(), 0.0), key_vertices_near(frame, landed), key_area);
+  return s.measure_distortion(frame, compute_bounds(frame).diagonal(), s.key, **key_surface,
+                              std::vector<double>(s.key.vertex_count(), 0.0), key_vertices_near(frame, landed),
+                              [](uint32_t) { return 0.0; }, key_area);
 }
 
 }  // namespace ultron

@@ -171,9 +171,9 @@ double frame_to_key(const Mesh& frame, const SurfaceQuery& key_surface, const st
 }
 
 double frame_samples_to_key(const Mesh& frame, const SurfaceSamples& samples, const SurfaceQuery& key_surface,
-                            const SurfaceWalk& key_walk, double walk_reach, const std::vector<double>& key,
+                            const SurfaceWalk& key_walk, const std::vector<float>& key_positions,
                             const std::vector<uint32_t>& hint_vertex, const std::vector<uint32_t>& vertex_triangle,
-                            double zero_below) {
+                            double zero_below, double walk_reach, double exact_over) {
   const size_t count = samples.origin.size();
   const size_t vertices = samples.vertex_samples;
   // Per frame vertex, the key triangle its sample found: an area sample,
@@ -181,6 +181,7 @@ double frame_samples_to_key(const Mesh& frame, const SurfaceSamples& samples, co
   // or a neighbour's, a walk of a few steps.
   std::vector<uint32_t> found(frame.vertex_count(), UINT32_MAX);
   std::vector<double> squared(count);
+  std::vector<SurfaceQuery::Hit> hits(count);
   // The samples `which`, each walk started from triangle `start_of(i)`
   // (UINT32_MAX: nowhere known, the tree alone), half on each core.
   auto measure = [&](const std::vector<size_t>& which, auto&& start_of) {
@@ -188,18 +189,13 @@ double frame_samples_to_key(const Mesh& frame, const SurfaceSamples& samples, co
       for (size_t j = first; j < last; ++j) {
         const size_t i = which[j];
         const double* q = &samples.points[3 * i];
-        SurfaceQuery::Hit hit{};
-        hit.triangle = start_of(i);
-        if (hit.triangle != UINT32_MAX) {
-          // Walked first: the tree, even from a hint, descends from its root
-          // (60k samples of a 20k-vertex frame took 100 ms of CPU so). A
-          // walk's point is on the key, never nearer than the closest point.
-          const SurfaceQuery::Hit start = hit;
-          hit = key_walk.closest(key.data(), q, start.triangle);
-          if (!(hit.squared_distance <= walk_reach * walk_reach)) hit = key_surface.closest(q, start);
-        } else {
-          hit = key_surface.closest(q);
-        }
+        // Without a start (no key vertex landed on this part of the frame)
+        // the tree builds its search tree for unhinted queries, once.
+        const uint32_t start = start_of(i);
+        const SurfaceQuery::Hit hit = start != UINT32_MAX
+                                          ? closest_exactly(key_walk, key_surface, key_positions.data(), q, start, walk_reach)
+                                          : key_surface.closest(q);
+        hits[i] = hit;
         squared[i] = hit.squared_distance < zero_below * zero_below ? 0.0 : hit.squared_distance;
         if (i < vertices) found[samples.origin[i]] = hit.triangle;
       }
@@ -208,9 +204,9 @@ double frame_samples_to_key(const Mesh& frame, const SurfaceSamples& samples, co
   std::vector<uint32_t> start(frame.vertex_count(), UINT32_MAX);
   std::vector<size_t> hinted, unhinted;
   for (size_t i = 0; i < vertices; ++i) {
-    SurfaceQuery::Hit hint;
-    if (hint_of(key, hint_vertex, vertex_triangle, samples.origin[i], &hint)) {
-      start[samples.origin[i]] = hint.triangle;
+    const uint32_t near = hint_vertex[samples.origin[i]];
+    if (near != UINT32_MAX && vertex_triangle[near] != UINT32_MAX) {
+      start[samples.origin[i]] = vertex_triangle[near];
       hinted.push_back(i);
     } else {
       unhinted.push_back(i);
@@ -219,7 +215,8 @@ double frame_samples_to_key(const Mesh& frame, const SurfaceSamples& samples, co
   auto vertex_start = [&](size_t i) { return start[samples.origin[i]]; };
   measure(hinted, vertex_start);
   if (!unhinted.empty()) {
-    // Starts spread from the vertices measured, a ring of triangles a pass.
+    // Starts spread from the vertices measured along the triangles, until
+    // no triangle joins a vertex without one to a vertex with one.
     for (bool spread = true; spread;) {
       spread = false;
       for (size_t t = 0; t < frame.triangle_count(); ++t) {
@@ -241,9 +238,26 @@ double frame_samples_to_key(const Mesh& frame, const SurfaceSamples& samples, co
       if (found[f[k]] != UINT32_MAX) return found[f[k]];
     return UINT32_MAX;
   });
-  double sum = 0;
-  for (double d2 : squared) sum += d2;
-  return count ? sum / double(count) : 0.0;
+  auto mean = [&] {
+    double sum = 0;
+    for (double d2 : squared) sum += d2;
+    return count ? sum / double(count) : 0.0;
+  };
+  const double bound = mean();
+  if (!(bound > exact_over)) return bound;
+  // Over it, the walks taken are asked of the tree, from where they ended
+  // (the tree's answers are exact already).
+  std::vector<size_t> walked;
+  for (size_t i = 0; i < count; ++i)
+    if (squared[i] > 0 && hits[i].squared_distance <= walk_reach * walk_reach) walked.push_back(i);
+  split_on_two_cores(walked.size(), [&](size_t first, size_t last) {
+    for (size_t j = first; j < last; ++j) {
+      const size_t i = walked[j];
+      const double d2 = key_surface.closest(&samples.points[3 * i], hits[i]).squared_distance;
+      squared[i] = d2 < zero_below * zero_below ? 0.0 : d2;
+    }
+  });
+  return mean();
 }
 
 std::vector<uint32_t> nearest_along_edges(const Mesh& mesh, const std::vector<uint32_t>& sources) {

@@ -41,16 +41,19 @@ double frame_to_key(const Mesh& frame, const SurfaceQuery& key_surface, const st
                     std::vector<double>* pull_weight);
 
 // ultron eval's frame side of the metric: `samples` (the frame's, from
-// sample_surface_with_origins) measured on the deformed key. A vertex's
-// search starts from the hints of frame_to_key (or, without one, where a
-// neighbouring vertex's ended), an area sample's where one of its
-// triangle's corners' ended; walked over the key (`key_walk`) and taken
-// within `walk_reach`, else the tree's. Distances under `zero_below` count
-// as 0, as in eval. Returns the mean squared distance.
+// sample_surface_with_origins) measured on the deformed key (at
+// `key_positions`, its tree `key_surface`, its walk `key_walk`:
+// closest_exactly, walks taken within `walk_reach`, an upper bound), and
+// when that mean is over `exact_over` the walks' answers asked again of the
+// tree: exact. A vertex's search starts at the key triangle around the key
+// vertex `hint_vertex` names (or, without one, at a start spread along the
+// frame's triangles from vertices with one), an area sample's where one of
+// its triangle's corners' ended. Distances under `zero_below` count as 0,
+// as in eval. Returns the mean squared distance.
 double frame_samples_to_key(const Mesh& frame, const SurfaceSamples& samples, const SurfaceQuery& key_surface,
-                            const SurfaceWalk& key_walk, double walk_reach, const std::vector<double>& key_positions,
+                            const SurfaceWalk& key_walk, const std::vector<float>& key_positions,
                             const std::vector<uint32_t>& hint_vertex, const std::vector<uint32_t>& vertex_triangle,
-                            double zero_below);
+                            double zero_below, double walk_reach, double exact_over);
 
 // Barycentric coordinates of p in triangle (a, b, c) (p is on the triangle;
 // a degenerate triangle gives (1, 0, 0)).

@@ -149,4 +149,13 @@ SurfaceQuery::Hit SurfaceWalk::closest(const double* positions, const double que
   return walk(positions, query, start);
 }
 
+SurfaceQuery::Hit closest_exactly(const SurfaceWalk& walk, const SurfaceQuery& tree, const float* positions,
+                                  const double query[3], uint32_t start, double exact_below) {
+  const SurfaceQuery::Hit walked = walk.closest(positions, query, start);
+  // An unusable start (no area) leaves the tree on its own.
+  if (walked.triangle == UINT32_MAX) return tree.closest(query);
+  if (walked.squared_distance <= exact_below * exact_below) return walked;
+  return tree.closest(query, walked);
+}
+
 }  // namespace ultron::tracking

@@ -18,10 +18,9 @@
 // farther). So callers ask the tree again beyond such a limit and use the
 // walk where a nearby answer is as good (fitting, projection, registration's
 // in-between iterations) or errs on the safe side: a walk's point is on the
-// surface, never nearer than the closest point, so the re-measure of the
-// key's distance to the frame that decides key frames can only come out
-// higher (up to 1% a frame on tvm-basketball, tvm-collision and
-// vlasic-samba-remeshed at --tolerance 0.0003), never lower.
+// surface, never nearer than the closest point, so the key-frame metric's
+// walks bound it from above, and the metric asks the tree wherever that
+// bound is over the tolerance (closest_exactly, below).
 #pragma once
 
 #include <cstdint>
@@ -60,5 +59,16 @@ class SurfaceWalk {
   const std::vector<uint32_t>& triangles_;
   VertexFans fans_;
 };
+
+// The closest point as the key-frame metric needs it. Walked from triangle
+// `start` and taken when the walk ends within `exact_below` (a distance that
+// small cannot be overstated by more), else the tree's search from the
+// walk's answer, whose sphere is only as wide as the walk's distance: exact
+// as ultron eval's tree with `exact_below` 0, an upper bound (the walk
+// alone) with infinity. A walk taken within a tenth of an edge had measured
+// chicken-crossing (41 parts that touch) against itself at 1.35e-4 of its
+// diagonal, and made every frame a key at that tolerance.
+SurfaceQuery::Hit closest_exactly(const SurfaceWalk& walk, const SurfaceQuery& tree, const float* positions,
+                                  const double query[3], uint32_t start, double exact_below);
 
 }  // namespace ultron::tracking

@@ -75,11 +75,14 @@ TEST(Tracking, ReMeshedCopyOfAFrameIsTrackedClosely) {
 
 TEST(Tracking, TheDistortionIsWhatEvalMeasures) {
   // The key-frame decision takes ultron eval's metric on eval's samples
-  // (vertices and one area sample per triangle, both directions): a tracked
+  // (vertices and area samples, one a triangle on average, both directions,
+  // exactly with the default options): a tracked
   // frame, a frame at known positions and a simplified key against its own
   // frame each measure what measure_frame_error gives for the same meshes.
   // On vertices alone (every fifth frame vertex) the decision had come out
-  // 1.5 times under eval on a capture; walks may only come out over it.
+  // 1.5 times under eval on a capture. (The 0.999: eval measures the
+  // deformed key's float positions from float queries, the tracker its
+  // vertices as doubles.)
   const Mesh key = sample(SampleKind::kVarying, 2, 0.3, 0), frame = sample(SampleKind::kVarying, 3, 0.3, 1);
   auto eval_distortion = [](const Mesh& reference, const Mesh& test) {
     auto e = measure_frame_error(reference, test);
@@ -110,6 +113,92 @@ TEST(Tracking, TheDistortionIsWhatEvalMeasures) {
   EXPECT_GT(simplified_error, 1e-4);
   EXPECT_GE(*own, 0.999 * simplified_error);
   EXPECT_LE(*own, 1.01 * simplified_error);
+}
+
+// A cube whose six faces are separate n x n grids, touching along the
+// edges: a walk from one face cannot cross to the next.
+Mesh cube_of_separate_faces(int n) {
+  Mesh m;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      const uint32_t base = static_cast<uint32_t>(m.vertex_count());
+      for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+          float p[3];
+          p[axis] = float(side);
+          p[(axis + 1) % 3] = float(i) / n;
+          p[(axis + 2) % 3] = float(j) / n;
+          m.positions.insert(m.positions.end(), {p[0], p[1], p[2]});
+        }
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const uint32_t a = base + uint32_t(j * (n + 1) + i), b = a + 1, c = a + uint32_t(n + 1), d = c + 1;
+          if (side) m.triangles.insert(m.triangles.end(), {a, b, d, a, d, c});
+          else m.triangles.insert(m.triangles.end(), {a, d, b, a, c, d});
+        }
+    }
+  return m;
+}
+
+TEST(Tracking, PartsThatTouchMeasureNothingAgainstThemselves) {
+  // Walks taken within a tenth of an edge had measured chicken-crossing
+  // (41 touching parts) against itself at 1.35e-4 of its diagonal: the
+  // metric is exact, a mesh against itself measures 0.
+  const Mesh cube = cube_of_separate_faces(8);
+  MeshTracker tracker;
+  tracker.start_segment(cube);
+  std::vector<uint32_t> kept(cube.vertex_count());
+  for (uint32_t v = 0; v < kept.size(); ++v) kept[v] = v;
+  auto own = tracker.key_distortion(cube, kept);
+  ASSERT_TRUE(own.ok()) << own.status().message();
+  EXPECT_EQ(*own, 0.0);
+  auto known = tracker.measure(cube, cube);
+  ASSERT_TRUE(known.ok()) << known.status().message();
+  EXPECT_EQ(known->distortion, 0.0);
+  // Bounded under a threshold, exact over it: the bound is never under.
+  const Mesh moved = [&] {
+    Mesh m = cube;
+    for (size_t i = 0; i < m.positions.size(); i += 3) m.positions[i] += 0.01f * std::sin(7.0f * m.positions[i + 1]);
+    return m;
+  }();
+  TrackerOptions bounded;
+  bounded.measure_exactly_over = 1.0;
+  MeshTracker loose(bounded);
+  loose.start_segment(cube);
+  tracker.start_segment(cube);
+  auto exact = tracker.measure(moved, cube), bound = loose.measure(moved, cube);
+  ASSERT_TRUE(exact.ok() && bound.ok());
+  EXPECT_GT(exact->distortion, 0.0);
+  EXPECT_GE(bound->distortion, exact->distortion);
+}
+
+TEST(Tracking, TheBoundBeforeTheExactMetricChangesNoDecision) {
+  // measure_exactly_over at the tolerance (what ultron encode passes):
+  // decisions compare with the tolerance, exact wherever a bound is over
+  // it, so the bytes are those of an always exact metric.
+  const double tolerance = 2e-3;
+  std::vector<Mesh> frames;
+  for (size_t i = 0; i < 4; ++i) frames.push_back(sample(SampleKind::kVarying, i, 0.25));
+  StreamEncoderOptions o;
+  o.machine.tolerance = tolerance;
+  o.key_error = 5e-4;
+  TrackerOptions bounded;
+  bounded.measure_exactly_over = tolerance;
+  MeshTracker exact_tracker, bounded_tracker(bounded);
+  std::vector<DecisionRecord> exact_log, bounded_log;
+  auto exact = test::encode_logged(frames, o, &exact_tracker, &exact_log);
+  auto with_bound = test::encode_logged(frames, o, &bounded_tracker, &bounded_log);
+  ASSERT_TRUE(exact.ok() && with_bound.ok());
+  EXPECT_EQ(*exact, *with_bound);
+  ASSERT_EQ(exact_log.size(), bounded_log.size());
+  size_t tracked = 0;
+  for (size_t f = 0; f < exact_log.size(); ++f) {
+    EXPECT_EQ(exact_log[f].role, bounded_log[f].role) << f;
+    if (exact_log[f].role != FrameRole::kTracked) continue;
+    ++tracked;
+    EXPECT_GE(bounded_log[f].distortion, exact_log[f].distortion) << f;
+  }
+  EXPECT_GE(tracked, 1u);
 }
 
 TEST(Tracking, SurfaceFitBeatsThePullOnAReMeshedCopy) {

@@ -233,6 +233,7 @@ int run_encode(const EncodeOptions& o) {
     options.machine.tolerance = *tol;
     TrackerOptions tracking;
     tracking.fit_rounds = o.fit_rounds;
+    tracking.measure_exactly_over = *tol;
     tracker = std::make_unique<MeshTracker>(tracking);
   }
   auto key_error = parse_key_error(o.key_error, options.machine.tolerance);

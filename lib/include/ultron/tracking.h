@@ -39,6 +39,14 @@ struct TrackerOptions {
   // closest points but not the frame's: at the settings above 14 key frames
   // without them, 10 with them (704495 vs 612963 bytes, same sequence).
   double frame_pairs = 1.0;
+  // The metric (ultron eval's, on its samples) is first bounded by walks
+  // over the surfaces; a distortion whose bound is over this (relative to
+  // the diagonal, as a tolerance) is measured again exactly. A decision
+  // against a tolerance needs exactness only over it, so `ultron encode`
+  // passes its tolerance; at 0 every distortion is exact (on a 20.7k-vertex
+  // tvm-basketball frame exactness costs about 40 ms). Decisions, and so
+  // bytes, are the same either way; only logged distortions under it differ.
+  double measure_exactly_over = 0;
   bool project = true;          // final per-vertex projection onto the frame
   // After projection, how far each vertex moves towards the frame vertices
   // its triangles are closest to (0: not at all, 1: all the way); measured on
