@@ -32,6 +32,14 @@ const std::vector<Mesh>& frames() {
   return frames;
 }
 
+// The tracker as `ultron encode --tolerance 0.0003` runs it: the metric
+// exact where its bound is over that tolerance.
+TrackerOptions as_encoded() {
+  TrackerOptions options;
+  options.measure_exactly_over = 0.0003;
+  return options;
+}
+
 void BM_AabbBuild(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(SurfaceQuery::build(frames()[1], state.range(0) != 0));
 }
@@ -153,7 +161,7 @@ void BM_NormalMatrixFactorization(benchmark::State& state) {
 // (MeshTracker::measure: the frame's tree, walk and kd-tree, the deformed
 // key's tree, walks from nearby answers).
 void BM_Metric(benchmark::State& state) {
-  MeshTracker tracker;
+  MeshTracker tracker(as_encoded());
   tracker.start_segment(frames()[0]);
   auto tracked = tracker.track(frames()[1]);
   if (!tracked.ok()) return state.SkipWithError("not tracked");
@@ -167,7 +175,7 @@ void BM_Metric(benchmark::State& state) {
 // Arg: TrackerOptions::fit_rounds (0: the pull step instead of the fit), so
 // the difference of the two is the surface fit's cost.
 void BM_TrackFrame(benchmark::State& state) {
-  TrackerOptions options;
+  TrackerOptions options = as_encoded();
   options.fit_rounds = static_cast<int>(state.range(0));
   MeshTracker tracker(options);
   for (auto _ : state) {
@@ -189,14 +197,14 @@ void BM_SimplifyKey(benchmark::State& state) {
 
 void BM_KeyDistortion(benchmark::State& state) {
   const SimplifiedKey key = simplify_key(frames()[0], kBenchKeyError);
-  MeshTracker tracker;
+  MeshTracker tracker(as_encoded());
   tracker.start_segment(key.mesh, frames()[0].vertex_count());
   for (auto _ : state) benchmark::DoNotOptimize(tracker.key_distortion(frames()[0], key.source_vertices));
 }
 
 void BM_TrackFrameOnSimplifiedKey(benchmark::State& state) {
   const SimplifiedKey key = simplify_key(frames()[0], kBenchKeyError);
-  MeshTracker tracker;
+  MeshTracker tracker(as_encoded());
   for (auto _ : state) {
     state.PauseTiming();
     tracker.start_segment(key.mesh, frames()[0].vertex_count());
@@ -207,7 +215,7 @@ void BM_TrackFrameOnSimplifiedKey(benchmark::State& state) {
 
 void BM_CodeTrackedSegment(benchmark::State& state) {
   // A key and the next frames tracked onto it: what the codec gets.
-  MeshTracker tracker;
+  MeshTracker tracker(as_encoded());
   tracker.start_segment(frames()[0]);
   std::vector<Mesh> deformed = {frames()[0]};
   for (size_t f = 1; f < frames().size() && f < 5; ++f) {
