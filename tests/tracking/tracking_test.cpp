@@ -172,35 +172,6 @@ TEST(Tracking, PartsThatTouchMeasureNothingAgainstThemselves) {
   EXPECT_GE(bound->distortion, exact->distortion);
 }
 
-TEST(Tracking, TheBoundBeforeTheExactMetricChangesNoDecision) {
-  // measure_exactly_over at the tolerance (what ultron encode passes):
-  // decisions compare with the tolerance, exact wherever a bound is over
-  // it, so the bytes are those of an always exact metric.
-  const double tolerance = 2e-3;
-  std::vector<Mesh> frames;
-  for (size_t i = 0; i < 4; ++i) frames.push_back(sample(SampleKind::kVarying, i, 0.25));
-  StreamEncoderOptions o;
-  o.machine.tolerance = tolerance;
-  o.key_error = 5e-4;
-  TrackerOptions bounded;
-  bounded.measure_exactly_over = tolerance;
-  MeshTracker exact_tracker, bounded_tracker(bounded);
-  std::vector<DecisionRecord> exact_log, bounded_log;
-  auto exact = test::encode_logged(frames, o, &exact_tracker, &exact_log);
-  auto with_bound = test::encode_logged(frames, o, &bounded_tracker, &bounded_log);
-  ASSERT_TRUE(exact.ok() && with_bound.ok());
-  EXPECT_EQ(*exact, *with_bound);
-  ASSERT_EQ(exact_log.size(), bounded_log.size());
-  size_t tracked = 0;
-  for (size_t f = 0; f < exact_log.size(); ++f) {
-    EXPECT_EQ(exact_log[f].role, bounded_log[f].role) << f;
-    if (exact_log[f].role != FrameRole::kTracked) continue;
-    ++tracked;
-    EXPECT_GE(bounded_log[f].distortion, exact_log[f].distortion) << f;
-  }
-  EXPECT_GE(tracked, 1u);
-}
-
 TEST(Tracking, SurfaceFitBeatsThePullOnAReMeshedCopy) {
   // Two triangulations of one pose: the fit balances both directions of
   // eval's metric, the pull only moves vertices half-way.
@@ -443,16 +414,28 @@ std::vector<double> decoded_errors(const std::vector<Mesh>& input, const std::ve
   return out;
 }
 
+// Four frames of the varying sample, keys simplified (5e-4) within a 2e-3
+// tolerance.
+constexpr double kSimplifiedTolerance = 2e-3;
+std::vector<Mesh> four_varying_frames() {
+  std::vector<Mesh> frames;
+  for (size_t i = 0; i < 4; ++i) frames.push_back(sample(SampleKind::kVarying, i, 0.25));
+  return frames;
+}
+StreamEncoderOptions simplified_keys() {
+  StreamEncoderOptions o;
+  o.machine.tolerance = kSimplifiedTolerance;
+  o.key_error = 5e-4;
+  return o;
+}
+
 TEST(Tracking, SimplifiedKeysAreTrackedWithinTheTolerance) {
   // --key-error: the key is coded and tracked on fewer of its vertices; the
   // tracked frames still meet the tolerance against the real frames, for
   // fewer bytes than whole keys.
-  const double tolerance = 2e-3;
-  std::vector<Mesh> frames;
-  for (size_t i = 0; i < 4; ++i) frames.push_back(sample(SampleKind::kVarying, i, 0.25));
-  StreamEncoderOptions o;
-  o.machine.tolerance = tolerance;
-  o.key_error = 5e-4;
+  const double tolerance = kSimplifiedTolerance;
+  const std::vector<Mesh> frames = four_varying_frames();
+  const StreamEncoderOptions o = simplified_keys();
   MeshTracker tracker;
   std::vector<DecisionRecord> log, whole_log;
   auto bytes = test::encode_logged(frames, o, &tracker, &log);
@@ -473,6 +456,32 @@ TEST(Tracking, SimplifiedKeysAreTrackedWithinTheTolerance) {
     EXPECT_LT(errors[f], tolerance) << f;
   }
   EXPECT_GE(tracked, 2u);
+}
+
+TEST(Tracking, TheBoundBeforeTheExactMetricChangesNoDecision) {
+  // measure_exactly_over at the tolerance (what ultron encode passes):
+  // decisions compare with the tolerance, exact wherever a bound is over
+  // it, so the bytes are those of an always exact metric.
+  const double tolerance = kSimplifiedTolerance;
+  const std::vector<Mesh> frames = four_varying_frames();
+  const StreamEncoderOptions o = simplified_keys();
+  TrackerOptions bounded;
+  bounded.measure_exactly_over = tolerance;
+  MeshTracker exact_tracker, bounded_tracker(bounded);
+  std::vector<DecisionRecord> exact_log, bounded_log;
+  auto exact = test::encode_logged(frames, o, &exact_tracker, &exact_log);
+  auto with_bound = test::encode_logged(frames, o, &bounded_tracker, &bounded_log);
+  ASSERT_TRUE(exact.ok() && with_bound.ok());
+  EXPECT_EQ(*exact, *with_bound);
+  ASSERT_EQ(exact_log.size(), bounded_log.size());
+  size_t tracked = 0;
+  for (size_t f = 0; f < exact_log.size(); ++f) {
+    EXPECT_EQ(exact_log[f].role, bounded_log[f].role) << f;
+    if (exact_log[f].role != FrameRole::kTracked) continue;
+    ++tracked;
+    EXPECT_GE(bounded_log[f].distortion, exact_log[f].distortion) << f;
+  }
+  EXPECT_GE(tracked, 1u);
 }
 
 TEST(Tracking, FramesOfASimplifiedKeysConnectivityAreMeasured) {
