@@ -107,9 +107,9 @@ struct MeshTracker::Impl {
   }
 
   // An area sample of the key on key triangle `tri` to the frame (its walk
-  // and tree: closest_exactly with `exact_below`), started from the frame
-  // triangle one of its corners landed on (`landed`). `reach`: a tenth of
-  // the frame's mean edge, the walks the bound takes.
+  // and tree: closest_exactly), started from the frame triangle one of its
+  // corners landed on (`landed`); `exact_below` 0 for the exact distance, a
+  // tenth of the frame's mean edge for the bound.
   static double key_area_to_frame(const tracking::SurfaceWalk& walk, const SurfaceQuery& tree,
                                   const std::vector<float>& frame_positions, const Mesh& key,
                                   const std::vector<uint32_t>& landed, const double* p, uint32_t tri,
