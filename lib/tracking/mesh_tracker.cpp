@@ -116,7 +116,6 @@ struct MeshTracker::Impl {
                                   double exact_below) {
     uint32_t start = UINT32_MAX;
     for (int k = 0; k < 3 && start == UINT32_MAX; ++k) start = landed[key.triangles[3 * size_t(tri) + k]];
-    if (start == UINT32_MAX) return tree.closest(p).squared_distance;
     return tracking::closest_exactly(walk, tree, frame_positions.data(), p, start, exact_below).squared_distance;
   }
 
@@ -255,9 +254,8 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
   // Key vertex v to the frame, from where it landed (closest_exactly).
   const double frame_reach = tracking::kWalkReach * t.mean_edge_length;
   auto exact_to_frame = [&](size_t v, double exact_below) {
-    const double* p = &positions[3 * v];
-    if (landed[v] == UINT32_MAX) return t.surface->closest(p).squared_distance;
-    return tracking::closest_exactly(*t.walk, *t.surface, target.positions.data(), p, landed[v], exact_below)
+    return tracking::closest_exactly(*t.walk, *t.surface, target.positions.data(), &positions[3 * v], landed[v],
+                                     exact_below)
         .squared_distance;
   };
   Result<std::unique_ptr<SurfaceQuery>> deformed_surface = invalid_argument("deformed key's tree not built");

@@ -191,10 +191,8 @@ double frame_samples_to_key(const Mesh& frame, const SurfaceSamples& samples, co
         const double* q = &samples.points[3 * i];
         // Without a start (no key vertex landed on this part of the frame)
         // the tree builds its search tree for unhinted queries, once.
-        const uint32_t start = start_of(i);
-        const SurfaceQuery::Hit hit = start != UINT32_MAX
-                                          ? closest_exactly(key_walk, key_surface, key_positions.data(), q, start, walk_reach)
-                                          : key_surface.closest(q);
+        const SurfaceQuery::Hit hit =
+            closest_exactly(key_walk, key_surface, key_positions.data(), q, start_of(i), walk_reach);
         hits[i] = hit;
         squared[i] = hit.squared_distance < zero_below * zero_below ? 0.0 : hit.squared_distance;
         if (i < vertices) found[samples.origin[i]] = hit.triangle;

@@ -65,7 +65,8 @@ class SurfaceWalk {
 // small cannot be overstated by more), else the tree's search from the
 // walk's answer, whose sphere is only as wide as the walk's distance: exact
 // as ultron eval's tree with `exact_below` 0, an upper bound (the walk
-// alone) with infinity. A walk taken within a tenth of an edge had measured
+// alone) with infinity. No usable start (UINT32_MAX, or a triangle without
+// three corners): the tree alone. A walk taken within a tenth of an edge had measured
 // chicken-crossing (41 parts that touch) against itself at 1.35e-4 of its
 // diagonal, and made every frame a key at that tolerance.
 SurfaceQuery::Hit closest_exactly(const SurfaceWalk& walk, const SurfaceQuery& tree, const float* positions,
