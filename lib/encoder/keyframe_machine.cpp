@@ -14,6 +14,11 @@ const char* role_name(FrameRole role) {
   return "?";
 }
 
+bool within_tolerance(const MachineOptions& options, const Distortion& d) {
+  if (!options.tolerance || !(d.geometry <= *options.tolerance)) return false;
+  return !d.color || !options.color_tolerance || *d.color <= *options.color_tolerance;
+}
+
 bool KeyframeMachine::has_room(double time_seconds) const {
   if (open_length_ == 0) return false;
   if (open_length_ >= options_.max_segment_frames) return false;
@@ -59,14 +64,22 @@ Decision KeyframeMachine::on_frame(const FrameFacts& facts) {
     d.reason = "connectivity changed";
   } else if (!facts.distortion) {
     d.reason = "connectivity changed and the frame was not tracked";
-  } else if (*facts.distortion <= *options_.tolerance) {
+  } else if (within_tolerance(options_, Distortion{*facts.distortion, facts.color_distortion})) {
     d.role = FrameRole::kTracked;
     d.closes_previous = false;
     std::snprintf(buf, sizeof buf, "tracked: distortion %.6g within tolerance %.6g", *facts.distortion,
                   *options_.tolerance);
     d.reason = buf;
+    if (facts.color_distortion && options_.color_tolerance) {
+      std::snprintf(buf, sizeof buf, ", colour %.6g within %.6g", *facts.color_distortion, *options_.color_tolerance);
+      d.reason += buf;
+    }
   } else if (!std::isfinite(*facts.distortion)) {
     d.reason = "the deformation folded or collapsed more triangles than allowed";
+  } else if (*facts.distortion <= *options_.tolerance) {
+    std::snprintf(buf, sizeof buf, "colour distortion %.6g over colour tolerance %.6g (distortion %.6g within %.6g)",
+                  *facts.color_distortion, *options_.color_tolerance, *facts.distortion, *options_.tolerance);
+    d.reason = buf;
   } else {
     std::snprintf(buf, sizeof buf, "distortion %.6g over tolerance %.6g", *facts.distortion, *options_.tolerance);
     d.reason = buf;

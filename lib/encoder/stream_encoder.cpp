@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <future>
 
 #include "key_simplification.h"
@@ -107,14 +108,16 @@ struct StreamEncoder::Impl {
       if (attempt == kSimplifyAttempts) bound = 0;
       SimplifiedKey simplified = simplify_key(frame, bound);
       tracker->start_segment(simplified.mesh, frame.vertex_count());
-      ULTRON_ASSIGN_OR_RETURN(const double distortion, tracker->key_distortion(frame, simplified.source_vertices));
-      if (bound > 0 && distortion > *options.machine.tolerance) {
+      ULTRON_ASSIGN_OR_RETURN(const Distortion distortion, tracker->key_distortion(frame, simplified.source_vertices));
+      if (bound > 0 && !within_tolerance(options.machine, distortion)) {
         bound /= 2;
         continue;
       }
-      char note[160];
-      std::snprintf(note, sizeof note, "; simplified to %zu of %zu vertices (error %.3g, measured %.3g%s)",
-                    simplified.mesh.vertex_count(), frame.vertex_count(), simplified.error, distortion,
+      char color[48] = "";
+      if (distortion.color) std::snprintf(color, sizeof color, ", colour %.3g", *distortion.color);
+      char note[208];
+      std::snprintf(note, sizeof note, "; simplified to %zu of %zu vertices (error %.3g, measured %.3g%s%s)",
+                    simplified.mesh.vertex_count(), frame.vertex_count(), simplified.error, distortion.geometry, color,
                     attempt ? ", bound lowered: over tolerance" : "");
       reduction = KeyReduction{frame.vertex_count(), frame.triangles, std::move(simplified.source_vertices)};
       key = std::move(simplified.mesh);
@@ -156,7 +159,8 @@ struct StreamEncoder::Impl {
     } else {
       // A try: when it fails the frame is a key, as without it.
       Result<FrameTracker::Tracked> again = tracker->track(frame);
-      if (again.ok() && again->distortion <= *options.machine.tolerance) taken = std::move(*again);
+      if (again.ok() && within_tolerance(options.machine, Distortion{again->distortion, again->color_distortion}))
+        taken = std::move(*again);
     }
     if (!taken) return taken;
     ULTRON_RETURN_IF_ERROR(restart_on_whole_key());
@@ -213,9 +217,9 @@ struct StreamEncoder::Impl {
       SimplifiedKey simplified = simplify_key(*whole_key, bound);
       if (simplified.mesh.vertex_count() >= key.vertex_count()) return std::string();
       tracker->start_segment(simplified.mesh, whole_key->vertex_count());
-      const Result<double> distortion = tracker->key_distortion(*whole_key, simplified.source_vertices);
+      const Result<Distortion> distortion = tracker->key_distortion(*whole_key, simplified.source_vertices);
       if (!distortion.ok()) return std::string();
-      if (*distortion > tolerance) continue;
+      if (!within_tolerance(options.machine, *distortion)) continue;
       Result<std::unique_ptr<SegmentEncoder>> alone = SegmentEncoder::start(simplified.mesh, options.codec);
       if (!alone.ok()) return std::string();
       Result<EncodedSegment> smaller = (*alone)->finish();
@@ -224,7 +228,7 @@ struct StreamEncoder::Impl {
       std::snprintf(note, sizeof note,
                     "; key (frame %llu) alone in its segment: simplified to %zu of %zu vertices (error %.3g, measured %.3g)",
                     (unsigned long long)starting_frame, simplified.mesh.vertex_count(), whole_key->vertex_count(),
-                    simplified.error, *distortion);
+                    simplified.error, distortion->geometry);
       *encoded = std::move(*smaller);
       return std::string(note);
     }
@@ -287,6 +291,10 @@ Result<std::unique_ptr<StreamEncoder>> StreamEncoder::create(ByteSink& sink, con
     return invalid_argument("the frame interval (--fps) must be more than 0 s and at most 1e9 s");
   if (m.tolerance && !(*m.tolerance > 0 && *m.tolerance < 1))
     return invalid_argument("--tolerance is a distance relative to the bounding-box diagonal, more than 0 and less than 1");
+  if (m.color_tolerance && !(*m.color_tolerance > 0 && *m.color_tolerance < 1))
+    return invalid_argument("--color-tolerance is a colour RMS relative to 255, more than 0 and less than 1");
+  if (m.color_tolerance && !m.tolerance)
+    return invalid_argument("--color-tolerance needs --tolerance: it is about tracked frames");
   ULTRON_RETURN_IF_ERROR(check_codec_options(options.codec));
   if (!(options.key_error >= 0 && options.key_error <= kMaxKeyError)) {
     char limit[32];
@@ -372,12 +380,15 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
       // frame: the key is coded whole instead when that takes the frame. On
       // the varying sample at --tolerance 0.0002 every frame had become a key
       // (562922 bytes, 30 keys, against 485853 and 14 with whole keys).
-      if (s.whole_key && s.machine.open_length() == 1 && t->distortion > *s.options.machine.tolerance) {
+      if (s.whole_key && s.machine.open_length() == 1 &&
+          !within_tolerance(s.options.machine, Distortion{t->distortion, t->color_distortion})) {
         ULTRON_ASSIGN_OR_RETURN(std::optional<FrameTracker::Tracked> taken, s.try_whole_key(frame, measured));
         if (taken) {
-          char note[128];
+          char note[160];
           std::snprintf(note, sizeof note, "; key (frame %llu) coded whole: on its simplified key %.6g",
                         (unsigned long long)s.starting_frame, t->distortion);
+          if (t->color_distortion)
+            std::snprintf(note + std::strlen(note), sizeof note - std::strlen(note), ", colour %.6g", *t->color_distortion);
           retry_note = note;
           facts.same_connectivity = measured;
           t = std::move(*taken);
@@ -388,8 +399,10 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
         facts.on_grid = s.segment->accepts(frame).ok();
       } else {
         facts.distortion = t->distortion;
+        facts.color_distortion = t->color_distortion;
         facts.on_grid = s.segment->accepts(t->deformed).ok();
         record.distortion = t->distortion;
+        record.color_distortion = t->color_distortion;
         record.registration_iterations = t->iterations;
         tracked = std::move(*t);
       }

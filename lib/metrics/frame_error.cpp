@@ -46,8 +46,16 @@ Result<FrameError> measure_frame_error(const Mesh& reference, const SurfaceQuery
   FrameError e;
   e.peak = compute_bounds(reference).diagonal();
   const double zero_below = kDistanceResolution * std::max(e.peak, compute_bounds(test).diagonal());
-  e.ref_to_test = measure_direction(sample_surface(reference, options), **test_surface, zero_below);
-  e.test_to_ref = measure_direction(sample_surface(test, options), ref_surface, zero_below);
+  const SurfaceSamples ref_samples = sample_surface_with_origins(reference, options);
+  const SurfaceSamples test_samples = sample_surface_with_origins(test, options);
+  e.ref_to_test = measure_direction(ref_samples.points, **test_surface, zero_below);
+  e.test_to_ref = measure_direction(test_samples.points, ref_surface, zero_below);
+  if (colors_comparable(reference, test)) {
+    const double color_mse = std::max(color_mse_to(reference, ref_samples, test, **test_surface),
+                                      color_mse_to(test, test_samples, reference, ref_surface));
+    e.color_rms = std::sqrt(color_mse);
+    e.color_psnr_db = color_psnr_db(color_mse);
+  }
   e.mse = std::max(e.ref_to_test.mse, e.test_to_ref.mse);
   e.rms = std::sqrt(e.mse);
   e.mean = std::max(e.ref_to_test.mean, e.test_to_ref.mean);
@@ -121,6 +129,20 @@ SequenceSummary summarize(const std::vector<FrameError>& frames, std::optional<d
     } else {
       all_vertex = false;
     }
+  }
+  bool all_color = true;
+  double color_psnr_sum = 0, color_mse_sum = 0;
+  for (const auto& f : frames) {
+    if (!f.color_rms) {
+      all_color = false;
+      break;
+    }
+    color_psnr_sum += capped_psnr(*f.color_psnr_db);
+    color_mse_sum += *f.color_rms * *f.color_rms;
+  }
+  if (all_color) {
+    s.color_psnr_db_mean = color_psnr_sum / double(frames.size());
+    s.color_rms = std::sqrt(color_mse_sum / double(frames.size()));
   }
   s.psnr_db_mean = psnr_sum / double(frames.size());
   s.rms = std::sqrt(mse_sum / double(frames.size()));

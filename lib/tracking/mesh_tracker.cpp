@@ -66,10 +66,14 @@ struct MeshTracker::Impl {
   // on tvm-mitch, whose error is a few dozen vertices where the key lacks a
   // part. Fills the report's distances; returns the RMS over the frame's
   // diagonal.
-  template <typename KeyVertex, typename KeyArea>
+  //
+  // When both carry colours, the colour term too (color_rms, below, with
+  // `landed` and `frame_hit`): the report's colour RMS.
+  template <typename KeyVertex, typename KeyArea, typename FrameHit>
   double measure_distortion(const Mesh& target, double diagonal, const Mesh& key_mesh, const SurfaceQuery& key_surface,
                             const std::vector<double>& distance, const std::vector<uint32_t>& key_near,
-                            KeyVertex&& key_vertex, KeyArea&& key_area) {
+                            const std::vector<uint32_t>& landed, KeyVertex&& key_vertex, KeyArea&& key_area,
+                            FrameHit&& frame_hit) {
     const double zero_below = kDistanceResolution * std::max(diagonal, compute_bounds(key_mesh).diagonal());
     auto counted = [&](double d2) { return d2 < zero_below * zero_below ? 0.0 : d2; };
     const SurfaceSamples key_samples = sample_surface_with_origins(key_mesh);
@@ -103,7 +107,64 @@ struct MeshTracker::Impl {
     report.to_frame_rms = std::sqrt(forward_mse);
     report.from_frame_rms = std::sqrt(backward_mse);
     report.psnr_db = mse > 0 ? 10 * std::log10(diagonal * diagonal / mse) : std::numeric_limits<double>::infinity();
+    if (colors_comparable(key_mesh, target))
+      report.color_rms = color_rms(target, frame_samples, key_mesh, key_samples, key_surface, key_near, landed, frame_hit);
     return report.rms / std::max(diagonal, 1e-30);
+  }
+
+  // ultron eval's colour RMS (0-255, the worse direction) of the key's
+  // samples against the frame and the frame's against the key, each closest
+  // point exact: the key's samples found on the frame by `frame_hit(point,
+  // start triangle)`, the frame's on the key by its walk and tree, starting
+  // from `landed` (per key vertex, the frame triangle it is nearest) and
+  // `key_near` (per frame vertex, a key vertex near it).
+  template <typename FrameHit>
+  double color_rms(const Mesh& target, const SurfaceSamples& frame_samples, const Mesh& key_mesh,
+                   const SurfaceSamples& key_samples, const SurfaceQuery& key_surface,
+                   const std::vector<uint32_t>& key_near, const std::vector<uint32_t>& landed, FrameHit&& frame_hit) {
+    std::vector<uint32_t> key_triangle_near(key_near.size(), UINT32_MAX);
+    for (size_t v = 0; v < key_near.size(); ++v)
+      if (key_near[v] != UINT32_MAX) key_triangle_near[v] = vertex_triangle[key_near[v]];
+    const std::vector<uint32_t> key_start = starts_on(key_mesh, key_samples, landed);
+    const std::vector<uint32_t> frame_start = starts_on(target, frame_samples, key_triangle_near);
+    std::vector<double> to_frame(key_start.size()), to_key(frame_start.size());
+    tracking::on_two_cores(
+        [&] {
+          for (size_t i = 0; i < to_frame.size(); ++i)
+            to_frame[i] = color_difference_squared(key_mesh, key_samples, i, target,
+                                                   frame_hit(&key_samples.points[3 * i], key_start[i]));
+        },
+        [&] {
+          for (size_t i = 0; i < to_key.size(); ++i) {
+            const SurfaceQuery::Hit hit = tracking::closest_exactly(
+                registrar->key_walk(), key_surface, key_mesh.positions.data(), &frame_samples.points[3 * i],
+                frame_start[i], 0.0);
+            to_key[i] = color_difference_squared(target, frame_samples, i, key_mesh, hit);
+          }
+        });
+    auto mean = [](const std::vector<double>& d2) {
+      double sum = 0;
+      for (double x : d2) sum += x;
+      return d2.empty() ? 0.0 : sum / (3.0 * double(d2.size()));
+    };
+    return std::sqrt(std::max(mean(to_frame), mean(to_key)));
+  }
+
+  // Per sample of `mesh`, a triangle of the other surface to start its
+  // search from: its vertex's `near` (per vertex of `mesh`), or the first
+  // of its triangle's corners' that has one.
+  static std::vector<uint32_t> starts_on(const Mesh& mesh, const SurfaceSamples& samples,
+                                         const std::vector<uint32_t>& near) {
+    std::vector<uint32_t> start(samples.origin.size(), UINT32_MAX);
+    for (size_t i = 0; i < start.size(); ++i) {
+      const uint32_t o = samples.origin[i];
+      if (i < samples.vertex_samples) {
+        start[i] = near[o];
+        continue;
+      }
+      for (int k = 0; k < 3 && start[i] == UINT32_MAX; ++k) start[i] = near[mesh.triangles[3 * size_t(o) + k]];
+    }
+    return start;
   }
 
   // An area sample of the key on key triangle `tri` to the frame (its walk
@@ -122,6 +183,12 @@ struct MeshTracker::Impl {
   // `known` (on the key's triangles; `positions`, its positions as doubles)
   // against `target`, as track() measures.
   Result<double> measure_known(const Mesh& target, const Mesh& known, const std::vector<double>& positions);
+
+  // The report's colour RMS in a tolerance's units (over the peak, 255).
+  std::optional<double> color_distortion() const {
+    if (!report.color_rms) return std::nullopt;
+    return *report.color_rms / kColorPeak;
+  }
 
   // A frame's report starts from nothing but the segment's graph.
   void new_report() {
@@ -279,13 +346,17 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
 
   const bool ill_behaved = s.report.bad_triangles > s.bad_triangle_budget;
   const double distortion =
-      s.measure_distortion(target, t.diagonal, deformed, **deformed_surface, distance, key_near,
+      s.measure_distortion(target, t.diagonal, deformed, **deformed_surface, distance, key_near, landed,
                            [&](uint32_t v) { return exact_to_frame(v, 0.0); },
                            [&](const double* p, uint32_t tri, bool exact) {
                              return Impl::key_area_to_frame(*t.walk, *t.surface, target.positions, s.key, landed, p,
                                                             tri, exact ? 0.0 : frame_reach);
+                           },
+                           [&](const double* p, uint32_t start) {
+                             return tracking::closest_exactly(*t.walk, *t.surface, target.positions.data(), p, start, 0.0);
                            });
   out.distortion = ill_behaved ? std::numeric_limits<double>::infinity() : distortion;
+  out.color_distortion = s.color_distortion();
   s.follow(std::move(positions));
   out.deformed = std::move(deformed);
   return out;
@@ -315,10 +386,14 @@ Result<double> MeshTracker::Impl::measure_known(const Mesh& target, const Mesh& 
   new_report();
   // The key's vertices were measured by the tree: exact already.
   return measure_distortion(target, t.diagonal, known, **known_surface, distance, key_vertices_near(target, landed),
-                            [&](uint32_t v) { return distance[v] * distance[v]; },
+                            landed, [&](uint32_t v) { return distance[v] * distance[v]; },
                             [&](const double* p, uint32_t tri, bool exact) {
                               return key_area_to_frame(*t.walk, *t.surface, target.positions, key, landed, p, tri,
                                                        exact ? 0.0 : tracking::kWalkReach * t.mean_edge_length);
+                            },
+                            [&](const double* p, uint32_t start) {
+                              return tracking::closest_exactly(*t.walk, *t.surface, target.positions.data(), p, start,
+                                                               0.0);
                             });
 }
 
@@ -327,6 +402,7 @@ Result<FrameTracker::Tracked> MeshTracker::measure(const Mesh& target, Mesh know
   Tracked out;
   std::vector<double> positions(known.positions.begin(), known.positions.end());
   ULTRON_ASSIGN_OR_RETURN(out.distortion, s.measure_known(target, known, positions));
+  out.color_distortion = s.color_distortion();
   s.follow(std::move(positions));
   out.deformed = std::move(known);
   return out;
@@ -334,7 +410,7 @@ Result<FrameTracker::Tracked> MeshTracker::measure(const Mesh& target, Mesh know
 
 // The key's vertices are the frame's own, on its surface (distance 0); its
 // triangles' interiors and the frame's samples are measured.
-Result<double> MeshTracker::key_distortion(const Mesh& frame, const std::vector<uint32_t>& kept) {
+Result<Distortion> MeshTracker::key_distortion(const Mesh& frame, const std::vector<uint32_t>& kept) {
   Impl& s = *impl_;
   if (!s.registrar) return invalid_argument("tracker has no key frame");
   if (kept.size() != s.key.vertex_count()) return invalid_argument("kept vertices are not the key's");
@@ -371,9 +447,15 @@ Result<double> MeshTracker::key_distortion(const Mesh& frame, const std::vector<
                                    exact ? 0.0 : frame_reach);
   };
   s.new_report();
-  return s.measure_distortion(frame, compute_bounds(frame).diagonal(), s.key, **key_surface,
-                              std::vector<double>(s.key.vertex_count(), 0.0), key_vertices_near(frame, landed),
-                              [](uint32_t) { return 0.0; }, key_area);
+  Distortion out;
+  out.geometry = s.measure_distortion(
+      frame, compute_bounds(frame).diagonal(), s.key, **key_surface, std::vector<double>(s.key.vertex_count(), 0.0),
+      key_vertices_near(frame, landed), landed, [](uint32_t) { return 0.0; }, key_area,
+      [&](const double* p, uint32_t start) {
+        return tracking::closest_exactly(frame_walk, **frame_surface, frame.positions.data(), p, start, 0.0);
+      });
+  out.color = s.color_distortion();
+  return out;
 }
 
 }  // namespace ultron

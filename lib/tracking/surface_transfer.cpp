@@ -58,21 +58,6 @@ bool hint_of(const std::vector<double>& key, const std::vector<uint32_t>& hint_v
 
 }  // namespace
 
-void barycentric(const double* p, const float* a, const float* b, const float* c, double w[3]) {
-  const double v0[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
-  const double v1[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
-  const double v2[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
-  const double d00 = dot(v0, v0), d01 = dot(v0, v1), d11 = dot(v1, v1), d20 = dot(v2, v0), d21 = dot(v2, v1);
-  const double den = d00 * d11 - d01 * d01;
-  if (!(std::fabs(den) > 0)) {
-    w[0] = 1, w[1] = 0, w[2] = 0;
-    return;
-  }
-  w[1] = (d11 * d20 - d01 * d21) / den;
-  w[2] = (d00 * d21 - d01 * d20) / den;
-  w[0] = 1 - w[1] - w[2];
-}
-
 ProjectionResult project_onto(const Target& target, const std::vector<uint32_t>& tri, double spacing,
                               const std::vector<const SurfaceQuery::Hit*>& hints, std::vector<double>* positions,
                               std::vector<double>* distances, std::vector<uint32_t>* hit_triangles) {

@@ -55,10 +55,6 @@ double frame_samples_to_key(const Mesh& frame, const SurfaceSamples& samples, co
                             const std::vector<uint32_t>& hint_vertex, const std::vector<uint32_t>& vertex_triangle,
                             double zero_below, double walk_reach, double exact_over);
 
-// Barycentric coordinates of p in triangle (a, b, c) (p is on the triangle;
-// a degenerate triangle gives (1, 0, 0)).
-void barycentric(const double* p, const float* a, const float* b, const float* c, double w[3]);
-
 // For each vertex, the position in `sources` of the source vertex fewest
 // edges away (UINT32_MAX where none is connected).
 std::vector<uint32_t> nearest_along_edges(const Mesh& mesh, const std::vector<uint32_t>& sources);

@@ -218,7 +218,7 @@ set -e
 [ $code = 2 ] && grep -q "key-error needs --tolerance" keyerr2.err || fail "--key-error without --tolerance: exit $code, $(cat keyerr2.err)"
 # The other tracking options too, and an empty tolerance (an unset variable) is
 # a mistake, not "no tracking" (QA).
-for args in "--fit-rounds 3" "--tracked-lambda 5"; do
+for args in "--fit-rounds 3" "--tracked-lambda 5" "--color-tolerance 30dB"; do
   # shellcheck disable=SC2086
   set +e; "$ultron" encode -i var4 -o x.ult $args 2> track.err; code=$?; set -e
   [ $code = 2 ] && grep -q "^ultron: ${args% *} needs --tolerance" track.err || fail "$args without --tolerance: exit $code, $(cat track.err)"
@@ -227,6 +227,37 @@ for bad in "" 1 999dB; do
   set +e; "$ultron" encode -i var4 -o x.ult --tolerance "$bad" 2> track.err; code=$?; set -e
   [ $code = 2 ] && grep -q "^ultron: --tolerance: " track.err || fail "--tolerance '$bad': exit $code, $(cat track.err)"
 done
+for bad in "" 1 0 -0.1 999dB abc; do
+  set +e; "$ultron" encode -i var4 -o x.ult --tolerance 0.002 --color-tolerance "$bad" 2> color.err; code=$?; set -e
+  [ $code = 2 ] && grep -q "^ultron: --color-tolerance is auto, off, a colour RMS" color.err ||
+    fail "--color-tolerance '$bad': exit $code, $(cat color.err)"
+done
+# Frames without colours: the colour term has nothing to measure.
+for ct in off 0.01 20dB; do
+  "$ultron" encode -i var4 -o "color_$ct.ult" --tolerance 0.002 --color-tolerance "$ct" -q
+  cmp -s "color_$ct.ult" track2.ult || fail "--color-tolerance $ct changed frames without colours"
+done
+
+# eval measures colours when both sides carry them: a square whose red is 10
+# higher everywhere is 10/sqrt(3) off in RMS over the three channels.
+mkdir -p red_a red_b
+square() {
+  printf 'ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n'
+  printf 'property uchar red\nproperty uchar green\nproperty uchar blue\nelement face 2\n'
+  printf 'property list uchar int vertex_indices\nend_header\n'
+  printf '0 0 0 %d 20 30\n1 0 0 %d 20 30\n1 1 0 %d 20 30\n0 1 0 %d 20 30\n' "$1" "$1" "$1" "$1"
+  printf '3 0 1 2\n3 0 2 3\n'
+}
+square 100 > red_a/frame_00000.ply
+square 110 > red_b/frame_00000.ply
+"$ultron" eval red_a red_b --json > red.json
+python3 -c "
+import json, math; d = json.load(open('red.json'))
+assert abs(d['summary']['color_rms'] - 10 / math.sqrt(3)) < 1e-9, d['summary']
+assert abs(d['frames'][0]['color_psnr_db'] - 20 * math.log10(255 * math.sqrt(3) / 10)) < 1e-9, d['frames'][0]
+assert d['frames'][0]['rms'] == 0, d['frames'][0]" || fail "eval colour: $(cat red.json)"
+"$ultron" eval red_a red_b | grep -q 'colour PSNR mean' || fail "eval's table has no colour summary"
+"$ultron" eval var4 var4 | grep -q 'colour' && fail "eval shows a colour term for frames without colours"
 
 # Bad input: one line, non-zero exit, what came before is kept.
 cp -r input badin && printf 'ply\nformat ascii 1.0\nelement vertex 1\nend_header\n' > badin/frame_00006.ply

@@ -103,6 +103,51 @@ TEST(KeyframeMachine, NeverAcceptsAFrameOverTheTolerance) {
   }
 }
 
+// Issue #5: a colour term beside the geometric one, when frames carry
+// colours. A frame within the geometric tolerance but over the colour one is
+// a key, and says which term it failed.
+TEST(KeyframeMachine, NeverAcceptsAFrameOverTheColourTolerance) {
+  MachineOptions o;
+  o.tolerance = 1.0;
+  o.color_tolerance = 0.5;
+  o.max_segment_frames = 1000;
+  KeyframeMachine m(o);
+  m.on_frame(same(0));
+  for (int i = 1; i < 100; ++i) {
+    FrameFacts f = changed(i, 0.5);
+    f.color_distortion = (i * 37 % 23) / 22.0;  // 0 .. 1
+    const Decision d = m.on_frame(f);
+    if (*f.color_distortion > 0.5) {
+      EXPECT_EQ(d.role, FrameRole::kKey) << *f.color_distortion;
+      EXPECT_NE(d.reason.find("colour distortion"), std::string::npos) << d.reason;
+    } else {
+      EXPECT_EQ(d.role, FrameRole::kTracked) << *f.color_distortion;
+      EXPECT_NE(d.reason.find("colour"), std::string::npos) << d.reason;
+    }
+  }
+  // Over both: the geometric term is named.
+  FrameFacts both = changed(200, 2.0);
+  both.color_distortion = 0.9;
+  EXPECT_EQ(m.on_frame(both).reason, "distortion 2 over tolerance 1");
+}
+
+TEST(KeyframeMachine, AColourTermCountsOnlyWithItsTolerance) {
+  MachineOptions o;
+  o.tolerance = 1.0;
+  KeyframeMachine m(o);
+  m.on_frame(same(0));
+  FrameFacts f = changed(1, 0.5);
+  f.color_distortion = 0.99;
+  const Decision d = m.on_frame(f);
+  EXPECT_EQ(d.role, FrameRole::kTracked);
+  EXPECT_EQ(d.reason, "tracked: distortion 0.5 within tolerance 1");
+  // And a tolerance counts only for a measured colour term (frames without colours).
+  o.color_tolerance = 0.1;
+  EXPECT_TRUE(within_tolerance(o, Distortion{0.5, std::nullopt}));
+  EXPECT_FALSE(within_tolerance(o, Distortion{0.5, 0.2}));
+  EXPECT_FALSE(within_tolerance(o, Distortion{1.5, 0.0}));
+}
+
 TEST(KeyframeMachine, IncompatibleAttributesStartASegment) {
   KeyframeMachine m(MachineOptions{});
   m.on_frame(same(0));

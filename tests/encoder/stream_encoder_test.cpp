@@ -124,6 +124,8 @@ class ScriptedTracker : public FrameTracker {
   explicit ScriptedTracker(std::function<double(size_t key_vertices, bool whole)> distortion)
       : distortion_(std::move(distortion)) {}
   std::function<double(size_t frame_vertices, size_t kept)> key_distortion_of = [](size_t, size_t) { return 0.0; };
+  // The colour term of key_distortion, when the frames are to have one.
+  std::function<std::optional<double>(size_t kept)> key_color_of = [](size_t) { return std::nullopt; };
   float whole_scale = 1;
 
   void start_segment(const Mesh& key, size_t frame_vertices) override {
@@ -139,8 +141,8 @@ class ScriptedTracker : public FrameTracker {
   Result<Tracked> measure(const Mesh&, Mesh known) override {
     return Tracked{std::move(known), distortion_(key_.vertex_count(), whole_), 0};
   }
-  Result<double> key_distortion(const Mesh& frame, const std::vector<uint32_t>& kept) override {
-    return key_distortion_of(frame.vertex_count(), kept.size());
+  Result<Distortion> key_distortion(const Mesh& frame, const std::vector<uint32_t>& kept) override {
+    return Distortion{key_distortion_of(frame.vertex_count(), kept.size()), key_color_of(kept.size())};
   }
 
  private:
@@ -290,6 +292,32 @@ TEST(StreamEncoder, OnlyTheOpenSegmentsKeyIsRetriedWhole) {
 size_t simplified_to(const std::string& reason) {
   const size_t at = reason.find("simplified to ");
   return at == std::string::npos ? 0 : std::stoul(reason.substr(at + 14));
+}
+
+// A simplified key is held to the colour tolerance against its own frame as
+// a tracked frame is: over it, the bound is lowered and the key keeps more.
+TEST(StreamEncoder, ASimplifiedKeyOverTheColourToleranceKeepsMoreVertices) {
+  const std::vector<Mesh> frames = sample(SampleKind::kVarying, 1, 0.1);
+  StreamEncoderOptions o = simplifying_options();
+  o.machine.color_tolerance = 0.05;
+  ScriptedTracker plain([](size_t, bool) { return 0.0; });
+  std::vector<DecisionRecord> plain_log;
+  encode_simplified(frames, &plain, &plain_log, o);
+  ASSERT_EQ(plain_log.size(), 1u);
+  const size_t plain_kept = simplified_to(plain_log[0].reason);
+  ASSERT_GT(plain_kept, 0u);
+  ScriptedTracker tinted([](size_t, bool) { return 0.0; });
+  tinted.key_color_of = [=](size_t kept) { return std::optional<double>(kept <= plain_kept ? 0.1 : 0.01); };
+  std::vector<DecisionRecord> log;
+  encode_simplified(frames, &tinted, &log, o);
+  ASSERT_EQ(log.size(), 1u);
+  EXPECT_GT(simplified_to(log[0].reason), plain_kept) << log[0].reason;
+  EXPECT_NE(log[0].reason.find("colour 0.01, bound lowered"), std::string::npos) << log[0].reason;
+  // Without a colour tolerance the colour term holds nothing back.
+  o.machine.color_tolerance.reset();
+  std::vector<DecisionRecord> untested;
+  encode_simplified(frames, &tinted, &untested, o);
+  EXPECT_EQ(simplified_to(untested[0].reason), plain_kept) << untested[0].reason;
 }
 
 StreamEncoderOptions lone_key_options() {
@@ -571,6 +599,7 @@ TEST(StreamEncoder, NonsenseOptionsAreRefusedAndAFailedFinishStaysFailed) {
   EXPECT_TRUE(refused([](StreamEncoderOptions& o) { o.frame_interval_seconds = NAN; }));
   EXPECT_TRUE(refused([](StreamEncoderOptions& o) { o.frame_interval_seconds = -1; }));
   EXPECT_TRUE(refused([](StreamEncoderOptions& o) { o.machine.tolerance = 0.001; }));  // no tracker
+  EXPECT_TRUE(refused([](StreamEncoderOptions& o) { o.machine.color_tolerance = 0.05; }));  // no tolerance
   EXPECT_FALSE(refused([](StreamEncoderOptions& o) { o.machine.max_segment_seconds = 1.5; }));
 
   struct FailingSink : ByteSink {

@@ -194,6 +194,62 @@ TEST(SurfaceSampling, OriginsNameEachSamplesVertexOrTriangle) {
   }
 }
 
+// Colours as a function of position, RGB.
+Mesh colored(Mesh m, double (*red)(const float* p)) {
+  m.color_channels = 3;
+  m.colors.resize(3 * m.vertex_count());
+  for (size_t v = 0; v < m.vertex_count(); ++v) {
+    m.colors[3 * v] = static_cast<uint8_t>(std::lround(red(&m.positions[3 * v])));
+    m.colors[3 * v + 1] = 40;
+    m.colors[3 * v + 2] = 200;
+  }
+  return m;
+}
+
+TEST(ColorError, OnlyWhenBothCarryColoursAndZeroForTheSame) {
+  const Mesh plain = test::grid(8, 8);
+  const Mesh red = colored(plain, [](const float* p) { return 255.0 * p[0]; });
+  auto same = measure_frame_error(red, red);
+  ASSERT_TRUE(same.ok()) << same.status().message();
+  ASSERT_TRUE(same->color_rms.has_value());
+  EXPECT_EQ(*same->color_rms, 0.0);
+  EXPECT_TRUE(std::isinf(*same->color_psnr_db));
+  auto one_side = measure_frame_error(red, plain);
+  ASSERT_TRUE(one_side.ok());
+  EXPECT_FALSE(one_side->color_rms.has_value());
+  EXPECT_FALSE(one_side->color_psnr_db.has_value());
+}
+
+TEST(ColorError, AShiftOfOneChannelIsItsRmsOverTheThree) {
+  const Mesh a = colored(test::grid(6, 6), [](const float*) { return 100.0; });
+  const Mesh b = colored(test::grid(6, 6), [](const float*) { return 130.0; });
+  auto e = measure_frame_error(a, b);
+  ASSERT_TRUE(e.ok()) << e.status().message();
+  const double rms = 30.0 / std::sqrt(3.0);
+  EXPECT_NEAR(*e->color_rms, rms, 1e-9);
+  EXPECT_NEAR(*e->color_psnr_db, 20 * std::log10(255.0 / rms), 1e-9);
+  EXPECT_EQ(e->mse, 0.0);  // the geometry is the same
+}
+
+// Each sample's colour is interpolated where it lies and where its closest
+// point lies: a linear ramp over two different triangulations of the same
+// square measures (almost) nothing, though no vertex of one is a vertex of
+// the other; a vertex-to-nearest-vertex comparison would see the ramp's steps.
+TEST(ColorError, ColoursAreInterpolatedAtTheClosestPoint) {
+  auto ramp = [](const float* p) { return 50.0 + 150.0 * p[0]; };
+  const Mesh fine = colored(test::grid(10, 10), ramp);
+  const Mesh coarse = colored(test::grid(3, 3), ramp);
+  auto e = measure_frame_error(fine, coarse);
+  ASSERT_TRUE(e.ok()) << e.status().message();
+  // Only each vertex colour's rounding to a byte remains (at most 0.5).
+  EXPECT_LT(*e->color_rms, 0.5);
+  // The ramp against a flat colour of its mean: a real difference.
+  const Mesh flat = colored(test::grid(3, 3), [](const float*) { return 125.0; });
+  auto far = measure_frame_error(fine, flat);
+  ASSERT_TRUE(far.ok());
+  EXPECT_GT(*far->color_rms, 20.0);
+}
+
 TEST(KgError, MatchesTheDefinition) {
   Mesh a = test::square(0.f), b = a;
   b.positions[0] += 0.1f;

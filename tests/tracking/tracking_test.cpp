@@ -111,8 +111,9 @@ TEST(Tracking, TheDistortionIsWhatEvalMeasures) {
   ASSERT_TRUE(own.ok()) << own.status().message();
   const double simplified_error = eval_distortion(frame, simplified.mesh);
   EXPECT_GT(simplified_error, 1e-4);
-  EXPECT_GE(*own, 0.999 * simplified_error);
-  EXPECT_LE(*own, 1.01 * simplified_error);
+  EXPECT_GE(own->geometry, 0.999 * simplified_error);
+  EXPECT_LE(own->geometry, 1.01 * simplified_error);
+  EXPECT_FALSE(own->color.has_value());  // no colours, no colour term
 }
 
 // A cube whose six faces are separate n x n grids, touching along the
@@ -151,7 +152,7 @@ TEST(Tracking, PartsThatTouchMeasureNothingAgainstThemselves) {
   for (uint32_t v = 0; v < kept.size(); ++v) kept[v] = v;
   auto own = tracker.key_distortion(cube, kept);
   ASSERT_TRUE(own.ok()) << own.status().message();
-  EXPECT_EQ(*own, 0.0);
+  EXPECT_EQ(own->geometry, 0.0);
   auto known = tracker.measure(cube, cube);
   ASSERT_TRUE(known.ok()) << known.status().message();
   EXPECT_EQ(known->distortion, 0.0);

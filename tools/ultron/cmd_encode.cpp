@@ -40,6 +40,7 @@ struct EncodeOptions {
   std::string metadata;
   std::string tolerance;
   std::string key_error = "auto";
+  std::string color_tolerance = "auto";
   int fit_rounds = TrackerOptions{}.fit_rounds;
   double tracked_lambda = CodecOptions{}.surface_lambda;
   size_t queue = 4;
@@ -89,6 +90,19 @@ Result<double> parse_key_error(const std::string& text, std::optional<double> to
                             " relative to the bounding-box diagonal, not '" + text + "'");
   }
   return *v;
+}
+
+// "auto" (kDefaultColorTolerance), "off", a colour RMS relative to 255
+// ("0.03") or a colour PSNR ("30dB"); none without a tolerance.
+Result<std::optional<double>> parse_color_tolerance(const std::string& text, std::optional<double> tolerance) {
+  if (!tolerance || text == "off") return std::optional<double>();
+  if (text == "auto") return std::optional<double>(kDefaultColorTolerance);
+  std::string unit;
+  const std::optional<double> v = leading_number(text, &unit);
+  if (v && (unit == "dB" || unit == "db") && *v > 0 && *v < 400) return std::optional<double>(std::pow(10.0, -*v / 20.0));
+  if (v && unit.empty() && *v > 0 && *v < 1) return std::optional<double>(*v);
+  return invalid_argument("--color-tolerance is auto, off, a colour RMS relative to 255 (more than 0 and less than 1, "
+                          "such as 0.03) or a colour PSNR (such as 30dB), not '" + text + "'");
 }
 
 // "30" (frames) or "1.5s" (seconds).
@@ -236,6 +250,9 @@ int run_encode(const EncodeOptions& o) {
     tracking.measure_exactly_over = *tol;
     tracker = std::make_unique<MeshTracker>(tracking);
   }
+  auto color_tolerance = parse_color_tolerance(o.color_tolerance, options.machine.tolerance);
+  if (!color_tolerance.ok()) return report(color_tolerance.status());
+  options.machine.color_tolerance = *color_tolerance;
   auto key_error = parse_key_error(o.key_error, options.machine.tolerance);
   if (!key_error.ok()) return report(key_error.status());
   options.key_error = *key_error;
@@ -361,6 +378,10 @@ void register_encode(CLI::App& root, int& exit_code) {
                 "this distance (relative to the bounding-box diagonal, e.g. 0.00015; 0: keep them whole; auto: half the "
                 "tolerance)")
       ->capture_default_str();
+  CLI::Option* color_tolerance = c->add_option("--color-tolerance", o->color_tolerance,
+                "With --tolerance, for frames with colours: also hold tracked frames to this colour error (RMS relative "
+                "to 255, e.g. 0.03, or a colour PSNR, e.g. 30dB; auto: 30dB; off: colours not held)")
+      ->capture_default_str();
   CLI::Option* fit_rounds = c->add_option("--fit-rounds", o->fit_rounds,
                  "With --tolerance: least-squares fits of each tracked frame to the real one (0: one cheaper pull step)")
       ->capture_default_str()
@@ -377,8 +398,9 @@ void register_encode(CLI::App& root, int& exit_code) {
   c->add_option("--on-overflow", o->on_overflow, "When the queue is full: block (slow the producer down) or drop (count and warn)")
       ->capture_default_str();
   c->add_flag("-q,--quiet", o->quiet, "No progress or summary on stderr");
-  c->callback([o, fps, fit_rounds, tracked_lambda, &exit_code] {
+  c->callback([o, fps, color_tolerance, fit_rounds, tracked_lambda, &exit_code] {
     o->fps_given = fps->count() > 0;
+    if (color_tolerance->count() > 0) o->tracking_only_given = "--color-tolerance";
     if (fit_rounds->count() > 0) o->tracking_only_given = "--fit-rounds";
     if (tracked_lambda->count() > 0) o->tracking_only_given = "--tracked-lambda";
     exit_code = run_encode(*o);

@@ -80,7 +80,9 @@ int run_eval(const EvalOptions& o) {
                                {"hausdorff", e.hausdorff},
                                {"peak", e.peak},
                                {"vertex_max", optional_number(e.vertex_max)},
-                               {"vertex_rms", optional_number(e.vertex_rms)}});
+                               {"vertex_rms", optional_number(e.vertex_rms)},
+                               {"color_psnr_db", optional_number(e.color_psnr_db ? std::optional<double>(capped_psnr(*e.color_psnr_db)) : std::nullopt)},
+                               {"color_rms", optional_number(e.color_rms)}});
     }
     out["summary"] = {{"frames", s.frames},
                       {"psnr_db_mean", s.psnr_db_mean},
@@ -90,23 +92,31 @@ int run_eval(const EvalOptions& o) {
                       {"hausdorff_max", s.hausdorff_max},
                       {"vertex_max", optional_number(s.vertex_max)},
                       {"vertex_rms", optional_number(s.vertex_rms)},
-                      {"kg_error", optional_number(s.kg_error)}};
+                      {"kg_error", optional_number(s.kg_error)},
+                      {"color_psnr_db_mean", optional_number(s.color_psnr_db_mean)},
+                      {"color_rms", optional_number(s.color_rms)}};
     std::printf("%s\n", out.dump(1).c_str());
   } else {
-    std::printf("%6s %10s %12s %12s %12s %12s\n", "frame", "psnr_db", "rms", "mean", "hausdorff", "vertex_max");
+    // Colour columns only when the frames carry colours.
+    const bool colors = s.color_rms.has_value();
+    std::printf("%6s %10s %12s %12s %12s %12s%s\n", "frame", "psnr_db", "rms", "mean", "hausdorff", "vertex_max",
+                colors ? "  color_psnr_db    color_rms" : "");
     for (size_t i = 0; i < errors.size(); ++i) {
       const FrameError& e = errors[i];
       char vmax[32] = "-";
       if (e.vertex_max) std::snprintf(vmax, sizeof vmax, "%.6g", *e.vertex_max);
-      std::printf("%6zu %10.3f %12.6g %12.6g %12.6g %12s\n", i, capped_psnr(e.psnr_db), e.rms, e.mean, e.hausdorff,
-                  vmax);
+      char color[64] = "";
+      if (colors) std::snprintf(color, sizeof color, " %14.3f %12.6g", capped_psnr(*e.color_psnr_db), *e.color_rms);
+      std::printf("%6zu %10.3f %12.6g %12.6g %12.6g %12s%s\n", i, capped_psnr(e.psnr_db), e.rms, e.mean, e.hausdorff,
+                  vmax, color);
     }
     std::printf("summary: %zu frames, PSNR mean %.3f dB, min %.3f dB, RMS %.6g, Hausdorff max %.6g", s.frames,
                 s.psnr_db_mean, s.psnr_db_min, s.rms, s.hausdorff_max);
     if (s.vertex_max) std::printf(", vertex max %.6g, vertex RMS %.6g", *s.vertex_max, *s.vertex_rms);
     if (s.kg_error) std::printf(", KG error %.4f%%", *s.kg_error);
-    std::printf("\n(PSNR peak = bounding-box diagonal of the reference frame's surface; identical frames report %.0f dB)\n",
-                kPsnrCapDb);
+    if (colors) std::printf(", colour PSNR mean %.3f dB, colour RMS %.4g", *s.color_psnr_db_mean, *s.color_rms);
+    std::printf("\n(PSNR peak = bounding-box diagonal of the reference frame's surface%s; identical frames report %.0f dB)\n",
+                colors ? ", colour PSNR peak = 255" : "", kPsnrCapDb);
   }
   if (!count_mismatch.empty()) return report_error(count_mismatch);
   return 0;
@@ -116,7 +126,7 @@ int run_eval(const EvalOptions& o) {
 
 void register_eval(CLI::App& root, int& exit_code) {
   auto o = std::make_shared<EvalOptions>();
-  CLI::App* c = root.add_subcommand("eval", "Geometric error of TEST frames against REF frames (any connectivity)");
+  CLI::App* c = root.add_subcommand("eval", "Geometric (and colour) error of TEST frames against REF frames (any connectivity)");
   c->add_option("REF", o->reference, "Reference frames: directory, pattern, or .ult")->required()->check(a_path());
   c->add_option("TEST", o->test, "Frames to measure: directory, pattern, or .ult")->required()->check(a_path());
   c->add_flag("--json", o->json, "Print JSON instead of a table");

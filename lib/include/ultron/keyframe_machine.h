@@ -17,7 +17,21 @@ struct MachineOptions {
   // their distortion is at most this; without a tolerance only frames with
   // the key's connectivity join.
   std::optional<double> tolerance;
+  // With a tolerance, frames that carry colours (as the key does) are also
+  // held to this colour RMS over 255 (ultron eval's colour error); none:
+  // colours are not measured against a bound.
+  std::optional<double> color_tolerance;
 };
+
+// What a tracker measured of a deformed or simplified key against a frame.
+struct Distortion {
+  double geometry = 0;          // in the units of MachineOptions::tolerance (+inf: ill-behaved)
+  std::optional<double> color;  // in those of color_tolerance, when both meshes carry colours
+};
+
+// Both terms within their tolerances (a colour term only counts when both
+// it and its tolerance are there).
+bool within_tolerance(const MachineOptions& options, const Distortion& d);
 
 // What the caller knows about the frame relative to the open segment's key.
 struct FrameFacts {
@@ -28,6 +42,7 @@ struct FrameFacts {
   // The registered key frame's distortion against this frame (same units as
   // the tolerance), when the caller tracked it.
   std::optional<double> distortion;
+  std::optional<double> color_distortion;  // with it, when both carry colours
 };
 
 enum class FrameRole { kKey, kSameConnectivity, kTracked };

@@ -62,6 +62,26 @@ struct SurfaceSamples {
 };
 SurfaceSamples sample_surface_with_origins(const Mesh& mesh, const SamplingOptions& options = {});
 
+// Barycentric coordinates of p in triangle (a, b, c) (p is on the triangle;
+// a degenerate triangle gives (1, 0, 0)).
+void barycentric(const double* p, const float* a, const float* b, const float* c, double w[3]);
+
+// Colour error, alongside the geometric one when both meshes carry colours
+// (RGB or RGBA; the first three channels are compared, in 0-255 units): each
+// sample's colour on its own surface (its vertex's, or interpolated over its
+// triangle) against the colour interpolated at its closest point on the
+// other surface. PSNR with 255 as peak.
+constexpr double kColorPeak = 255.0;
+bool colors_comparable(const Mesh& a, const Mesh& b);
+// The mean squared difference from `samples` of `from` to `to` (its tree
+// `to_surface`), over samples and the three channels.
+double color_mse_to(const Mesh& from, const SurfaceSamples& samples, const Mesh& to, const SurfaceQuery& to_surface);
+// Sample i's share of it (summed over the channels, not averaged), with its
+// closest point on `to` found by the caller.
+double color_difference_squared(const Mesh& from, const SurfaceSamples& samples, size_t i, const Mesh& to,
+                                const SurfaceQuery::Hit& hit);
+double color_psnr_db(double mse);  // +inf when mse == 0
+
 struct DirectionalError {
   double mean = 0;  // mean distance
   double mse = 0;   // mean squared distance
@@ -81,6 +101,10 @@ struct FrameError {
   // Only when both meshes have the same vertex count and triangle list.
   std::optional<double> vertex_max;
   std::optional<double> vertex_rms;
+  // Only when both carry colours: the worse direction's RMS colour
+  // difference (0-255) and its PSNR.
+  std::optional<double> color_rms;
+  std::optional<double> color_psnr_db;
 };
 
 // Point-to-surface distances below this fraction of the larger bounding-box
@@ -123,6 +147,8 @@ struct SequenceSummary {
   std::optional<double> vertex_max;
   std::optional<double> vertex_rms;
   std::optional<double> kg_error;
+  std::optional<double> color_psnr_db_mean;  // when every frame has a colour error (capped values)
+  std::optional<double> color_rms;           // sqrt of the mean of per-frame colour mse
 };
 
 SequenceSummary summarize(const std::vector<FrameError>& frames, std::optional<double> kg_error);

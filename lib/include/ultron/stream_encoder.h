@@ -28,6 +28,7 @@ class FrameTracker {
     double distortion;   // in the units of MachineOptions::tolerance; infinite when
                          // the deformation folds or collapses more triangles than allowed
     int iterations = 0;
+    std::optional<double> color_distortion;  // MachineOptions::color_tolerance's units, when both carry colours
   };
   virtual Result<Tracked> track(const Mesh& target) = 0;
   // `target` where the key's vertices are known without registration (a
@@ -38,7 +39,7 @@ class FrameTracker {
   // The key as started, measured the same way against `frame`, the frame it
   // was simplified from (`kept`: per key vertex, its vertex in `frame`); the
   // tracker's motion stays as it was.
-  virtual Result<double> key_distortion(const Mesh& frame, const std::vector<uint32_t>& kept) = 0;
+  virtual Result<Distortion> key_distortion(const Mesh& frame, const std::vector<uint32_t>& kept) = 0;
 };
 
 struct StreamEncoderOptions {
@@ -62,6 +63,9 @@ struct StreamEncoderOptions {
 // The largest --key-error: at 0.1 of the diagonal the sample's key kept 4 of
 // its 4564 vertices; past a few percent a key is no longer the frame's surface.
 constexpr double kMaxKeyError = 0.05;
+// `ultron encode --color-tolerance auto`: a colour RMS of 30 dB (8.1 of
+// 255) under the peak.
+constexpr double kDefaultColorTolerance = 0.031622776601683794;
 // Frame times beyond this many seconds either way (about 31 years) are
 // refused: their ticks would not fit the container's 64-bit timestamps.
 constexpr double kMaxFrameSeconds = 1e9;
@@ -73,6 +77,7 @@ struct DecisionRecord {
   FrameRole role = FrameRole::kKey;
   std::string reason;
   std::optional<double> distortion;
+  std::optional<double> color_distortion;
   int registration_iterations = 0;
   // Spent in add_frame for this frame: tracking and coding (a segment's
   // flush counts on the frame that closes it; a key's Draco coding runs beside

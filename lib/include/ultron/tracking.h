@@ -81,11 +81,14 @@ struct TrackingReport {
   size_t projected = 0;      // vertices moved onto the frame's surface
   size_t fit_reverted = 0;   // fitted moves undone because they flipped or spoilt a triangle
   size_t graph_nodes = 0;    // of the segment's deformation graph
+  // When the key and the frame carry colours: ultron eval's colour RMS
+  // (0-255, the worse direction) on the same samples.
+  std::optional<double> color_rms;
 };
 
 // distortion (FrameTracker::Tracked) = rms / bounding-box diagonal of the
 // frame, so a tolerance is a relative distance; +inf when the deformation is
-// ill-behaved.
+// ill-behaved. color_distortion = color_rms / 255.
 class MeshTracker : public FrameTracker {
  public:
   explicit MeshTracker(TrackerOptions options = {});
@@ -100,7 +103,7 @@ class MeshTracker : public FrameTracker {
   void start_segment(const Mesh& key) { start_segment(key, key.vertex_count()); }
   Result<Tracked> track(const Mesh& target) override;
   Result<Tracked> measure(const Mesh& target, Mesh known) override;
-  Result<double> key_distortion(const Mesh& frame, const std::vector<uint32_t>& kept) override;
+  Result<Distortion> key_distortion(const Mesh& frame, const std::vector<uint32_t>& kept) override;
   const TrackingReport& last_report() const;
 
  private:
