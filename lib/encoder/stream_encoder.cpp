@@ -104,21 +104,29 @@ struct StreamEncoder::Impl {
   // then whole; the tracker is started on it. Returns the log's note.
   Result<std::string> start_simplified_key(const Mesh& frame) {
     double bound = options.key_error;
+    const char* over = "";  // which tolerance the last bound's key missed
     for (int attempt = 0;; ++attempt) {
       if (attempt == kSimplifyAttempts) bound = 0;
       SimplifiedKey simplified = simplify_key(frame, bound);
       tracker->start_segment(simplified.mesh, frame.vertex_count());
       ULTRON_ASSIGN_OR_RETURN(const Distortion distortion, tracker->key_distortion(frame, simplified.source_vertices));
       if (bound > 0 && !within_tolerance(options.machine, distortion)) {
+        over = distortion.geometry > *options.machine.tolerance ? "the tolerance" : "the colour tolerance";
         bound /= 2;
         continue;
       }
-      char color[48] = "";
-      if (distortion.color) std::snprintf(color, sizeof color, ", colour %.3g", *distortion.color);
-      char note[208];
-      std::snprintf(note, sizeof note, "; simplified to %zu of %zu vertices (error %.3g, measured %.3g%s%s)",
-                    simplified.mesh.vertex_count(), frame.vertex_count(), simplified.error, distortion.geometry, color,
-                    attempt ? ", bound lowered: over tolerance" : "");
+      char note[224];
+      if (bound == 0 && attempt > 0) {
+        std::snprintf(note, sizeof note, "; kept whole: simplified within each bound it measured over %s", over);
+      } else {
+        char color[48] = "";
+        if (distortion.color) std::snprintf(color, sizeof color, ", colour %.3g", *distortion.color);
+        char lowered[64] = "";
+        if (attempt) std::snprintf(lowered, sizeof lowered, ", bound lowered: over %s", over);
+        std::snprintf(note, sizeof note, "; simplified to %zu of %zu vertices (error %.3g, measured %.3g%s%s)",
+                      simplified.mesh.vertex_count(), frame.vertex_count(), simplified.error, distortion.geometry,
+                      color, lowered);
+      }
       reduction = KeyReduction{frame.vertex_count(), frame.triangles, std::move(simplified.source_vertices)};
       key = std::move(simplified.mesh);
       whole_key.reset();
@@ -224,11 +232,13 @@ struct StreamEncoder::Impl {
       if (!alone.ok()) return std::string();
       Result<EncodedSegment> smaller = (*alone)->finish();
       if (!smaller.ok() || smaller->payload.size() >= encoded->payload.size()) return std::string();
-      char note[192];
+      char color[48] = "";
+      if (distortion->color) std::snprintf(color, sizeof color, ", colour %.3g", *distortion->color);
+      char note[240];
       std::snprintf(note, sizeof note,
-                    "; key (frame %llu) alone in its segment: simplified to %zu of %zu vertices (error %.3g, measured %.3g)",
+                    "; key (frame %llu) alone in its segment: simplified to %zu of %zu vertices (error %.3g, measured %.3g%s)",
                     (unsigned long long)starting_frame, simplified.mesh.vertex_count(), whole_key->vertex_count(),
-                    simplified.error, distortion->geometry);
+                    simplified.error, distortion->geometry, color);
       *encoded = std::move(*smaller);
       return std::string(note);
     }

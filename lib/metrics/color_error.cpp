@@ -1,8 +1,11 @@
 // Colour difference between two coloured surfaces on the geometric metric's
 // samples: what a viewer sees of a deformed key whose colours were taken from
 // another frame's surface, or of a key simplified past its colour detail.
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <numeric>
 
 #include "ultron/metrics.h"
 
@@ -12,18 +15,16 @@ namespace {
 // Colour differences (0-255 units) below this are the rounding of
 // interpolating at a closest point.
 constexpr double kColorResolution = 1e-6;
+// A point on a seam whose corners have more combinations of copies than
+// this takes, corner by corner, the copy nearest the colour compared.
+constexpr size_t kMaxSeamCombinations = 64;
 
 double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
-// The first three channels of `mesh`'s colour at point `p` on triangle `tri`.
-void color_on_triangle(const Mesh& mesh, uint32_t tri, const double* p, double out[3]) {
-  const uint32_t* f = &mesh.triangles[3 * size_t(tri)];
-  double w[3];
-  barycentric(p, &mesh.positions[3 * size_t(f[0])], &mesh.positions[3 * size_t(f[1])], &mesh.positions[3 * size_t(f[2])], w);
-  for (int c = 0; c < 3; ++c) {
-    out[c] = 0;
-    for (int k = 0; k < 3; ++k) out[c] += w[k] * mesh.colors[mesh.color_channels * size_t(f[k]) + c];
-  }
+double squared_difference(const double a[3], const double b[3]) {
+  double d2 = 0;
+  for (int c = 0; c < 3; ++c) d2 += (a[c] - b[c]) * (a[c] - b[c]);
+  return d2;
 }
 
 }  // namespace
@@ -45,18 +46,93 @@ void barycentric(const double* p, const float* a, const float* b, const float* c
 
 bool colors_comparable(const Mesh& a, const Mesh& b) { return a.color_channels >= 3 && b.color_channels >= 3; }
 
-double color_difference_squared(const Mesh& from, const SurfaceSamples& samples, size_t i, const Mesh& to,
-                                const SurfaceQuery::Hit& hit) {
-  double own[3];
-  if (i < samples.vertex_samples) {
-    for (int c = 0; c < 3; ++c) own[c] = from.colors[from.color_channels * size_t(samples.origin[i]) + c];
-  } else {
-    color_on_triangle(from, samples.origin[i], &samples.points[3 * i], own);
+SurfaceColors::SurfaceColors(const Mesh& mesh) : mesh_(mesh), next_copy_(mesh.vertex_count()) {
+  const size_t n = mesh.vertex_count();
+  std::vector<uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  auto position = [&](uint32_t v) { return &mesh.positions[3 * size_t(v)]; };
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    const int c = std::memcmp(position(a), position(b), 3 * sizeof(float));
+    return c != 0 ? c < 0 : a < b;
+  });
+  // Each run of vertices at one position (bit for bit) becomes a ring.
+  for (size_t i = 0; i < n;) {
+    size_t j = i + 1;
+    while (j < n && std::memcmp(position(order[i]), position(order[j]), 3 * sizeof(float)) == 0) ++j;
+    for (size_t k = i; k < j; ++k) next_copy_[order[k]] = order[k + 1 < j ? k + 1 : i];
+    i = j;
   }
-  double there[3];
-  color_on_triangle(to, hit.triangle, hit.point.data(), there);
-  double d2 = 0;
-  for (int c = 0; c < 3; ++c) d2 += (own[c] - there[c]) * (own[c] - there[c]);
+}
+
+void SurfaceColors::vertex(uint32_t v, double out[3]) const {
+  for (int c = 0; c < 3; ++c) out[c] = mesh_.colors[mesh_.color_channels * size_t(v) + c];
+}
+
+void SurfaceColors::of_sample(const SurfaceSamples& samples, size_t i, double out[3]) const {
+  if (i < samples.vertex_samples) return vertex(samples.origin[i], out);
+  SurfaceQuery::Hit on;
+  on.triangle = samples.origin[i];
+  on.point = {samples.points[3 * i], samples.points[3 * i + 1], samples.points[3 * i + 2]};
+  const double none[3] = {0, 0, 0};
+  at(on, none, out, false);
+}
+
+void SurfaceColors::at(const SurfaceQuery::Hit& hit, const double wanted[3], double out[3], bool seams) const {
+  const uint32_t* f = &mesh_.triangles[3 * size_t(hit.triangle)];
+  double w[3];
+  barycentric(hit.point.data(), &mesh_.positions[3 * size_t(f[0])], &mesh_.positions[3 * size_t(f[1])],
+              &mesh_.positions[3 * size_t(f[2])], w);
+  auto blend = [&](const uint32_t corner[3], double c[3]) {
+    double colour[3][3];
+    for (int k = 0; k < 3; ++k) vertex(corner[k], colour[k]);
+    for (int ch = 0; ch < 3; ++ch) c[ch] = w[0] * colour[0][ch] + w[1] * colour[1][ch] + w[2] * colour[2][ch];
+  };
+  // Per corner, its copies (itself alone off seams, or where its weight is
+  // nothing: a point on the opposite edge does not see it).
+  auto has_copies = [&](int k) { return seams && next_copy_[f[k]] != f[k] && std::fabs(w[k]) > 1e-9; };
+  if (!has_copies(0) && !has_copies(1) && !has_copies(2)) return blend(f, out);
+  std::vector<uint32_t> copies[3];
+  size_t combinations = 1;
+  for (int k = 0; k < 3; ++k) {
+    copies[k].push_back(f[k]);
+    if (has_copies(k))
+      for (uint32_t v = next_copy_[f[k]]; v != f[k]; v = next_copy_[v]) copies[k].push_back(v);
+    combinations *= copies[k].size();
+  }
+  uint32_t corner[3];
+  if (combinations > kMaxSeamCombinations) {
+    for (int k = 0; k < 3; ++k) {
+      double best = std::numeric_limits<double>::infinity();
+      for (uint32_t v : copies[k]) {
+        double c[3];
+        vertex(v, c);
+        const double d2 = squared_difference(c, wanted);
+        if (d2 < best) best = d2, corner[k] = v;
+      }
+    }
+    return blend(corner, out);
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (uint32_t a : copies[0])
+    for (uint32_t b : copies[1])
+      for (uint32_t c : copies[2]) {
+        const uint32_t tried[3] = {a, b, c};
+        double colour[3];
+        blend(tried, colour);
+        const double d2 = squared_difference(colour, wanted);
+        if (d2 < best) {
+          best = d2;
+          for (int ch = 0; ch < 3; ++ch) out[ch] = colour[ch];
+        }
+      }
+}
+
+double color_difference_squared(const SurfaceColors& from, const SurfaceSamples& samples, size_t i,
+                                const SurfaceColors& to, const SurfaceQuery::Hit& hit) {
+  double own[3], there[3];
+  from.of_sample(samples, i, own);
+  to.at(hit, own, there);
+  const double d2 = squared_difference(own, there);
   // Interpolation's rounding, not a difference: the same colours measure 0.
   return d2 > kColorResolution * kColorResolution ? d2 : 0.0;
 }
@@ -64,9 +140,10 @@ double color_difference_squared(const Mesh& from, const SurfaceSamples& samples,
 double color_mse_to(const Mesh& from, const SurfaceSamples& samples, const Mesh& to, const SurfaceQuery& to_surface) {
   const size_t count = samples.origin.size();
   if (count == 0) return 0;
+  const SurfaceColors from_colors(from), to_colors(to);
   double sum = 0;
   for (size_t i = 0; i < count; ++i)
-    sum += color_difference_squared(from, samples, i, to, to_surface.closest(&samples.points[3 * i]));
+    sum += color_difference_squared(from_colors, samples, i, to_colors, to_surface.closest(&samples.points[3 * i]));
   return sum / (3.0 * double(count));
 }
 

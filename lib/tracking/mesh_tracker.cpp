@@ -127,11 +127,12 @@ struct MeshTracker::Impl {
       if (key_near[v] != UINT32_MAX) key_triangle_near[v] = vertex_triangle[key_near[v]];
     const std::vector<uint32_t> key_start = starts_on(key_mesh, key_samples, landed);
     const std::vector<uint32_t> frame_start = starts_on(target, frame_samples, key_triangle_near);
+    const SurfaceColors key_colors(key_mesh), frame_colors(target);
     std::vector<double> to_frame(key_start.size()), to_key(frame_start.size());
     tracking::on_two_cores(
         [&] {
           for (size_t i = 0; i < to_frame.size(); ++i)
-            to_frame[i] = color_difference_squared(key_mesh, key_samples, i, target,
+            to_frame[i] = color_difference_squared(key_colors, key_samples, i, frame_colors,
                                                    frame_hit(&key_samples.points[3 * i], key_start[i]));
         },
         [&] {
@@ -139,7 +140,7 @@ struct MeshTracker::Impl {
             const SurfaceQuery::Hit hit = tracking::closest_exactly(
                 registrar->key_walk(), key_surface, key_mesh.positions.data(), &frame_samples.points[3 * i],
                 frame_start[i], 0.0);
-            to_key[i] = color_difference_squared(target, frame_samples, i, key_mesh, hit);
+            to_key[i] = color_difference_squared(frame_colors, frame_samples, i, key_colors, hit);
           }
         });
     auto mean = [](const std::vector<double>& d2) {

@@ -280,7 +280,9 @@ TEST(StreamEncoder, OnlyTheOpenSegmentsKeyIsRetriedWhole) {
   for (size_t i = 1; i < 3; ++i) ASSERT_TRUE((*enc)->add_frame(frames[i], i / 30.0).ok());
   ASSERT_TRUE((*enc)->finish().ok());
   ASSERT_EQ(log.size(), 3u);
-  EXPECT_NE(log[1].reason.find("simplified to " + std::to_string(second) + " of"), std::string::npos) << log[1].reason;
+  EXPECT_NE(log[1].reason.find("kept whole: simplified within each bound it measured over the tolerance"),
+            std::string::npos)
+      << log[1].reason;
   EXPECT_EQ(log[2].role, FrameRole::kKey) << log[2].reason;
   EXPECT_EQ(log[2].reason.find("coded whole"), std::string::npos) << log[2].reason;
   const std::vector<DecodedFrame> decoded = stream_decode(sink.bytes, 4096);
@@ -312,7 +314,8 @@ TEST(StreamEncoder, ASimplifiedKeyOverTheColourToleranceKeepsMoreVertices) {
   encode_simplified(frames, &tinted, &log, o);
   ASSERT_EQ(log.size(), 1u);
   EXPECT_GT(simplified_to(log[0].reason), plain_kept) << log[0].reason;
-  EXPECT_NE(log[0].reason.find("colour 0.01, bound lowered"), std::string::npos) << log[0].reason;
+  EXPECT_NE(log[0].reason.find("colour 0.01, bound lowered: over the colour tolerance"), std::string::npos)
+      << log[0].reason;
   // Without a colour tolerance the colour term holds nothing back.
   o.machine.color_tolerance.reset();
   std::vector<DecisionRecord> untested;

@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 
 namespace ultron::test {
@@ -53,6 +54,32 @@ Mesh grid(int w, int h) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       m.triangles.insert(m.triangles.end(), {v(x, y), v(x + 1, y), v(x + 1, y + 1), v(x, y), v(x + 1, y + 1), v(x, y + 1)});
+  return m;
+}
+
+Mesh seamed_grid(int w) {
+  Mesh m = grid(w, w);
+  const size_t n = m.vertex_count();
+  std::vector<uint32_t> copy(n, UINT32_MAX);
+  for (size_t t = 0; t < m.triangle_count(); ++t) {
+    uint32_t* f = &m.triangles[3 * t];
+    const double cx = (m.positions[3 * f[0]] + m.positions[3 * f[1]] + m.positions[3 * f[2]]) / 3.0;
+    if (cx < 0.5) continue;
+    for (int k = 0; k < 3; ++k) {
+      if (std::fabs(m.positions[3 * f[k]] - 0.5f) > 1e-6f) continue;
+      if (copy[f[k]] == UINT32_MAX) {
+        copy[f[k]] = static_cast<uint32_t>(m.vertex_count());
+        m.positions.insert(m.positions.end(), {m.positions[3 * f[k]], m.positions[3 * f[k] + 1], m.positions[3 * f[k] + 2]});
+      }
+      f[k] = copy[f[k]];
+    }
+  }
+  m.color_channels = 3;
+  m.colors.assign(3 * m.vertex_count(), 0);
+  for (size_t v = 0; v < m.vertex_count(); ++v) {
+    const bool right = v >= n || m.positions[3 * v] > 0.5f + 1e-6f;
+    m.colors[3 * v + (right ? 2 : 0)] = 255;
+  }
   return m;
 }
 

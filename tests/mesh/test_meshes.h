@@ -16,6 +16,10 @@ Mesh cube_with_attributes();
 Mesh square(float z = 0.f);
 // A w x h grid of quads in the plane z = 0 (triangulated), spacing 1/w.
 Mesh grid(int w, int h);
+// grid(w, w) with RGB colours, its left half red and its right half blue,
+// split along x = 0.5 into coincident copies of different colours (a seam,
+// as captures split their colours along texture seams).
+Mesh seamed_grid(int w);
 
 // Pointers to each frame, as encode_segment takes them.
 std::vector<const Mesh*> pointers(const std::vector<Mesh>& frames);

@@ -250,6 +250,23 @@ TEST(ColorError, ColoursAreInterpolatedAtTheClosestPoint) {
   EXPECT_GT(*far->color_rms, 20.0);
 }
 
+// Review of the colour term: a sample on a seam read whichever side's
+// triangle its search returned, and a seamed mesh measured 19 of 255
+// against itself (22.6 dB); either side's colour is the seam's.
+TEST(ColorError, ASeamMeasuresNothingAgainstItself) {
+  const Mesh m = test::seamed_grid(8);
+  ASSERT_GT(m.vertex_count(), test::grid(8, 8).vertex_count());
+  auto e = measure_frame_error(m, m);
+  ASSERT_TRUE(e.ok()) << e.status().message();
+  EXPECT_EQ(*e->color_rms, 0.0);
+  // The seam still counts against a surface of one colour.
+  Mesh red = m;
+  for (size_t v = 0; v < red.vertex_count(); ++v) red.colors[3 * v] = 255, red.colors[3 * v + 2] = 0;
+  auto against_red = measure_frame_error(m, red);
+  ASSERT_TRUE(against_red.ok());
+  EXPECT_GT(*against_red->color_rms, 100.0);
+}
+
 TEST(KgError, MatchesTheDefinition) {
   Mesh a = test::square(0.f), b = a;
   b.positions[0] += 0.1f;

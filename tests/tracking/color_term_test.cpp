@@ -7,6 +7,7 @@
 
 #include "encoder/encode_logged.h"
 #include "key_simplification.h"
+#include "mesh/test_meshes.h"
 #include "ultron/decoder.h"
 #include "ultron/metrics.h"
 #include "ultron/sample.h"
@@ -75,6 +76,24 @@ TEST(ColorTerm, TheColourDistortionIsWhatEvalMeasures) {
   auto untinted = tracker.track(plain);
   ASSERT_TRUE(untinted.ok()) << untinted.status().message();
   EXPECT_FALSE(untinted->color_distortion.has_value());
+}
+
+// Review: on a seam (coincident vertices of different colours) the
+// tracker's searches read either side, so a frame measured on its own
+// vertices came out 0.0745 (19 of 255) and became a key.
+TEST(ColorTerm, ASeamedFrameMeasuresNothingOnItself) {
+  const Mesh seamed = test::seamed_grid(16);
+  MeshTracker tracker;
+  tracker.start_segment(seamed);
+  auto known = tracker.measure(seamed, seamed);
+  ASSERT_TRUE(known.ok()) << known.status().message();
+  ASSERT_TRUE(known->color_distortion.has_value());
+  EXPECT_EQ(*known->color_distortion, 0.0);
+  std::vector<uint32_t> kept(seamed.vertex_count());
+  for (uint32_t v = 0; v < kept.size(); ++v) kept[v] = v;
+  auto own = tracker.key_distortion(seamed, kept);
+  ASSERT_TRUE(own.ok()) << own.status().message();
+  EXPECT_EQ(own->color.value_or(-1), 0.0);
 }
 
 // Frame 2 carries a colour pattern finer than the key's vertices can hold

@@ -289,7 +289,7 @@ int run_encode(const EncodeOptions& o) {
     auto opened = EncodeOutput::open_log(o.log_decisions);
     if (!opened.ok()) return report(opened.status().with_context("--log-decisions"));
     log = std::move(*opened);
-    const std::string header = "frame\tsegment\trole\treason\tdistortion\titerations\tms\n";
+    const std::string header = "frame\tsegment\trole\treason\tdistortion\titerations\tms\tcolor_distortion\n";
     (void)log->write(reinterpret_cast<const uint8_t*>(header.data()), header.size());  // held until open()
   }
   const auto open_outputs = [&]() -> Status {
@@ -315,7 +315,8 @@ int run_encode(const EncodeOptions& o) {
       // The reason's notes can be long: no fixed buffer to cut the line.
       const std::string line = std::to_string(r.frame) + '\t' + std::to_string(r.segment) + '\t' + role_name(r.role) +
                                '\t' + r.reason + '\t' + (r.distortion ? std::to_string(*r.distortion) : "-") + '\t' +
-                               std::to_string(r.registration_iterations) + '\t' + ms + '\n';
+                               std::to_string(r.registration_iterations) + '\t' + ms + '\t' +
+                               (r.color_distortion ? std::to_string(*r.color_distortion) : "-") + '\n';
       (void)log->write(reinterpret_cast<const uint8_t*>(line.data()), line.size());  // failure: open_outputs says it
     });
   }

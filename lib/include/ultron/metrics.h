@@ -73,13 +73,34 @@ void barycentric(const double* p, const float* a, const float* b, const float* c
 // other surface. PSNR with 255 as peak.
 constexpr double kColorPeak = 255.0;
 bool colors_comparable(const Mesh& a, const Mesh& b);
+// A mesh's colours as the colour error reads them (the mesh is kept by
+// reference): at a point of a triangle, interpolated from its corners. A
+// seam, coincident vertices of different colours (a capture's colours split
+// along texture seams), has either side's colour: where a corner has copies,
+// the copies whose colour comes nearest the one compared are taken, so a
+// mesh measures nothing against itself whichever side a search lands on.
+class SurfaceColors {
+ public:
+  explicit SurfaceColors(const Mesh& mesh);
+  void vertex(uint32_t v, double out[3]) const;
+  // Sample i's own colour: its vertex's, or interpolated over its triangle.
+  void of_sample(const SurfaceSamples& samples, size_t i, double out[3]) const;
+  // The colour at `hit` (on hit.triangle) nearest `wanted` over its seams'
+  // copies (`seams` false: the triangle's own corners).
+  void at(const SurfaceQuery::Hit& hit, const double wanted[3], double out[3], bool seams = true) const;
+
+ private:
+  const Mesh& mesh_;
+  std::vector<uint32_t> next_copy_;  // per vertex, the next at the same position (a ring; itself alone)
+};
+
 // The mean squared difference from `samples` of `from` to `to` (its tree
 // `to_surface`), over samples and the three channels.
 double color_mse_to(const Mesh& from, const SurfaceSamples& samples, const Mesh& to, const SurfaceQuery& to_surface);
 // Sample i's share of it (summed over the channels, not averaged), with its
 // closest point on `to` found by the caller.
-double color_difference_squared(const Mesh& from, const SurfaceSamples& samples, size_t i, const Mesh& to,
-                                const SurfaceQuery::Hit& hit);
+double color_difference_squared(const SurfaceColors& from, const SurfaceSamples& samples, size_t i,
+                                const SurfaceColors& to, const SurfaceQuery::Hit& hit);
 double color_psnr_db(double mse);  // +inf when mse == 0
 
 struct DirectionalError {
