@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "server.h"
+#include "ultron/standard_streams.h"
 
 namespace {
 
@@ -28,6 +29,8 @@ bool parse_listen(const std::string& s, std::string* host, int* port) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Before the first socket: a closed stderr's number would go to a client.
+  ultron::occupy_closed_standard_streams();
   ultron::server::ServerOptions o;
   std::string listen = "127.0.0.1:8080";
   CLI::App app{"ultron-server: serves the .ult files under a directory over HTTP/1.1 (ranges, splices from a "
@@ -75,7 +78,7 @@ int main(int argc, char** argv) {
   }
   const ultron::Status s = ultron::server::run_server(o);
   if (!s.ok()) {
-    std::fprintf(stderr, "ultron-server: %s\n", s.message().c_str());
+    std::fprintf(stderr, "ultron-server: %s\n", ultron::printable(s.message()).c_str());
     return 1;
   }
   return 0;

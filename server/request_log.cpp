@@ -65,7 +65,7 @@ void RequestLog::request(const LogLine& line) {
 void RequestLog::message(const std::string& text) {
   for (std::FILE* f : {stderr, out_ == stderr ? nullptr : out_}) {
     if (!f) continue;
-    std::fprintf(f, "ultron-server: %s\n", text.c_str());
+    std::fprintf(f, "ultron-server: %s\n", printable(text).c_str());
     std::fflush(f);
   }
 }

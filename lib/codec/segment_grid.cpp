@@ -55,8 +55,14 @@ Result<SegmentGrid> choose_grid(const SegmentBounds& b, int position_bits, GridM
   // still rounds to it with less than half a step of error.
   // Six decimals cannot hold the step of a tiny model precisely (a range of
   // 0 is a model under a millionth, which no number of bits helps).
-  const Status tiny = invalid_argument(
-      "coordinates span less than Draco's six-decimal options can quantize at this --qp; scale the model up");
+  // A step Draco cannot hold is a tiny model's, unless the step is large:
+  // then float ran out at the other end (QA: a span of 2e38 was told to
+  // scale up).
+  const Status tiny =
+      step < 1.0 ? invalid_argument(
+                       "coordinates span less than Draco's six-decimal options can quantize at this --qp; scale the model up")
+                 : invalid_argument("coordinates span more than Draco's float options can quantize at this --qp; "
+                                    "scale the model down");
   for (g.bits = position_bits; g.bits <= 30; ++g.bits) {
     if (step * double(g.max_value()) < reach - 0.25 * step) continue;
     g.range = draco_value_at_most(step * double(g.max_value()));

@@ -10,7 +10,18 @@ StopSignal::StopSignal() {
   // and nobody ever reads the byte, so the read end stays readable for good.
   // Without descriptors fd() is -1, which poll() skips: waits then see the
   // request only through requested(), when they next wake up.
-  if (::pipe2(fds_, O_CLOEXEC | O_NONBLOCK) != 0) fds_[0] = fds_[1] = -1;
+  if (::pipe2(fds_, O_CLOEXEC | O_NONBLOCK) != 0) {
+    fds_[0] = fds_[1] = -1;
+    return;
+  }
+  // Never on 0-2: in a process started with stdin closed the pipe had
+  // become stdin (QA: `ultron decode -i - 0<&-` waited on it for good).
+  for (int& fd : fds_) {
+    if (fd > 2) continue;
+    const int moved = ::fcntl(fd, F_DUPFD_CLOEXEC, 3);
+    ::close(fd);
+    fd = moved;
+  }
 }
 
 StopSignal::~StopSignal() {

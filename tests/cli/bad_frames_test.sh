@@ -35,6 +35,21 @@ expect_failure() {
 }
 
 "$ultron" synth --kind constant --frames 6 --detail 0.05 --ascii -o good 2> /dev/null
+
+# Bytes of the input quoted in a message are escaped (QA: a PLY starting with
+# terminal escapes cleared the terminal and retitled it).
+printf '\033[2J\033]0;pwned\007ok\n' > escapes.ply
+rc=0; "$ultron" encode -i escapes.ply -o escapes.ult 2> escapes.err || rc=$?
+[ "$rc" = 1 ] && [ "$(cat escapes.err)" = "ultron: escapes.ply: byte 17: expected the PLY magic 'ply', found '\x1b[2J\x1b]0;pwned\x07ok'" ] ||
+  fail "escapes: exit $rc, $(cat -v escapes.err)"
+# A closed stdin ends at once (QA: the stop signal's pipe took fd 0, and both
+# waited on it for good).
+for cmd in "encode -i - -o closed.ult" "decode -i - -o closed"; do
+  rc=0
+  # shellcheck disable=SC2086
+  timeout 60 "$ultron" $cmd 0<&- 2> closed.err || rc=$?
+  [ "$rc" = 1 ] && [ "$(wc -l < closed.err)" -le 2 ] || fail "$cmd with stdin closed: exit $rc, $(cat closed.err)"
+done
 header='ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n'
 
 # A bad frame 4 (0-based) in a directory of frames: segments of 2, so frames

@@ -314,6 +314,13 @@ for metadata in '{bad' '5' '[1]'; do
   [ "$rc" = 2 ] && grep -q "one JSON object" meta.err || fail "--metadata $metadata: exit $rc, $(cat meta.err)"
 done
 "$ultron" encode -q -i input -o meta.ult --metadata '{"source": "synth"}' || fail "a JSON object as --metadata refused"
+# Nesting is bounded (QA: 5000 levels overflowed the stack of info --json).
+deep() { python3 -c "import sys; n = int(sys.argv[1]); print('{\"a\":' + '[' * (n - 1) + ']' * (n - 1) + '}')" "$1"; }
+"$ultron" encode -q -i input -o deep64.ult --metadata "$(deep 64)" || fail "--metadata of 64 levels refused"
+"$ultron" info --json deep64.ult | python3 -c "import json, sys; m = json.load(sys.stdin)['metadata'][0]; assert 'a' in m, m" ||
+  fail "info --json lost 64-level metadata"
+set +e; "$ultron" encode -q -i input -o deep.ult --metadata "$(deep 65)" 2> deep.err; rc=$?; set -e
+[ "$rc" = 2 ] && grep -q "^ultron: --metadata nests deeper than 64 levels$" deep.err || fail "--metadata of 65 levels: exit $rc, $(cat deep.err)"
 set +e; "$ultron" decode -i seq.ult -o past --frames 60:70 2> past.err; rc=$?; set -e
 [ "$rc" = 1 ] && grep -q "^ultron: --frames 60:70: no frame of seq.ult is selected$" past.err ||
   fail "--frames past the end: exit $rc, $(cat past.err)"

@@ -170,6 +170,18 @@ TEST(SegmentCodec, ATinyModelIsRefusedAsTooSmall) {
   }
 }
 
+// QA: a model spanning 2e38 was told to scale up.
+TEST(SegmentCodec, AHugeModelIsRefusedAsTooLarge) {
+  Mesh m;
+  m.positions = {1e38f, 1e38f, 1e38f, -1e38f, -1e38f, -1e38f, 1e38f, -1e38f, 1e38f};
+  m.triangles = {0, 1, 2};
+  // A live segment's grid takes in a margin around its key: 3e38, past float.
+  const Status s = check_key_frame(m, CodecOptions{});
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.message().find("scale the model up"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("scale the model down"), std::string::npos) << s.message();
+}
+
 TEST(SegmentCodec, OneFrameSegment) {
   std::vector<Mesh> frames = sample_frames(SampleKind::kVarying, 1, 0.2);
   auto e = encode_segment(pointers(frames), CodecOptions{});

@@ -29,5 +29,22 @@ TEST(Status, ContextPrefixesTheMessage) {
   EXPECT_TRUE(ok_status().with_context("x").ok());
 }
 
+// QA: a PLY starting with terminal escapes cleared the terminal that showed
+// the error quoting it.
+TEST(Printable, EscapesControlsAndBytesThatAreNotText) {
+  EXPECT_EQ(printable("plain text: 1.5 < 2"), "plain text: 1.5 < 2");
+  EXPECT_EQ(printable("\x1b[2J\x1b]0;pwned\x07hi\rX\n"), "\\x1b[2J\\x1b]0;pwned\\x07hi\\x0dX\\x0a");
+  EXPECT_EQ(printable(std::string("a\0b", 3)), "a\\x00b");
+  EXPECT_EQ(printable("\x7f"), "\\x7f");
+  // UTF-8 text as it is (a path with accents, a CJK name, an emoji).
+  EXPECT_EQ(printable("donn\xc3\xa9" "es/\xe5\xb8\xa7 \xf0\x9f\x8e\xa5"), "donn\xc3\xa9" "es/\xe5\xb8\xa7 \xf0\x9f\x8e\xa5");
+  // C1 controls (U+009B is CSI), stray, truncated and overlong sequences, surrogates.
+  EXPECT_EQ(printable("\xc2\x9b"), "\\xc2\\x9b");
+  EXPECT_EQ(printable("\x9b"), "\\x9b");
+  EXPECT_EQ(printable("\xe5\xb8"), "\\xe5\\xb8");
+  EXPECT_EQ(printable("\xc0\xaf"), "\\xc0\\xaf");
+  EXPECT_EQ(printable("\xed\xa0\x80"), "\\xed\\xa0\\x80");
+}
+
 }  // namespace
 }  // namespace ultron

@@ -9,6 +9,7 @@ ultron_test(server_test
   SOURCES range_test.cpp request_target_test.cpp catalogue_test.cpp splice_test.cpp http_request_test.cpp
           response_test.cpp http_client_test.cpp
           ${ULTRON_TESTS_ROOT}/container/ult_test_util.cpp ${CMAKE_SOURCE_DIR}/tools/ultron/http_client.cpp
+          ${CMAKE_SOURCE_DIR}/tools/ultron/index_json_table.cpp
   DEPS ultron_server_core nlohmann_json::nlohmann_json)
 target_include_directories(server_test PRIVATE ${CMAKE_SOURCE_DIR}/tools/ultron)
 

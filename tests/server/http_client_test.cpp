@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "http_client.h"
+#include "index_json_table.h"
 
 namespace ultron::cli {
 namespace {
@@ -95,6 +96,37 @@ TEST(HttpResponseParser, TruncationAndGarbage) {
   EXPECT_FALSE(parse("HTTP/1.1 200 OK\r\nContent-Length: 2\r\n\r\nabEXTRA", 4).status.ok());
   EXPECT_FALSE(parse("HTTP/1.1 200 OK\r\nContent-Length: -1\r\n\r\n", 4).status.ok());
   EXPECT_FALSE(parse("HTTP/1.1 200 OK\r\n" + std::string(70000, 'x'), 1000).status.ok());
+  // RFC 9112 §6.3: two lengths that differ are an error (QA: the first was
+  // taken); the same one twice is not.
+  EXPECT_EQ(parse("HTTP/1.1 200 OK\r\nContent-Length: 4\r\nContent-Length: 3\r\n\r\nabcd", 4).status.code(),
+            ErrorCode::kCorrupt);
+  const Got twice = parse("HTTP/1.1 200 OK\r\nContent-Length: 3\r\ncontent-length: 3\r\n\r\nabc", 4);
+  EXPECT_TRUE(twice.status.ok()) << twice.status.message();
+  EXPECT_EQ(twice.body, "abc");
+}
+
+std::optional<SeekTable> index_json(const std::string& text) {
+  return parse_index_json(std::vector<uint8_t>(text.begin(), text.end()));
+}
+
+TEST(IndexJson, ByteCountsAreNonNegativeIntegersOrTheFooterIsRead) {
+  const auto good = index_json(R"({"closed":true,"prefix_size":62,"segments":[{"number":0,"offset":62,"size":900}]})");
+  ASSERT_TRUE(good.has_value());
+  EXPECT_TRUE(good->closed);
+  EXPECT_EQ(good->prefix_size, 62u);
+  ASSERT_EQ(good->segments.size(), 1u);
+  EXPECT_EQ(good->segments[0].offset, 62u);
+  EXPECT_EQ(good->segments[0].size, 900u);
+  // QA: 1e300 was cast to an integer (undefined), -1 wrapped into a range
+  // reaching the end of 64 bits.
+  for (const char* bad : {R"({"closed":true,"prefix_size":62,"segments":[{"number":1e300,"offset":62,"size":9}]})",
+                          R"({"closed":true,"prefix_size":-1,"segments":[]})",
+                          R"({"closed":true,"prefix_size":62,"segments":[{"number":0,"offset":62,"size":18446744073709551615}]})",
+                          R"({"closed":true,"prefix_size":62,"segments":[{"number":0,"offset":62.5,"size":9}]})",
+                          R"({"closed":true,"prefix_size":62,"segments":[{"number":0,"offset":62,"size":0}]})",
+                          R"({"closed":"yes","prefix_size":62,"segments":[]})", R"({"closed":true,"segments":[]})",
+                          R"({"closed":true,"prefix_size":62,"segments":[7]})", "[]", "not json"})
+    EXPECT_FALSE(index_json(bad).has_value()) << bad;
 }
 
 }  // namespace

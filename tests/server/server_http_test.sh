@@ -30,6 +30,7 @@ echo secret > outside.ult
 ln -s ../outside.ult root/escape.ult
 ln -s x.ult root/alias.ult
 echo notes > root/notes.txt
+: > root/empty.ult
 size=$(stat -c %s root/x.ult)
 "$ultron" decode -i root/x.ult -o ref 2> /dev/null
 
@@ -180,6 +181,14 @@ grep -q "index.json, then range requests" d.err || fail "--from-segment did not 
 for f in d_from2/*; do cmp -s "$f" "ref/$(basename "$f")" || fail "frame $f differs"; done
 "$ultron" decode -i "$url/x.ult" --segments 1:2 -o d_12 2> /dev/null
 [ "$(ls d_12 | wc -l)" = 16 ] || fail "--segments 1:2 over http"
+# An empty file is a clean error, whole or seeked (QA: UBSan on the copy of
+# an empty body).
+for args in "" "--from-segment 1"; do
+  rc=0
+  # shellcheck disable=SC2086
+  "$ultron" decode -i "$url/empty.ult" $args -o d_empty 2> d.err || rc=$?
+  [ "$rc" = 1 ] && grep -q "ends inside the signature at byte 0" d.err || fail "decode of an empty file $args: exit $rc, $(cat d.err)"
+done
 # A damaged segment fetched by range requests is named at its offset in the
 # file (bad.ult), not at its offset in the bytes fetched (the prefix, then segments 2..).
 if "$ultron" decode -i "$url/bad.ult" --from-segment 2 -o d_bad 2> d.err; then fail "decode of a damaged segment exited 0"; fi

@@ -1,6 +1,6 @@
 # The `ultron` command: one file per subcommand, registered in main.cpp.
 set(ULTRON_TOOL_SOURCES main.cpp cli_util.cpp stop_on_signals.cpp cmd_synth.cpp cmd_decode.cpp cmd_extract_key.cpp
-                         codec_summary.cpp http_client.cpp http_ult_source.cpp)
+                         codec_summary.cpp http_client.cpp http_ult_source.cpp index_json_table.cpp)
 set(ULTRON_TOOL_DEPS ultron_mesh ultron_sample CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 if(ULTRON_ENCODER)
   list(APPEND ULTRON_TOOL_SOURCES cmd_eval.cpp eval_input.cpp cmd_encode.cpp encode_io.cpp)

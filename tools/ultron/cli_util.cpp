@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <cstdlib>
@@ -43,12 +44,31 @@ bool same_file(const std::string& a, const std::string& b) {
 
 int report(const Status& status) {
   if (status.ok()) return 0;
-  std::fprintf(stderr, "ultron: %s\n", status.message().c_str());
+  std::fprintf(stderr, "ultron: %s\n", printable(status.message()).c_str());
   return status.code() == ErrorCode::kInvalidArgument ? kExitUsage : kExitFailure;
 }
 
+size_t json_depth(std::string_view json) {
+  size_t depth = 0, deepest = 0;
+  bool in_string = false, escaped = false;
+  for (const char c : json) {
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
 int report_error(const std::string& message) {
-  std::fprintf(stderr, "ultron: %s\n", message.c_str());
+  std::fprintf(stderr, "ultron: %s\n", printable(message).c_str());
   return kExitFailure;
 }
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "ultron/status.h"
 
@@ -13,6 +14,12 @@ namespace ultron::cli {
 // Prints "ultron: <message>" on stderr and returns the exit code for it.
 int report(const Status& status);
 int report_error(const std::string& message);
+
+// How deeply `json` nests arrays and objects (brackets outside strings).
+// Metadata is held to kMaxMetadataDepth: nlohmann's copies and printing
+// recurse, and 5000 levels overflowed the stack of `ultron info --json` (QA).
+size_t json_depth(std::string_view json);
+constexpr size_t kMaxMetadataDepth = 64;
 
 // "A:B" (0-based, inclusive), "A:" (to the end) or "A" (one).
 struct Range {

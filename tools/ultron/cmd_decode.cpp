@@ -76,7 +76,7 @@ struct Writer {
     return ok_status();
   }
   void problem(const Status& s) {
-    std::fprintf(stderr, "ultron: %s\n", s.message().c_str());
+    std::fprintf(stderr, "ultron: %s\n", printable(s.message()).c_str());
     if (first_problem.ok()) first_problem = s;
   }
   // The input went as far as the selection's end (--segments A:B, --frames
@@ -135,7 +135,7 @@ int decode_file(const DecodeOptions& o, Writer& w) {
   for (const IndexEntry& e : segs) w.saw(e.number, e.first_frame + e.frame_count - 1);
   for (const ChunkProblem& p : (*reader)->container().problems()) {
     if (selection_end && p.offset >= *selection_end) {
-      if (!o.quiet) std::fprintf(stderr, "ultron decode: past the selected segments: %s: %s\n", o.input.c_str(), p.message.c_str());
+      if (!o.quiet) std::fprintf(stderr, "ultron decode: past the selected segments: %s: %s\n", o.input.c_str(), printable(p.message).c_str());
       continue;
     }
     w.problem(corrupt(o.input + ": " + p.message));
@@ -318,7 +318,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   if (!end.ok() && !stop.requested() && !fatal) {
     const Status torn = end.with_context(o.input == "-" ? "stdin" : o.input);
     if (!w.selection_complete()) w.problem(torn);
-    else if (!o.quiet) std::fprintf(stderr, "ultron decode: past the selected segments: %s\n", torn.message().c_str());
+    else if (!o.quiet) std::fprintf(stderr, "ultron decode: past the selected segments: %s\n", printable(torn.message()).c_str());
   }
   if (!stop.requested() && !decoder->ended() && w.footer_matters()) w.problem(not_closed(name));
   return 0;
@@ -334,7 +334,7 @@ int decode_http(const DecodeOptions& o, Writer& w) {
   std::string how;
   auto source = open_http_ult(o.input, sel, &how);
   if (!source.ok()) return report(source.status());
-  if (!o.quiet) std::fprintf(stderr, "ultron decode: %s: %s\n", o.input.c_str(), how.c_str());
+  if (!o.quiet) std::fprintf(stderr, "ultron decode: %s: %s\n", o.input.c_str(), printable(how).c_str());
   DecoderOptions options;
   options.from_segment = sel.first_segment;
   StreamingDecoder decoder(options);

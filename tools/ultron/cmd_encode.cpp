@@ -232,6 +232,8 @@ int run_encode(const EncodeOptions& o) {
   if (o.fps > 0) options.frame_interval_seconds = 1.0 / o.fps;
   if (!o.metadata.empty()) {
     // format-spec/ult.md §7: a writer should write one JSON object per chunk.
+    if (json_depth(o.metadata) > kMaxMetadataDepth)
+      return report(invalid_argument("--metadata nests deeper than " + std::to_string(kMaxMetadataDepth) + " levels"));
     const nlohmann::json metadata = nlohmann::json::parse(o.metadata, nullptr, false);
     if (metadata.is_discarded() || !metadata.is_object())
       return report(invalid_argument("--metadata is one JSON object, e.g. '{\"source\": \"rig 2\"}'"));

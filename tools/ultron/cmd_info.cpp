@@ -77,7 +77,12 @@ nlohmann::json to_json(const InfoOptions& o, const UltReader& r, const std::vect
   out["codec_config_bytes"] = h.codec_config.size();
   out["metadata"] = nlohmann::json::array();
   for (const std::string& m : r.metadata()) {
-    // Metadata is JSON by the spec; what is not is shown as the string it is.
+    // Metadata is JSON by the spec; what is not, or nests deeper than the
+    // encoder writes, is shown as the string it is.
+    if (json_depth(m) > kMaxMetadataDepth) {
+      out["metadata"].push_back(m);
+      continue;
+    }
     nlohmann::json parsed = nlohmann::json::parse(m, nullptr, false);
     out["metadata"].push_back(parsed.is_discarded() ? nlohmann::json(m) : parsed);
   }
@@ -141,7 +146,7 @@ void print_text(const InfoOptions& o, const UltReader& r, const std::vector<Segm
   std::printf("stream: codec %s version %u, time base %u/%u s, attributes %s, codec config %zu bytes\n",
               fourcc_name(h.codec_id).c_str(), h.codec_version, h.timebase_num, h.timebase_den, attributes.c_str(),
               h.codec_config.size());
-  for (const std::string& m : r.metadata()) std::printf("metadata: %s\n", m.c_str());
+  for (const std::string& m : r.metadata()) std::printf("metadata: %s\n", printable(m).c_str());
   const bool codec = g_summarizer != nullptr;
   std::printf("%7s %7s %10s %9s %6s %11s %12s", "segment", "number", "offset", "bytes", "frames", "first_frame",
               "first_time_s");
@@ -158,7 +163,7 @@ void print_text(const InfoOptions& o, const UltReader& r, const std::vector<Segm
                   static_cast<unsigned long long>(rows[i].summary->key_faces));
     else if (codec)
       std::printf(" %12s %10s", "-", "-");
-    std::printf("  %s\n", rows[i].status.ok() ? "ok" : rows[i].status.message().c_str());
+    std::printf("  %s\n", rows[i].status.ok() ? "ok" : printable(rows[i].status.message()).c_str());
     bad += !rows[i].status.ok();
   }
   std::printf("total: %zu segments, %llu frames", rows.size(), static_cast<unsigned long long>(r.total_frames()));

@@ -146,6 +146,10 @@ Status HttpResponseParser::parse_head() {
   } else if (te && lower(*te).find("chunked") != std::string::npos) {
     state_ = State::kChunkSize;
   } else if (cl) {
+    // RFC 9112 §6.3: differing lengths are an error, not a choice (QA: the
+    // first was taken).
+    for (const auto& [n, v] : headers_)
+      if (n == "content-length" && v != *cl) return corrupt("conflicting Content-Length: " + *cl + " and " + v);
     if (!parse_decimal(*cl, &remaining_)) return corrupt("bad Content-Length: " + *cl);
     state_ = remaining_ == 0 ? State::kDone : State::kLength;
   } else {
@@ -267,7 +271,8 @@ Status HttpGet::fill() {
 Result<size_t> HttpGet::read(uint8_t* dst, size_t capacity) {
   while (body_pos_ == body_.size() && !parser_.done() && !eof_) ULTRON_RETURN_IF_ERROR(fill());
   const size_t n = std::min(capacity, body_.size() - body_pos_);
-  std::memcpy(dst, body_.data() + body_pos_, n);
+  // An empty body has no data() to copy from (QA: UBSan on an empty file).
+  if (n > 0) std::memcpy(dst, body_.data() + body_pos_, n);
   body_pos_ += n;
   return n;
 }

@@ -1,9 +1,9 @@
 #include "http_ult_source.h"
 
-#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "http_client.h"
+#include "index_json_table.h"
 #include "ultron/container.h"
 
 namespace ultron::cli {
@@ -80,38 +80,15 @@ class RangesSource : public HttpUltSource {
   std::unique_ptr<HttpGet> get_;
 };
 
-// What seeking needs of the file: where the prefix ends, where each segment is.
-struct Table {
-  bool closed = true;
-  uint64_t prefix_size = 0;
-  std::vector<IndexEntry> segments;
-};
-
 // From ultron-server's index.json; nullopt when the server has none (a static server).
-std::optional<Table> fetch_index_json(const HttpUrl& url, double timeout_s) {
+std::optional<SeekTable> fetch_index_json(const HttpUrl& url, double timeout_s) {
   HttpUrl u = url;
   u.path = url.path_only() + "/index.json";
   Result<std::unique_ptr<HttpGet>> g = HttpGet::open(u, "", timeout_s);
   if (!g.ok() || (*g)->status() != 200) return std::nullopt;
   Result<std::vector<uint8_t>> body = (*g)->read_all(kMaxIndexJson);
   if (!body.ok()) return std::nullopt;
-  const nlohmann::json j = nlohmann::json::parse(body->begin(), body->end(), nullptr, false);
-  if (!j.is_object() || !j.contains("segments") || !j["segments"].is_array()) return std::nullopt;
-  Table t;
-  try {
-    t.closed = j.at("closed").get<bool>();
-    t.prefix_size = j.at("prefix_size").get<uint64_t>();
-    for (const auto& s : j["segments"]) {
-      IndexEntry e;
-      e.number = s.at("number").get<uint64_t>();
-      e.offset = s.at("offset").get<uint64_t>();
-      e.size = s.at("size").get<uint64_t>();
-      t.segments.push_back(e);
-    }
-  } catch (const nlohmann::json::exception&) {
-    return std::nullopt;
-  }
-  return t;
+  return parse_index_json(*body);
 }
 
 // "bytes A-B/TOTAL" → TOTAL.
@@ -134,7 +111,7 @@ Result<std::vector<uint8_t>> fetch_range(const HttpUrl& url, const std::string& 
 
 // The footer, then the index, by range requests (any static server). An
 // unsupported or corrupt result means: no usable index (live, or no ranges).
-Result<Table> fetch_footer_and_index(const HttpUrl& url, double timeout_s) {
+Result<SeekTable> fetch_footer_and_index(const HttpUrl& url, double timeout_s) {
   std::optional<uint64_t> total;
   ULTRON_ASSIGN_OR_RETURN(const std::vector<uint8_t> foot,
                           fetch_range(url, "-" + std::to_string(kUltFooterSize), timeout_s, &total));
@@ -145,13 +122,13 @@ Result<Table> fetch_footer_and_index(const HttpUrl& url, double timeout_s) {
   ULTRON_ASSIGN_OR_RETURN(
       const std::vector<uint8_t> index,
       fetch_range(url, std::to_string(index_at) + "-" + std::to_string(*total - kUltFooterSize - 1), timeout_s, nullptr));
-  Table t;
+  SeekTable t;
   ULTRON_ASSIGN_OR_RETURN(t.segments, parse_index_chunk(index.data(), index.size(), index_at));
   t.prefix_size = t.segments.empty() ? index_at : t.segments.front().offset;
   return t;
 }
 
-std::unique_ptr<HttpUltSource> ranges_for(const HttpUrl& url, const Table& t, const HttpUltSelection& sel) {
+std::unique_ptr<HttpUltSource> ranges_for(const HttpUrl& url, const SeekTable& t, const HttpUltSelection& sel) {
   std::vector<RangesSource::Part> parts{{0, t.prefix_size}};
   size_t a = 0;
   while (a < t.segments.size() && t.segments[a].number < sel.first_segment) ++a;
@@ -180,7 +157,7 @@ Result<std::unique_ptr<HttpUltSource>> open_http_ult(const std::string& text, co
     *how = "the whole stream";
     return whole(url, sel.timeout_s);
   }
-  if (std::optional<Table> t = fetch_index_json(url, sel.timeout_s)) {
+  if (std::optional<SeekTable> t = fetch_index_json(url, sel.timeout_s)) {
     if (t->closed) {
       *how = "index.json, then range requests";
       return ranges_for(url, *t, sel);
@@ -195,7 +172,7 @@ Result<std::unique_ptr<HttpUltSource>> open_http_ult(const std::string& text, co
     *how = "the server's splice of a live file";
     return whole(u, sel.timeout_s);
   }
-  Result<Table> t = fetch_footer_and_index(url, sel.timeout_s);
+  Result<SeekTable> t = fetch_footer_and_index(url, sel.timeout_s);
   if (t.ok()) {
     *how = "footer and index by range requests, then range requests";
     return ranges_for(url, *t, sel);

@@ -10,6 +10,7 @@
 #endif
 
 #include "cli_util.h"
+#include "ultron/standard_streams.h"
 
 namespace ultron::cli {
 void register_synth(CLI::App& root, int& exit_code);
@@ -26,6 +27,7 @@ void register_eval(CLI::App& root, int& exit_code);
 }  // namespace ultron::cli
 
 int main(int argc, char** argv) {
+  ultron::occupy_closed_standard_streams();
   // A reader that goes away (head, a closed socket) is an error value from write(), not a signal.
   std::signal(SIGPIPE, SIG_IGN);
 #if defined(__GLIBC__)
@@ -68,7 +70,7 @@ int main(int argc, char** argv) {
       for (const CLI::App* c : app.get_subcommands({})) names += (names.empty() ? "" : ", ") + c->get_name();
       what = std::string("no command '") + argv[1] + "'; the commands are " + names;
     }
-    std::fprintf(stderr, "ultron: %s\n", what.c_str());
+    std::fprintf(stderr, "ultron: %s\n", ultron::printable(what).c_str());
     return ultron::cli::kExitUsage;
   }
   // info, verify and eval answer on stdout through stdio, whose failures

@@ -4,6 +4,7 @@
 
 #include <cassert>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <variant>
 
@@ -22,6 +23,10 @@ enum class ErrorCode {
 };
 
 const char* error_code_name(ErrorCode code);
+
+// `text` for a terminal or a log: control bytes (C0, DEL, C1) and bytes that
+// are not UTF-8 as \xNN, the rest as it is. For messages that quote input.
+std::string printable(std::string_view text);
 
 class [[nodiscard]] Status {
  public:
