@@ -22,6 +22,14 @@ StopSignal::StopSignal() {
     ::close(fd);
     fd = moved;
   }
+  // Half a pipe is worse than none (a read end that always polls ready, a
+  // write end with no reader): out of descriptors, neither.
+  if (fds_[0] < 0 || fds_[1] < 0) {
+    for (int& fd : fds_) {
+      if (fd >= 0) ::close(fd);
+      fd = -1;
+    }
+  }
 }
 
 StopSignal::~StopSignal() {

@@ -280,6 +280,20 @@ for split in (0, 4):
            [f"ultron decode: another stream begins (chained streams): its frame 0 is frame {n} here",
             f"ultron decode: wrote {2 * n} frames to out"], "decode")
 
+# Metadata that is not UTF-8 (and would drive a terminal), behind a valid
+# checksum: info --json aborted on it (QA), info printed it raw.
+at = a.index(b'{"k":1}')
+write("meta_bytes.ult", a[:at] + b'"\xff\x1b[2J"' + a[at + 7:], rechecksum=[meta[0]])
+r = subprocess.run([ultron, "info", "--json", "meta_bytes.ult"], capture_output=True)
+check(r.returncode == 0, f"info --json of metadata that is not UTF-8: exit {r.returncode} ({r.stderr[-200:]})")
+if r.returncode == 0:
+    import json
+    shown = json.loads(r.stdout)["metadata"][0]
+    check(shown == '"\ufffd\x1b[2J"' and b"\x1b" not in r.stdout, f"info --json shows the metadata as {shown!r}")
+r = subprocess.run([ultron, "info", "meta_bytes.ult"], capture_output=True)
+check(r.returncode == 0 and b"\x1b" not in r.stdout and b'metadata: "\\xff\\x1b[2J"' in r.stdout,
+      f"info of metadata that is not UTF-8: exit {r.returncode}, {r.stdout[:300]!r}")
+
 print("%d truncations and %d damaged files checked" % (len(cuts), len(cases)))
 sys.exit(1 if failures else 0)
 PY

@@ -148,7 +148,7 @@ struct Timing {
         std::fprintf(stderr,
                      "ultron encode: warning: %s: time %g s is not after the previous frame's (%g s); times are kept "
                      "non-decreasing (warned once)\n",
-                     f.frame.name.c_str(), t, *last_own);
+                     printable(f.frame.name).c_str(), t, *last_own);
         warned = true;
       }
       last_own = t;

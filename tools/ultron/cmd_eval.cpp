@@ -95,7 +95,8 @@ int run_eval(const EvalOptions& o) {
                       {"kg_error", optional_number(s.kg_error)},
                       {"color_psnr_db_mean", optional_number(s.color_psnr_db_mean)},
                       {"color_rms", optional_number(s.color_rms)}};
-    std::printf("%s\n", out.dump(1).c_str());
+    // Paths are bytes: ASCII out, bytes that are not UTF-8 replaced.
+    std::printf("%s\n", out.dump(1, ' ', true, nlohmann::json::error_handler_t::replace).c_str());
   } else {
     // Colour columns only when the frames carry colours.
     const bool colors = s.color_rms.has_value();

@@ -177,7 +177,7 @@ void print_text(const InfoOptions& o, const UltReader& r, const std::vector<Segm
   if (!r.problems().empty())
     verdict += (verdict.empty() ? "" : "; ") + std::to_string(r.problems().size()) + " problem(s) below";
   std::printf("; %s\n", verdict.empty() ? "checksums ok" : verdict.c_str());
-  for (const ChunkProblem& p : r.problems()) std::printf("problem: %s\n", p.message.c_str());
+  for (const ChunkProblem& p : r.problems()) std::printf("problem: %s\n", printable(p.message).c_str());
 }
 
 int run_info(const InfoOptions& o) {
@@ -185,7 +185,9 @@ int run_info(const InfoOptions& o) {
   if (!reader.ok()) return report(about_file(o.input, reader.status()));
   const std::vector<SegmentRow> rows = read_rows(**reader);
   if (o.json)
-    std::printf("%s\n", to_json(o, **reader, rows).dump(1).c_str());
+    // ASCII only, bytes that are not UTF-8 replaced: metadata is a file's
+    // bytes (QA: dump threw on invalid UTF-8 and the process aborted).
+    std::printf("%s\n", to_json(o, **reader, rows).dump(1, ' ', true, nlohmann::json::error_handler_t::replace).c_str());
   else
     print_text(o, **reader, rows);
   return 0;

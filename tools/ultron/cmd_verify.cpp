@@ -14,7 +14,7 @@ struct VerifyOptions {
 // Prints one line per problem; returns whether the file is complete and valid.
 Result<bool> check(const std::string& path) {
   ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<UltReader> r, UltReader::open_file(path, {}, OpenMode::kVerify));
-  for (const ChunkProblem& p : r->problems()) std::printf("%s: %s\n", path.c_str(), p.message.c_str());
+  for (const ChunkProblem& p : r->problems()) std::printf("%s: %s\n", path.c_str(), printable(p.message).c_str());
   if (!r->has_footer())
     std::printf("%s: no valid index and footer at its end (not closed by its writer, damaged, or followed by more "
                 "bytes); --repair adds them\n",
