@@ -137,16 +137,6 @@ double color_difference_squared(const SurfaceColors& from, const SurfaceSamples&
   return d2 > kColorResolution * kColorResolution ? d2 : 0.0;
 }
 
-double color_mse_to(const Mesh& from, const SurfaceSamples& samples, const Mesh& to, const SurfaceQuery& to_surface) {
-  const size_t count = samples.origin.size();
-  if (count == 0) return 0;
-  const SurfaceColors from_colors(from), to_colors(to);
-  double sum = 0;
-  for (size_t i = 0; i < count; ++i)
-    sum += color_difference_squared(from_colors, samples, i, to_colors, to_surface.closest(&samples.points[3 * i]));
-  return sum / (3.0 * double(count));
-}
-
 double color_psnr_db(double mse) {
   return mse > 0 ? 10.0 * std::log10(kColorPeak * kColorPeak / mse) : std::numeric_limits<double>::infinity();
 }

@@ -7,15 +7,37 @@
 namespace ultron {
 namespace {
 
+// The colour side of a direction: both meshes' colours, and where its mean
+// squared difference goes.
+struct ColorDirection {
+  const SurfaceColors& from;
+  const SurfaceColors& to;
+  double* mse;
+};
+
 // Distances under `zero_below` are rounding noise of the closest-point
-// computation (float32 meshes carry about 7 digits), not error.
-DirectionalError measure_direction(const std::vector<double>& samples, const SurfaceQuery& surface, double zero_below) {
+// computation (float32 meshes carry about 7 digits), not error. With
+// `color`, each sample's closest point serves its colour too (one search a
+// sample, as without colours).
+DirectionalError measure_direction(const SurfaceSamples& samples, const SurfaceQuery& surface, double zero_below,
+                                   const std::optional<ColorDirection>& color = std::nullopt) {
   DirectionalError e;
-  e.samples = samples.size() / 3;
-  if (e.samples == 0) return e;
-  double sum = 0, sum_sq = 0;
-  for (size_t i = 0; i < samples.size(); i += 3) {
-    double d2 = surface.squared_distance(&samples[i]);
+  e.samples = samples.origin.size();
+  if (e.samples == 0) {
+    if (color) *color->mse = 0;
+    return e;
+  }
+  double sum = 0, sum_sq = 0, color_sum = 0;
+  for (size_t i = 0; i < e.samples; ++i) {
+    const double* p = &samples.points[3 * i];
+    double d2;
+    if (color) {
+      const SurfaceQuery::Hit hit = surface.closest(p);
+      d2 = hit.squared_distance;
+      color_sum += color_difference_squared(color->from, samples, i, color->to, hit);
+    } else {
+      d2 = surface.squared_distance(p);
+    }
     if (d2 < zero_below * zero_below) d2 = 0;
     const double d = std::sqrt(d2);
     sum += d;
@@ -24,6 +46,7 @@ DirectionalError measure_direction(const std::vector<double>& samples, const Sur
   }
   e.mean = sum / double(e.samples);
   e.mse = sum_sq / double(e.samples);
+  if (color) *color->mse = color_sum / (3.0 * double(e.samples));
   return e;
 }
 
@@ -48,13 +71,19 @@ Result<FrameError> measure_frame_error(const Mesh& reference, const SurfaceQuery
   const double zero_below = kDistanceResolution * std::max(e.peak, compute_bounds(test).diagonal());
   const SurfaceSamples ref_samples = sample_surface_with_origins(reference, options);
   const SurfaceSamples test_samples = sample_surface_with_origins(test, options);
-  e.ref_to_test = measure_direction(ref_samples.points, **test_surface, zero_below);
-  e.test_to_ref = measure_direction(test_samples.points, ref_surface, zero_below);
   if (colors_comparable(reference, test)) {
-    const double color_mse = std::max(color_mse_to(reference, ref_samples, test, **test_surface),
-                                      color_mse_to(test, test_samples, reference, ref_surface));
-    e.color_rms = std::sqrt(color_mse);
-    e.color_psnr_db = color_psnr_db(color_mse);
+    const SurfaceColors ref_colors(reference), test_colors(test);
+    double color_mse[2];
+    e.ref_to_test = measure_direction(ref_samples, **test_surface, zero_below,
+                                      ColorDirection{ref_colors, test_colors, &color_mse[0]});
+    e.test_to_ref = measure_direction(test_samples, ref_surface, zero_below,
+                                      ColorDirection{test_colors, ref_colors, &color_mse[1]});
+    const double worse = std::max(color_mse[0], color_mse[1]);
+    e.color_rms = std::sqrt(worse);
+    e.color_psnr_db = color_psnr_db(worse);
+  } else {
+    e.ref_to_test = measure_direction(ref_samples, **test_surface, zero_below);
+    e.test_to_ref = measure_direction(test_samples, ref_surface, zero_below);
   }
   e.mse = std::max(e.ref_to_test.mse, e.test_to_ref.mse);
   e.rms = std::sqrt(e.mse);

@@ -94,11 +94,10 @@ class SurfaceColors {
   std::vector<uint32_t> next_copy_;  // per vertex, the next at the same position (a ring; itself alone)
 };
 
-// The mean squared difference from `samples` of `from` to `to` (its tree
-// `to_surface`), over samples and the three channels.
-double color_mse_to(const Mesh& from, const SurfaceSamples& samples, const Mesh& to, const SurfaceQuery& to_surface);
-// Sample i's share of it (summed over the channels, not averaged), with its
-// closest point on `to` found by the caller.
+// The squared colour difference (summed over the three channels) between
+// sample i of `from` and its closest point on `to`, `hit`: the colour
+// error's mean squared difference is their mean over a direction's samples,
+// divided by 3.
 double color_difference_squared(const SurfaceColors& from, const SurfaceSamples& samples, size_t i,
                                 const SurfaceColors& to, const SurfaceQuery::Hit& hit);
 double color_psnr_db(double mse);  // +inf when mse == 0
