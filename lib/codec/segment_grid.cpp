@@ -58,7 +58,7 @@ Result<SegmentGrid> choose_grid(const SegmentBounds& b, int position_bits, GridM
   // A step Draco cannot hold is a tiny model's, unless the step is large:
   // then float ran out at the other end (QA: a span of 2e38 was told to
   // scale up).
-  const Status tiny =
+  const Status unquantizable =
       step < 1.0 ? invalid_argument(
                        "coordinates span less than Draco's six-decimal options can quantize at this --qp; scale the model up")
                  : invalid_argument("coordinates span more than Draco's float options can quantize at this --qp; "
@@ -66,13 +66,13 @@ Result<SegmentGrid> choose_grid(const SegmentBounds& b, int position_bits, GridM
   for (g.bits = position_bits; g.bits <= 30; ++g.bits) {
     if (step * double(g.max_value()) < reach - 0.25 * step) continue;
     g.range = draco_value_at_most(step * double(g.max_value()));
-    if (!(g.range > 0)) return tiny;
+    if (!(g.range > 0)) return unquantizable;
     if (double(g.range) >= reach - 0.25 * double(g.delta())) break;
   }
   // The origin too is six decimals: a model whose 30 bits of steps do not
   // reach across one millionth cannot have its origin placed.
-  if (g.bits > 30) return step * double(1u << 30) < 2e-6 ? tiny : invalid_argument("segment too large for a 30-bit grid");
-  if (std::fabs(double(g.delta()) - step) > 0.01 * step) return tiny;
+  if (g.bits > 30) return step * double(1u << 30) < 2e-6 ? unquantizable : invalid_argument("segment too large for a 30-bit grid");
+  if (std::fabs(double(g.delta()) - step) > 0.01 * step) return unquantizable;
   return g;
 }
 

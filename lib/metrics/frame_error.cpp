@@ -143,8 +143,8 @@ SequenceSummary summarize(const std::vector<FrameError>& frames, std::optional<d
   if (frames.empty()) return s;
   double psnr_sum = 0, mse_sum = 0, mean_sum = 0;
   s.psnr_db_min = std::numeric_limits<double>::infinity();
-  bool all_vertex = true;
-  double vmax = 0, vsq = 0;
+  bool all_vertex = true, all_color = true;
+  double vmax = 0, vsq = 0, color_psnr_sum = 0, color_mse_sum = 0;
   for (const auto& f : frames) {
     const double p = capped_psnr(f.psnr_db);
     psnr_sum += p;
@@ -158,20 +158,12 @@ SequenceSummary summarize(const std::vector<FrameError>& frames, std::optional<d
     } else {
       all_vertex = false;
     }
-  }
-  bool all_color = true;
-  double color_psnr_sum = 0, color_mse_sum = 0;
-  for (const auto& f : frames) {
-    if (!f.color_rms) {
+    if (f.color_rms) {
+      color_psnr_sum += capped_psnr(*f.color_psnr_db);
+      color_mse_sum += *f.color_rms * *f.color_rms;
+    } else {
       all_color = false;
-      break;
     }
-    color_psnr_sum += capped_psnr(*f.color_psnr_db);
-    color_mse_sum += *f.color_rms * *f.color_rms;
-  }
-  if (all_color) {
-    s.color_psnr_db_mean = color_psnr_sum / double(frames.size());
-    s.color_rms = std::sqrt(color_mse_sum / double(frames.size()));
   }
   s.psnr_db_mean = psnr_sum / double(frames.size());
   s.rms = std::sqrt(mse_sum / double(frames.size()));
@@ -179,6 +171,10 @@ SequenceSummary summarize(const std::vector<FrameError>& frames, std::optional<d
   if (all_vertex) {
     s.vertex_max = vmax;
     s.vertex_rms = std::sqrt(vsq / double(frames.size()));
+  }
+  if (all_color) {
+    s.color_psnr_db_mean = color_psnr_sum / double(frames.size());
+    s.color_rms = std::sqrt(color_mse_sum / double(frames.size()));
   }
   return s;
 }

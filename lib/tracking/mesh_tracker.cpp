@@ -34,6 +34,19 @@ std::vector<uint32_t> key_vertices_near(const Mesh& target, const std::vector<ui
   return key_near;
 }
 
+// The frame as the metric searches it: a walk from a start triangle, the
+// tree beyond `reach` (or always, from where the walk ended, when exact).
+struct FrameSide {
+  const tracking::SurfaceWalk& walk;
+  const SurfaceQuery& tree;
+  const float* positions;
+  double reach;  // a tenth of the frame's mean edge
+
+  SurfaceQuery::Hit closest(const double* p, uint32_t start, bool exact) const {
+    return tracking::closest_exactly(walk, tree, positions, p, start, exact ? 0.0 : reach);
+  }
+};
+
 }  // namespace
 
 struct MeshTracker::Impl {
@@ -56,9 +69,10 @@ struct MeshTracker::Impl {
 
   // ultron eval's symmetric metric on eval's samples: the key (`key_mesh`)
   // to the frame, its vertices' distances bounded by `distance` and asked
-  // exactly of `key_vertex(vertex)`, its area samples' squared distances
-  // of `key_area(point, key triangle, exact)`; the frame's samples to the
-  // key's surface (`key_surface`, searches started from `key_near`). Each
+  // exactly of `key_vertex(vertex)`, its area samples searched on `frame`
+  // from the triangle one of their corners landed on (`landed`, per key
+  // vertex); the frame's samples to the key's surface (`key_surface`,
+  // searches started from `key_near`). Each
   // side first bounded (walks taken within a tenth of an edge, as the fit
   // takes them), and measured exactly when its bound is over
   // options.measure_exactly_over. On a sample of vertices alone (every
@@ -67,18 +81,19 @@ struct MeshTracker::Impl {
   // part. Fills the report's distances; returns the RMS over the frame's
   // diagonal.
   //
-  // When both carry colours, the colour term too (color_rms, below, with
-  // `landed` and `frame_hit`): the report's colour RMS.
-  template <typename KeyVertex, typename KeyArea, typename FrameHit>
-  double measure_distortion(const Mesh& target, double diagonal, const Mesh& key_mesh, const SurfaceQuery& key_surface,
-                            const std::vector<double>& distance, const std::vector<uint32_t>& key_near,
-                            const std::vector<uint32_t>& landed, KeyVertex&& key_vertex, KeyArea&& key_area,
-                            FrameHit&& frame_hit) {
+  // When both carry colours, the colour term too (color_rms, below): the
+  // report's colour RMS.
+  template <typename KeyVertex>
+  double measure_distortion(const Mesh& target, const FrameSide& frame, double diagonal, const Mesh& key_mesh,
+                            const SurfaceQuery& key_surface, const std::vector<double>& distance,
+                            const std::vector<uint32_t>& key_near, const std::vector<uint32_t>& landed,
+                            KeyVertex&& key_vertex) {
     const double zero_below = kDistanceResolution * std::max(diagonal, compute_bounds(key_mesh).diagonal());
     auto counted = [&](double d2) { return d2 < zero_below * zero_below ? 0.0 : d2; };
     const SurfaceSamples key_samples = sample_surface_with_origins(key_mesh);
     const SurfaceSamples frame_samples = sample_surface_with_origins(target);
     const size_t vertex_samples = key_samples.vertex_samples;
+    const std::vector<uint32_t> key_start = starts_on(key_mesh, key_samples, landed);
     const double exact_over = std::pow(options.measure_exactly_over * diagonal, 2);
     auto forward_at = [&](bool exact) {
       std::vector<double> forward(key_samples.origin.size());
@@ -86,7 +101,7 @@ struct MeshTracker::Impl {
         for (size_t i = first; i < last; ++i) {
           const uint32_t o = key_samples.origin[i];
           double d2;
-          if (i >= vertex_samples) d2 = key_area(&key_samples.points[3 * i], o, exact);
+          if (i >= vertex_samples) d2 = frame.closest(&key_samples.points[3 * i], key_start[i], exact).squared_distance;
           else if (exact) d2 = key_vertex(o);
           else d2 = distance[o] * distance[o];
           forward[i] = counted(d2);
@@ -108,24 +123,21 @@ struct MeshTracker::Impl {
     report.from_frame_rms = std::sqrt(backward_mse);
     report.psnr_db = mse > 0 ? 10 * std::log10(diagonal * diagonal / mse) : std::numeric_limits<double>::infinity();
     if (colors_comparable(key_mesh, target))
-      report.color_rms = color_rms(target, frame_samples, key_mesh, key_samples, key_surface, key_near, landed, frame_hit);
+      report.color_rms = color_rms(target, frame, frame_samples, key_mesh, key_samples, key_start, key_surface, key_near);
     return report.rms / std::max(diagonal, 1e-30);
   }
 
   // ultron eval's colour RMS (0-255, the worse direction) of the key's
   // samples against the frame and the frame's against the key, each closest
-  // point exact: the key's samples found on the frame by `frame_hit(point,
-  // start triangle)`, the frame's on the key by its walk and tree, starting
-  // from `landed` (per key vertex, the frame triangle it is nearest) and
-  // `key_near` (per frame vertex, a key vertex near it).
-  template <typename FrameHit>
-  double color_rms(const Mesh& target, const SurfaceSamples& frame_samples, const Mesh& key_mesh,
-                   const SurfaceSamples& key_samples, const SurfaceQuery& key_surface,
-                   const std::vector<uint32_t>& key_near, const std::vector<uint32_t>& landed, FrameHit&& frame_hit) {
+  // point exact: the key's found on `frame` from `key_start`, the frame's on
+  // the key by its walk and tree, starting from `key_near` (per frame vertex,
+  // a key vertex near it).
+  double color_rms(const Mesh& target, const FrameSide& frame, const SurfaceSamples& frame_samples,
+                   const Mesh& key_mesh, const SurfaceSamples& key_samples, const std::vector<uint32_t>& key_start,
+                   const SurfaceQuery& key_surface, const std::vector<uint32_t>& key_near) {
     std::vector<uint32_t> key_triangle_near(key_near.size(), UINT32_MAX);
     for (size_t v = 0; v < key_near.size(); ++v)
       if (key_near[v] != UINT32_MAX) key_triangle_near[v] = vertex_triangle[key_near[v]];
-    const std::vector<uint32_t> key_start = starts_on(key_mesh, key_samples, landed);
     const std::vector<uint32_t> frame_start = starts_on(target, frame_samples, key_triangle_near);
     const SurfaceColors key_colors(key_mesh), frame_colors(target);
     std::vector<double> to_frame(key_start.size()), to_key(frame_start.size());
@@ -133,7 +145,7 @@ struct MeshTracker::Impl {
         [&] {
           for (size_t i = 0; i < to_frame.size(); ++i)
             to_frame[i] = color_difference_squared(key_colors, key_samples, i, frame_colors,
-                                                   frame_hit(&key_samples.points[3 * i], key_start[i]));
+                                                   frame.closest(&key_samples.points[3 * i], key_start[i], true));
         },
         [&] {
           for (size_t i = 0; i < to_key.size(); ++i) {
@@ -166,19 +178,6 @@ struct MeshTracker::Impl {
       for (int k = 0; k < 3 && start[i] == UINT32_MAX; ++k) start[i] = near[mesh.triangles[3 * size_t(o) + k]];
     }
     return start;
-  }
-
-  // An area sample of the key on key triangle `tri` to the frame (its walk
-  // and tree: closest_exactly), started from the frame triangle one of its
-  // corners landed on (`landed`); `exact_below` 0 for the exact distance, a
-  // tenth of the frame's mean edge for the bound.
-  static double key_area_to_frame(const tracking::SurfaceWalk& walk, const SurfaceQuery& tree,
-                                  const std::vector<float>& frame_positions, const Mesh& key,
-                                  const std::vector<uint32_t>& landed, const double* p, uint32_t tri,
-                                  double exact_below) {
-    uint32_t start = UINT32_MAX;
-    for (int k = 0; k < 3 && start == UINT32_MAX; ++k) start = landed[key.triangles[3 * size_t(tri) + k]];
-    return tracking::closest_exactly(walk, tree, frame_positions.data(), p, start, exact_below).squared_distance;
   }
 
   // `known` (on the key's triangles; `positions`, its positions as doubles)
@@ -346,16 +345,9 @@ Result<FrameTracker::Tracked> MeshTracker::track(const Mesh& target) {
   tracking::transfer_attributes(t, &deformed);
 
   const bool ill_behaved = s.report.bad_triangles > s.bad_triangle_budget;
-  const double distortion =
-      s.measure_distortion(target, t.diagonal, deformed, **deformed_surface, distance, key_near, landed,
-                           [&](uint32_t v) { return exact_to_frame(v, 0.0); },
-                           [&](const double* p, uint32_t tri, bool exact) {
-                             return Impl::key_area_to_frame(*t.walk, *t.surface, target.positions, s.key, landed, p,
-                                                            tri, exact ? 0.0 : frame_reach);
-                           },
-                           [&](const double* p, uint32_t start) {
-                             return tracking::closest_exactly(*t.walk, *t.surface, target.positions.data(), p, start, 0.0);
-                           });
+  const FrameSide frame{*t.walk, *t.surface, target.positions.data(), frame_reach};
+  const double distortion = s.measure_distortion(target, frame, t.diagonal, deformed, **deformed_surface, distance,
+                                                 key_near, landed, [&](uint32_t v) { return exact_to_frame(v, 0.0); });
   out.distortion = ill_behaved ? std::numeric_limits<double>::infinity() : distortion;
   out.color_distortion = s.color_distortion();
   s.follow(std::move(positions));
@@ -386,16 +378,10 @@ Result<double> MeshTracker::Impl::measure_known(const Mesh& target, const Mesh& 
   ULTRON_RETURN_IF_ERROR(known_surface.status());
   new_report();
   // The key's vertices were measured by the tree: exact already.
-  return measure_distortion(target, t.diagonal, known, **known_surface, distance, key_vertices_near(target, landed),
-                            landed, [&](uint32_t v) { return distance[v] * distance[v]; },
-                            [&](const double* p, uint32_t tri, bool exact) {
-                              return key_area_to_frame(*t.walk, *t.surface, target.positions, key, landed, p, tri,
-                                                       exact ? 0.0 : tracking::kWalkReach * t.mean_edge_length);
-                            },
-                            [&](const double* p, uint32_t start) {
-                              return tracking::closest_exactly(*t.walk, *t.surface, target.positions.data(), p, start,
-                                                               0.0);
-                            });
+  const FrameSide frame{*t.walk, *t.surface, target.positions.data(), tracking::kWalkReach * t.mean_edge_length};
+  return measure_distortion(target, frame, t.diagonal, known, **known_surface, distance,
+                            key_vertices_near(target, landed), landed,
+                            [&](uint32_t v) { return distance[v] * distance[v]; });
 }
 
 Result<FrameTracker::Tracked> MeshTracker::measure(const Mesh& target, Mesh known) {
@@ -443,18 +429,12 @@ Result<Distortion> MeshTracker::key_distortion(const Mesh& frame, const std::vec
   ULTRON_RETURN_IF_ERROR(key_surface.status());
   ULTRON_RETURN_IF_ERROR(frame_surface.status());
   const tracking::SurfaceWalk frame_walk(frame.triangles, frame.vertex_count());
-  auto key_area = [&](const double* p, uint32_t tri, bool exact) {
-    return Impl::key_area_to_frame(frame_walk, **frame_surface, frame.positions, s.key, landed, p, tri,
-                                   exact ? 0.0 : frame_reach);
-  };
+  const FrameSide side{frame_walk, **frame_surface, frame.positions.data(), frame_reach};
   s.new_report();
   Distortion out;
-  out.geometry = s.measure_distortion(
-      frame, compute_bounds(frame).diagonal(), s.key, **key_surface, std::vector<double>(s.key.vertex_count(), 0.0),
-      key_vertices_near(frame, landed), landed, [](uint32_t) { return 0.0; }, key_area,
-      [&](const double* p, uint32_t start) {
-        return tracking::closest_exactly(frame_walk, **frame_surface, frame.positions.data(), p, start, 0.0);
-      });
+  out.geometry = s.measure_distortion(frame, side, compute_bounds(frame).diagonal(), s.key, **key_surface,
+                                      std::vector<double>(s.key.vertex_count(), 0.0), key_vertices_near(frame, landed),
+                                      landed, [](uint32_t) { return 0.0; });
   out.color = s.color_distortion();
   return out;
 }
