@@ -5,11 +5,9 @@
 #include <cstdio>
 #include <cstring>
 #include <string>
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
 
 #include "cli_util.h"
+#include "ultron/frame_buffers.h"
 #include "ultron/standard_streams.h"
 
 namespace ultron::cli {
@@ -30,17 +28,7 @@ int main(int argc, char** argv) {
   ultron::occupy_closed_standard_streams();
   // A reader that goes away (head, a closed socket) is an error value from write(), not a signal.
   std::signal(SIGPIPE, SIG_IGN);
-#if defined(__GLIBC__)
-  // Tracking makes and frees buffers of a few MB for every frame. glibc
-  // serves those from fresh mmaps and hands freed heap tops back, so each
-  // frame faulted its pages in again: encoding tvm-basketball with
-  // --tolerance took 108k minor faults and 0.34 s of system time, 24k and
-  // 0.11 s with these, for about 25 MB more peak RSS (README, "Results").
-  // 32 MiB is the largest mmap threshold glibc documents (older ones refuse
-  // more); the trim threshold alone would pin the mmap one at its 128 KiB
-  // start, so it goes only with it.
-  if (mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1) mallopt(M_TRIM_THRESHOLD, 32 << 20);
-#endif
+  ultron::keep_frame_buffers();
   CLI::App app{"Ultron: streaming codec for 3D mesh sequences", "ultron"};
   app.set_version_flag("--version", std::string("ultron ") + ULTRON_VERSION);
   app.require_subcommand(1);
