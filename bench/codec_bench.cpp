@@ -11,7 +11,6 @@
 #include "draco/compression/encode.h"
 #include "draco/mesh/mesh.h"
 #include "ultron/codec.h"
-#include "ultron/frame_buffers.h"
 
 namespace {
 
@@ -114,13 +113,3 @@ void BM_DracoDecode(benchmark::State& state) {
 BENCHMARK(BM_UltronEncode)->Arg(1)->Arg(10)->Arg(30)->Arg(60)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_UltronDecode)->Arg(1)->Arg(10)->Arg(30)->Arg(60)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DracoDecode)->Arg(30)->Unit(benchmark::kMillisecond)->UseRealTime();
-// As the CLI runs (ultron/frame_buffers.h): stages that allocate per call
-// would otherwise fault their buffers in again on every iteration.
-int main(int argc, char** argv) {
-  ultron::keep_frame_buffers();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

@@ -14,7 +14,6 @@
 #include "surface_transfer.h"
 #include "surface_walk.h"
 #include "ultron/codec.h"
-#include "ultron/frame_buffers.h"
 #include "ultron/metrics.h"
 #include "ultron/tracking.h"
 
@@ -251,13 +250,3 @@ BENCHMARK(BM_SimplifyKey)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_KeyDistortion)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrackFrameOnSimplifiedKey)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CodeTrackedSegment)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
-// As the CLI runs (ultron/frame_buffers.h): stages that allocate per call
-// would otherwise fault their buffers in again on every iteration.
-int main(int argc, char** argv) {
-  ultron::keep_frame_buffers();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
