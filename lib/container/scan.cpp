@@ -114,7 +114,7 @@ class Scanner {
     if (is_signature(chunk.data())) {
       // The end of this stream, not damage in it (ChunkProblem::tail).
       st_.problems.push_back(
-          ChunkProblem{at, "another stream begins" + at_byte(at) + " (concatenated files): only the first is read", true});
+          ChunkProblem{at, "another stream begins" + at_byte(at) + " (concatenated files): only the first is read", true, true});
       st_.done = true;
       return false;
     }
@@ -285,7 +285,8 @@ class Scanner {
     if (end == size()) return;
     uint8_t next[kSignatureSize] = {};
     if (size() - end >= kSignatureSize && src_.read(end, kSignatureSize, next).ok() && is_signature(next))
-      problem(end, "another stream begins" + at_byte(end) + " (concatenated files): only the first is read");
+      st_.problems.push_back(ChunkProblem{
+          end, "another stream begins" + at_byte(end) + " (concatenated files): only the first is read", false, true});
     else
       problem(end, std::to_string(size() - end) + " trailing byte(s) after the footer" + at_byte(at));
   }

@@ -211,7 +211,7 @@ cases["concatenated"] = (a + a,
          f"ultron: concatenated.ult: another stream begins at byte {len(a)} (concatenated files): only the first is read",
          "ultron decode: wrote 8 frames to out"]), frames(0, 1, 2),
     (1, [f"concatenated.ult: another stream begins at byte {len(a)} (concatenated files): only the first is read",
-         "concatenated.ult: no valid index and footer at its end (not closed by its writer, damaged, or followed by more bytes); --repair adds them"], []))
+         f"concatenated.ult: more than one stream; verify and --repair take one: split the file at byte {len(a)} (head -c {len(a)})"], []))
 
 for name, case in cases.items():
     data, want_decode, want_frames, want_verify = case[:4]
@@ -230,6 +230,12 @@ for name, case in cases.items():
     check(rc == (1 if fatal else 0), f"{f}: info exit {rc}: {err}")
     if fatal:
         check(err == want_verify[2], f"{f}: info said {err}")
+
+# Repair of concatenated streams would cut every later one off (QA): refused, nothing touched.
+rc, out, err = run("verify", "--repair", "concatenated.ult")
+check((rc, out, err) == (2, [], [f"ultron: cannot repair concatenated.ult: another stream begins at byte {len(a)} (concatenated files), which repair would cut off; split the file there first (head -c {len(a)})"]),
+      f"concatenated.ult: verify --repair gave {(rc, out, err)}")
+check(open("concatenated.ult", "rb").read() == a + a, "concatenated.ult: verify --repair changed the file")
 
 # From a pipe, the segments before an unknown critical chunk are played, and the error is one line.
 rc, err, written = decode("unknown_critical.ult", via_stdin=True)

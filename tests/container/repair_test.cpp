@@ -84,6 +84,26 @@ TEST(Repair, RefusesDamageItCannotFixAndTouchesNothing) {
   std::remove(path.c_str());
 }
 
+// A later stream is data, not a torn tail (QA: `cat a.ult b.ult` repaired
+// to a.ult's frames alone, exit 0): whether the first stream was closed
+// or torn, repair refuses and leaves every byte as it was.
+TEST(Repair, RefusesConcatenatedStreamsAndTouchesNothing) {
+  const TestFile f = make_file();
+  const std::string path = test::temp_path("chained.ult");
+  for (const uint64_t first_end : {uint64_t(f.bytes.size()), f.data_end, f.index[2].offset + 5}) {
+    std::vector<uint8_t> b = test::slice(f.bytes, 0, first_end);
+    b.insert(b.end(), f.bytes.begin(), f.bytes.end());
+    test::write_file(path, b);
+    auto outcome = repair_file(path);
+    ASSERT_FALSE(outcome.ok()) << first_end;
+    EXPECT_NE(outcome.status().message().find("another stream begins at byte " + std::to_string(first_end)),
+              std::string::npos)
+        << outcome.status().message();
+    EXPECT_EQ(test::read_file(path), b) << first_end;
+  }
+  std::remove(path.c_str());
+}
+
 TEST(Repair, ReplacesABadIndexOrFooter) {
   const TestFile f = make_file();
   const std::string path = test::temp_path("badindex.ult");

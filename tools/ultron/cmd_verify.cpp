@@ -1,5 +1,7 @@
 // ultron verify: every checksum and the index; --repair completes a file whose
 // writer never closed it.
+#include <algorithm>
+
 #include "cli_util.h"
 #include "ultron/container.h"
 
@@ -15,7 +17,13 @@ struct VerifyOptions {
 Result<bool> check(const std::string& path) {
   ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<UltReader> r, UltReader::open_file(path, {}, OpenMode::kVerify));
   for (const ChunkProblem& p : r->problems()) std::printf("%s: %s\n", path.c_str(), printable(p.message).c_str());
-  if (!r->has_footer())
+  const auto chained = std::find_if(r->problems().begin(), r->problems().end(),
+                                    [](const ChunkProblem& p) { return p.another_stream; });
+  if (chained != r->problems().end())
+    std::printf("%s: more than one stream; verify and --repair take one: split the file at byte %llu (head -c %llu)\n",
+                path.c_str(), static_cast<unsigned long long>(chained->offset),
+                static_cast<unsigned long long>(chained->offset));
+  else if (!r->has_footer())
     std::printf("%s: no valid index and footer at its end (not closed by its writer, damaged, or followed by more "
                 "bytes); --repair adds them\n",
                 path.c_str());

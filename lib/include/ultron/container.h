@@ -152,6 +152,9 @@ struct ChunkProblem {
   // incomplete chunk with no valid one after it (torn by a crash, or still
   // being written), or another stream that begins there.
   bool tail = false;
+  // Another stream begins here (concatenated files, a restarted live
+  // source): the rest of the file is data, not a torn tail to cut.
+  bool another_stream = false;
 };
 
 // kFast: use the index when the footer is valid (reads the header, the footer
