@@ -351,9 +351,10 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   if (tracking) {
     welded = weld_coincident_vertices(mesh);
     // A frame that merging leaves without a triangle (all its corners at one
-    // point) has no surface to track or be tracked to: it is coded as it is,
-    // as without --tolerance (QA: the encode stopped at it).
-    if (!validate_mesh(welded).ok()) tracking = false;
+    // point), or whose triangles all lack area (corners on one line), has no
+    // surface to track or be tracked to: it is coded as it is, as without
+    // --tolerance (QA: the encode stopped at either).
+    if (!validate_mesh(welded).ok() || !has_area(welded)) tracking = false;
   }
   const Mesh& frame = tracking ? welded : mesh;
   // A frame that could not be a key is refused now, the stream as it was: its

@@ -42,6 +42,26 @@ Status validate_mesh(const Mesh& mesh) {
   return ok_status();
 }
 
+bool has_area(const Mesh& mesh) {
+  for (size_t t = 0; t < mesh.triangle_count(); ++t) {
+    const float* a = &mesh.positions[3 * size_t(mesh.triangles[3 * t])];
+    const float* b = &mesh.positions[3 * size_t(mesh.triangles[3 * t + 1])];
+    const float* c = &mesh.positions[3 * size_t(mesh.triangles[3 * t + 2])];
+    double u[3], v[3];
+    for (int k = 0; k < 3; ++k) {
+      u[k] = double(b[k]) - a[k];
+      v[k] = double(c[k]) - a[k];
+    }
+    const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    const double cross2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    const double edges2 = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    // sin^2 of the corner's angle over 1e-20: collinear corners computed in
+    // doubles come out near 1e-32 of it.
+    if (cross2 > 1e-20 * edges2) return true;
+  }
+  return false;
+}
+
 double Bounds::diagonal() const {
   double s = 0;
   for (int k = 0; k < 3; ++k) s += (max[k] - min[k]) * (max[k] - min[k]);

@@ -137,5 +137,19 @@ TEST(Mesh, ValidateNamesTheProblem) {
   EXPECT_FALSE(validate_mesh(Mesh{}).ok());
 }
 
+TEST(Mesh, HasAreaUnlessEveryTriangleIsALineOrAPoint) {
+  EXPECT_TRUE(has_area(test::cube()));
+  Mesh m;
+  m.positions = {0, 0, 0, 1, 0, 0, 3, 0, 0, 0.1f, 0.2f, 0.3f};
+  m.triangles = {0, 1, 2, 3, 3, 3, 0, 0, 1};  // collinear, one point, a repeated corner
+  EXPECT_FALSE(has_area(m));
+  // Far from the origin, where the corners' differences round: still a line.
+  m.positions = {1e6f, 1e6f, 1e6f, 1e6f + 1, 1e6f + 1, 1e6f + 1, 1e6f + 3, 1e6f + 3, 1e6f + 3, 0, 0, 0};
+  EXPECT_FALSE(has_area(m));
+  // A sliver has area: 1e-4 across a unit edge.
+  m.positions = {0, 0, 0, 1, 0, 0, 0.5f, 1e-4f, 0, 0, 0, 0};
+  EXPECT_TRUE(has_area(m));
+}
+
 }  // namespace
 }  // namespace ultron

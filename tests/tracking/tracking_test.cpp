@@ -363,6 +363,39 @@ TEST(Tracking, TopologyChangeForcesAKeyFrame) {
   EXPECT_EQ((*file)->segments().size(), 2u);
 }
 
+// QA: a frame whose corners all lie on one line (every triangle without
+// area) stopped the encode with --tolerance ("mesh has no non-degenerate
+// triangle"), first frame or later; without a tolerance it is coded as it
+// is. It is now a key coded as it is, untracked, and nothing is tracked
+// onto it; the frames around it are coded as usual (key-frame simplification
+// on, as `ultron encode --tolerance` runs).
+TEST(Tracking, AFrameOfCollinearCornersIsAKeyAndTheEncodeGoesOn) {
+  for (size_t flat_at : {0, 1}) {
+    std::vector<Mesh> frames = {sample(SampleKind::kVarying, 0, 0.3), sample(SampleKind::kVarying, 1, 0.3),
+                                sample(SampleKind::kVarying, 2, 0.3)};
+    Mesh& line = frames[flat_at];
+    for (size_t v = 0; v < line.vertex_count(); ++v) line.positions[3 * v + 1] = line.positions[3 * v + 2] = 0;
+    ASSERT_FALSE(has_area(line));
+    ASSERT_TRUE(has_area(frames[2]));
+    StreamEncoderOptions o;
+    o.machine.tolerance = 3e-3;
+    o.key_error = 1.5e-3;
+    MeshTracker tracker;
+    std::vector<DecisionRecord> log;
+    auto bytes = test::encode_logged(frames, o, &tracker, &log);
+    ASSERT_TRUE(bytes.ok()) << flat_at << ": " << bytes.status().message();
+    ASSERT_EQ(log.size(), 3u);
+    for (size_t f = 0; f <= flat_at + 1; ++f) EXPECT_EQ(log[f].role, FrameRole::kKey) << f << ": " << log[f].reason;
+    StreamingDecoder d;
+    ASSERT_TRUE(d.feed(bytes->data(), bytes->size()).ok());
+    ASSERT_TRUE(d.finish().ok());
+    std::vector<DecodedFrame> decoded;
+    while (auto f = d.next_frame()) decoded.push_back(std::move(*f));
+    ASSERT_EQ(decoded.size(), 3u) << flat_at;
+    EXPECT_EQ(decoded[flat_at].mesh.triangle_count(), line.triangle_count()) << flat_at;
+  }
+}
+
 std::vector<uint8_t> encode_varying(double tolerance, std::vector<DecisionRecord>* log) {
   StreamEncoderOptions o;
   o.machine.tolerance = tolerance;

@@ -47,6 +47,13 @@ struct MeshLimits {
 // is not empty. Degenerate and duplicate triangles are legal (real captures have them).
 Status validate_mesh(const Mesh& mesh);
 
+// Whether some triangle has area: its corners not on one line, with a margin
+// for rounding, so that a mesh this calls flat has no triangle a closest-point
+// search could use either (QA: a frame of collinear corners stopped an encode
+// with --tolerance, where it is coded as it is, untracked, like a frame whose
+// corners all merge into one point). For a valid mesh.
+bool has_area(const Mesh& mesh);
+
 // Axis-aligned bounds of the positions; {0,0,0},{0,0,0} for an empty mesh.
 struct Bounds {
   double min[3] = {0, 0, 0};
