@@ -373,6 +373,16 @@ sleep 0.5
 cp seq.ult appears.tmp && mv appears.tmp appears.ult
 wait $follower || fail "decode --follow of a file that appeared later failed"
 [ "$(ls appears | wc -l)" = 12 ] || fail "decode --follow of a late file wrote $(ls appears | wc -l) frames"
+# --follow ends once the selection is written, footer or not (QA: --follow
+# --frames 0:2 of a file whose writer had stopped waited for good).
+head -c $(( $(stat -c %s seq.ult) - 32 )) seq.ult > unclosed.ult
+timeout 20 "$ultron" decode -q --follow -i unclosed.ult --frames 0:2 -o sel_frames ||
+  fail "decode --follow --frames 0:2 of an unclosed file did not end once it was written"
+[ "$(ls sel_frames)" = "$(printf 'frame_%05d.ply\n' 0 1 2)" ] || fail "decode --follow --frames 0:2 wrote $(ls sel_frames)"
+timeout 20 "$ultron" decode -q --follow -i unclosed.ult --segments 0:0 -o sel_segments ||
+  fail "decode --follow --segments 0:0 of an unclosed file did not end once it was written"
+[ "$(ls sel_segments | wc -l)" -ge 1 ] || fail "decode --follow --segments 0:0 wrote nothing"
+cmp -s sel_frames/frame_00000.ply sel_segments/frame_00000.ply || fail "the two selections decoded frame 0 differently"
 mkfifo idle.fifo
 exec 4<> idle.fifo  # held open past the footer, as a producer that has not gone away
 cat seq.ult >&4

@@ -92,6 +92,17 @@ struct Writer {
     return (s.last && last_segment_seen && *last_segment_seen >= *s.last) ||
            (f.last && last_frame_seen && *last_frame_seen >= *f.last);
   }
+  // Everything selected is written, so reading on would only wait for bytes
+  // no frame of the selection is in (QA: --follow --frames 0:2 waited for
+  // good). Frames are numbered across chained streams; segments are each
+  // stream's own, so a pipe (`cat a.ult b.ult |`) may bring the same segment
+  // numbers again: --segments ends the reading only of one followed file.
+  bool selection_written(bool one_stream) const {
+    const Range& s = selection.segments;
+    const Range& f = selection.frames;
+    return (f.last && last_frame_seen && *last_frame_seen >= *f.last) ||
+           (one_stream && s.last && last_segment_seen && *last_segment_seen >= *s.last);
+  }
   // Whether a missing footer is still news: nothing said already why the
   // input ended, and something selected may be missing.
   bool footer_matters() const { return first_problem.ok() && !selection_complete(); }
@@ -248,6 +259,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   auto last_growth = std::chrono::steady_clock::now();
   uint64_t bytes_read = 0;  // from the followed file as it is now
   bool fatal = false;
+  bool stopped_after_selection = false;  // the rest is unread, not torn
   // A pipe's or socket's end is final, --follow or not: only a file can grow
   // after it (stdin redirected from one included).
   struct stat st;
@@ -309,13 +321,17 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
       fatal = true;
       break;
     }
+    if (w.selection_written(o.follow)) {
+      stopped_after_selection = true;
+      break;
+    }
   }
   if (fd != STDIN_FILENO) ::close(fd);
   Status end = decoder->finish();
   if (Status ws = drain(); !ws.ok()) return report(ws);
   // After a fatal error finish() returns it again: it was reported once
   // already. A torn tail past the selection's end holds no selected frame.
-  if (!end.ok() && !stop.requested() && !fatal) {
+  if (!end.ok() && !stop.requested() && !fatal && !stopped_after_selection) {
     const Status torn = end.with_context(o.input == "-" ? "stdin" : o.input);
     if (!w.selection_complete()) w.problem(torn);
     else if (!o.quiet) std::fprintf(stderr, "ultron decode: past the selected segments: %s\n", printable(torn.message()).c_str());
