@@ -45,13 +45,26 @@ int main(int argc, char** argv) {
                                                                          : "seconds from 0 to 1000000, not " + text;
       },
       "SECONDS");
+  // A timeout of 0 let no connection live long enough for a request (QA:
+  // --idle-timeout 0 closed each one before its answer), as a limit of 0
+  // refused every request: refused at the start, like --max-connections 0.
+  const CLI::Validator positive_seconds(
+      [](std::string& text) {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        return end != text.c_str() && *end == '\0' && v > 0 && v <= 1e6 ? std::string()
+                                                                        : "seconds more than 0, at most 1000000, not " + text;
+      },
+      "SECONDS");
   app.add_option("--root", o.root, "Directory whose .ult files are served")->required();
   app.add_option("--listen", listen, "HOST:PORT (a name or an address), [V6]:PORT or PORT; port 0 picks a free one (printed on stderr)");
   app.add_option("--max-connections", o.max_connections, "More connections are answered 503")
       ->check(CLI::Range(1, 1000000));
-  app.add_option("--header-timeout", o.header_timeout_s, "Seconds from a request's first byte to its last header")->check(seconds);
+  app.add_option("--header-timeout", o.header_timeout_s, "Seconds from a request's first byte to its last header")
+      ->check(positive_seconds);
   app.add_option("--idle-timeout", o.idle_timeout_s,
-                 "Seconds a kept-alive connection may wait for a request, and a write may make no progress")->check(seconds);
+                 "Seconds a kept-alive connection may wait for a request, and a write may make no progress")
+      ->check(positive_seconds);
   app.add_option("--refresh-interval", o.refresh_interval_s, "Seconds between catalogue rescans (0: never)")->check(seconds);
   app.add_option("--poll-interval", o.poll_interval_s, "Seconds between checks of live files")->check(seconds);
   app.add_option("--live-timeout", o.live_timeout_s,
@@ -60,8 +73,11 @@ int main(int argc, char** argv) {
   app.add_option("--shutdown-timeout", o.shutdown_timeout_s, "Seconds responses get to finish after SIGTERM")->check(seconds);
   app.add_option("--chunk-size", o.chunk_size, "Bytes read and written at a time per connection")
       ->check(CLI::Range(size_t{4096}, size_t{16} << 20));
-  app.add_option("--max-target", o.limits.max_target, "Longest request target (414 beyond)");
-  app.add_option("--max-header-bytes", o.limits.max_header_bytes, "Most header bytes (431 beyond)");
+  // "GET / HTTP/1.1" needs a target of 1 byte and a Host header of some.
+  app.add_option("--max-target", o.limits.max_target, "Longest request target (414 beyond)")
+      ->check(CLI::Range(size_t{1}, size_t{1} << 30));
+  app.add_option("--max-header-bytes", o.limits.max_header_bytes, "Most header bytes (431 beyond)")
+      ->check(CLI::Range(size_t{64}, size_t{1} << 30));
   app.add_option("--log", o.log, "Request log: - (stderr), none, or a file to append to");
   try {
     app.parse(argc, argv);
