@@ -8,6 +8,11 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 "$ultron" synth --kind constant --frames 4 -o const
 [ "$(ls const | wc -l)" = 4 ] || fail "synth wrote $(ls const | wc -l) files"
 "$ultron" synth --kind constant --frames 4 -o - > stream.ply
+# A detail too coarse for any triangle is an error, not empty frames (QA).
+rc=0; "$ultron" synth --kind varying --detail 0.001 --frames 3 -o coarse 2> coarse.err || rc=$?
+[ "$rc" = 2 ] && grep -q "too coarse: frame 0 of the varying sample has no triangle" coarse.err ||
+  fail "synth --detail 0.001: exit $rc: $(cat coarse.err)"
+[ -z "$(ls coarse 2> /dev/null)" ] || fail "synth --detail 0.001 wrote $(ls coarse)"
 "$ultron" synth --kind varying --frames 3 --detail 0.3 -o var
 
 # Identical sequences: capped PSNR, zero error.

@@ -37,6 +37,14 @@ int run_synth(const SynthOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   for (size_t i = 0; i < o.frames; ++i) {
     Mesh m = make_sample_frame(s, i);
+    // The varying sample's grid can be too coarse to cross the surface at
+    // all (QA: --detail 0.001 wrote empty PLYs and said it wrote frames).
+    if (m.triangles.empty()) {
+      char detail[32];
+      std::snprintf(detail, sizeof detail, "%g", o.detail);
+      return report(invalid_argument(std::string("--detail ") + detail + " is too coarse: frame " + std::to_string(i) +
+                                     " of the " + o.kind + " sample has no triangle"));
+    }
     const double t = static_cast<double>(i) / o.fps;
     if (o.realtime) std::this_thread::sleep_until(start + std::chrono::duration<double>(t));
     Status st = (*sink)->write(i, m, t);
