@@ -35,7 +35,9 @@ bool parse_float(const char*& p, const char* end, double* out) {
   const char* start = p;
   while (p < end && *p != ' ' && *p != '\t' && *p != '\r') ++p;
   if (p == start) return false;
-  auto r = std::from_chars(start, p, *out);
+  // from_chars takes no leading '+', strtod and every writer's "%+f" do.
+  const char* digits = start + (p - start > 1 && *start == '+' && start[1] != '-' && start[1] != '+' ? 1 : 0);
+  auto r = std::from_chars(digits, p, *out);
   if (r.ec == std::errc::result_out_of_range) {
     *out = HUGE_VAL;
     return true;
@@ -120,7 +122,7 @@ Result<Frame> read_obj(const char* text, size_t size, const std::string& name, M
       face_corners.clear();
       for (;;) {
         q = skip_blanks(q, eol);
-        if (q >= eol) break;
+        if (q >= eol || *q == '#') break;  // a comment ends the line, as after a vertex
         int64_t idx[3] = {0, 0, 0};
         for (int part = 0; part < 3; ++part) {
           if (part > 0) {

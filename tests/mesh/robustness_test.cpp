@@ -37,6 +37,25 @@ TEST(MeshRobustness, ObjNonFiniteVertexColourIsAnError) {
   }
 }
 
+// QA: a leading '+' (strtod takes it, "%+f" writes it) was refused, and
+// so was a comment after a face where one after a vertex was taken.
+TEST(MeshRobustness, PlusSignsAndTrailingCommentsAreNumbersAndComments) {
+  auto f = obj("v +1 0 0 # c\nv 0 +1.5 0\nv 0 0 +.5\nf 1 2 3 # a comment\n");
+  ASSERT_TRUE(f.ok()) << f.status().message();
+  EXPECT_EQ(f->mesh.positions, (std::vector<float>{1, 0, 0, 0, 1.5f, 0, 0, 0, 0.5f}));
+  EXPECT_EQ(f->mesh.triangles, (std::vector<uint32_t>{0, 1, 2}));
+  for (const char* bad : {"v ++1 0 0\n", "v +-1 0 0\n", "v + 0 0\n"}) EXPECT_FALSE(obj(bad).ok()) << bad;
+  const std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n+1 0 0\n0 +2 0\n0 0 +3e0\n3 0 +1 2\n";
+  auto p = read_ply(reinterpret_cast<const uint8_t*>(ply.data()), ply.size(), "t.ply");
+  ASSERT_TRUE(p.ok()) << p.status().message();
+  EXPECT_EQ(p->mesh.positions, (std::vector<float>{1, 0, 0, 0, 2, 0, 0, 0, 3}));
+  EXPECT_EQ(p->mesh.triangles, (std::vector<uint32_t>{0, 1, 2}));
+  const std::string twice = ply.substr(0, ply.find("+1 0 0")) + "++1 0 0\n0 2 0\n0 0 3\n3 0 1 2\n";
+  EXPECT_FALSE(read_ply(reinterpret_cast<const uint8_t*>(twice.data()), twice.size(), "t.ply").ok());
+}
+
 // An element without properties holds no bytes, whatever its count: the
 // reader skips it at once instead of counting to 2^64 (a hang when the empty
 // loop is not optimized away).
