@@ -51,7 +51,7 @@ class PatternSink : public FrameSink {
   PatternSink(std::string pattern, FrameSinkOptions options) : pattern_(std::move(pattern)), options_(options) {}
   Status write(uint64_t index, const Mesh& mesh, std::optional<double> time) override {
     char name[4096];
-    std::snprintf(name, sizeof name, pattern_.c_str(), static_cast<long long>(index));
+    std::snprintf(name, sizeof name, pattern_.c_str(), static_cast<unsigned long long>(index));
     std::string path = name;
     if (frame_extension(path) == ".obj") return write_obj_file(path, mesh);
     PlyWriteOptions o;
@@ -84,11 +84,12 @@ class PlyStreamSink : public FrameSink {
   FrameSinkOptions options_;
 };
 
-// "%lld" so the pattern can be fed a 64-bit frame index: rewrite the one
+// "%llu" so the pattern can be fed a 64-bit frame index (unsigned: a forged
+// file numbers frames up to 2^64 - 1, QA saw frame_-0030.ply): rewrite the one
 // integer conversion of a user pattern (%05d) into its long long form.
 Result<std::string> widen_pattern(const std::string& pattern) {
   ULTRON_ASSIGN_OR_RETURN(const FrameConversion c, find_frame_conversion(pattern, "an output pattern"));
-  return pattern.substr(0, c.conversion) + "lld" + pattern.substr(c.conversion + 1);
+  return pattern.substr(0, c.conversion) + "llu" + pattern.substr(c.conversion + 1);
 }
 
 }  // namespace
@@ -125,7 +126,7 @@ Result<std::unique_ptr<FrameSink>> open_frame_sink(const std::string& spec, Fram
   } else if (!S_ISDIR(st.st_mode)) {
     return invalid_argument(spec + ": exists and is not a directory");
   }
-  return std::unique_ptr<FrameSink>(std::make_unique<PatternSink>(spec + "/frame_%05lld.ply", options));
+  return std::unique_ptr<FrameSink>(std::make_unique<PatternSink>(spec + "/frame_%05llu.ply", options));
 }
 
 }  // namespace ultron

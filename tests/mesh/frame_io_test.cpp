@@ -102,6 +102,10 @@ TEST(FrameSink, DirectoryAndPatternAndObj) {
   ASSERT_TRUE((*obj_sink)->write(3, test::cube(), std::nullopt).ok());
   EXPECT_TRUE(read_obj_file(dir + "/m_003.obj").ok());
   EXPECT_FALSE(open_frame_sink(dir + "/bad_%s.ply").ok());
+  // Frame numbers are unsigned 64-bit (QA: a forged file's near 2^64 were
+  // written as frame_-0030.ply).
+  ASSERT_TRUE((*sink)->write(UINT64_MAX - 29, test::cube(), std::nullopt).ok());
+  EXPECT_TRUE(read_ply_file(dir + "/out/frame_18446744073709551586.ply").ok());
 }
 
 // "%%" is a percent sign in a frame pattern (QA: refused as a second
