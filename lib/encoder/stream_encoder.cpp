@@ -337,7 +337,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   ULTRON_RETURN_IF_ERROR(validate_mesh(mesh).with_context("frame " + std::to_string(s.totals.frames)));
   if (!(std::fabs(time_seconds) <= kMaxFrameSeconds)) {
     char time[64];
-    std::snprintf(time, sizeof time, ": time %g s is not within +-%g s", time_seconds, kMaxFrameSeconds);
+    std::snprintf(time, sizeof time, ": time %.17g s is not within +-%g s", time_seconds, kMaxFrameSeconds);
     return invalid_argument("frame " + std::to_string(s.totals.frames) + time);
   }
   const auto t0 = std::chrono::steady_clock::now();

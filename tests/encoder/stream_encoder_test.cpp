@@ -541,6 +541,10 @@ TEST(StreamEncoder, BadFrameIsRefusedAndEverythingBeforeItStays) {
     ASSERT_FALSE(s.ok()) << t;
     EXPECT_NE(s.message().find("is not within +-1e+09 s"), std::string::npos) << s.message();
   }
+  // Just past the bound, the message shows the digits that put it there (QA:
+  // "time 1e+09 s is not within +-1e+09 s").
+  s = (*enc)->add_frame(frames[2], 1.0000001e9);
+  EXPECT_NE(s.message().find("time 1000000100 s is not within"), std::string::npos) << s.message();
   ASSERT_TRUE((*enc)->finish().ok());
   std::vector<DecodedFrame> decoded = stream_decode(sink.bytes, 1 << 20);
   EXPECT_EQ(decoded.size(), 2u);
