@@ -149,6 +149,12 @@ head -c "$(python3 -c "import json; d=json.load(open('info.json')); s=d['segment
 "$ultron" encode -i var -o var.ult --log-decisions decisions.tsv -q
 [ "$(grep -c $'\tkey\t' decisions.tsv)" = 3 ] || fail "decisions: $(cat decisions.tsv)"
 "$ultron" eval var var.ult > /dev/null
+# A .ult without its footer is measured as far as it decodes, and said so
+# with exit 1, as decode does (QA: exit 0 without a word).
+head -c $(( $(stat -c %s var.ult) - 32 )) var.ult > var_torn.ult
+set +e; "$ultron" eval var var_torn.ult > torn_eval.out 2> torn_eval.err; rc=$?; set -e
+[ "$rc" = 1 ] && grep -q "var_torn.ult: no footer" torn_eval.err && grep -q "^summary: 3 frames" torn_eval.out ||
+  fail "eval of a .ult without footer: exit $rc: $(cat torn_eval.err)"
 # The same lines on stdout with `-`; stdout cannot carry both the log and the .ult.
 "$ultron" encode -i var -o var_stdout.ult --log-decisions - -q > decisions_stdout.tsv
 cmp -s var.ult var_stdout.ult && [ ! -e ./- ] || fail "--log-decisions - changed the .ult or wrote a file '-'"

@@ -20,10 +20,12 @@ struct EvalOptions {
 nlohmann::json optional_number(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(); }
 
 int run_eval(const EvalOptions& o) {
-  auto ref = open_eval_input(o.reference);
+  std::vector<std::string> problems;
+  auto ref = open_eval_input(o.reference, &problems);
   if (!ref.ok()) return report(ref.status());
-  auto test = open_eval_input(o.test);
+  auto test = open_eval_input(o.test, &problems);
   if (!test.ok()) return report(test.status());
+  for (const std::string& p : problems) std::fprintf(stderr, "ultron: %s\n", printable(p).c_str());
   SamplingOptions sampling;
   sampling.samples_per_triangle = o.samples_per_triangle;
   const unsigned jobs = o.jobs ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
@@ -120,7 +122,7 @@ int run_eval(const EvalOptions& o) {
                 colors ? ", colour PSNR peak = 255" : "", kPsnrCapDb);
   }
   if (!count_mismatch.empty()) return report_error(count_mismatch);
-  return 0;
+  return problems.empty() ? 0 : kExitFailure;
 }
 
 }  // namespace

@@ -4,9 +4,14 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "ultron/frame_source.h"
 
 namespace ultron::cli {
-Result<std::unique_ptr<FrameSource>> open_eval_input(const std::string& spec);
+// A .ult that is damaged or ends without its footer is measured up to what
+// decodes (its complete segments), as `ultron decode` writes them; each of
+// its problems goes to `problems`, so that eval says so and exits 1 as
+// decode does (QA: eval of a torn file exited 0 without a word).
+Result<std::unique_ptr<FrameSource>> open_eval_input(const std::string& spec, std::vector<std::string>* problems);
 }
