@@ -328,7 +328,7 @@ deep() { python3 -c "import sys; n = int(sys.argv[1]); print('{\"a\":' + '[' * (
 set +e; "$ultron" encode -q -i input -o deep.ult --metadata "$(deep 65)" 2> deep.err; rc=$?; set -e
 [ "$rc" = 2 ] && grep -q "^ultron: --metadata nests deeper than 64 levels$" deep.err || fail "--metadata of 65 levels: exit $rc, $(cat deep.err)"
 set +e; "$ultron" decode -i seq.ult -o past --frames 60:70 2> past.err; rc=$?; set -e
-[ "$rc" = 1 ] && grep -q "^ultron: --frames 60:70: no frame of seq.ult is selected$" past.err ||
+[ "$rc" = 1 ] && [ "$(cat past.err)" = "ultron: --frames 60:70: no frame of seq.ult is selected" ] ||
   fail "--frames past the end: exit $rc, $(cat past.err)"
 for option in --segments --frames; do  # an empty range is a mistake, not "all" (QA)
   set +e; "$ultron" decode -i seq.ult -o empty "$option" '' 2> empty.err; rc=$?; set -e

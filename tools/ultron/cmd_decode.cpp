@@ -413,16 +413,17 @@ int run_decode(const DecodeOptions& o) {
   const bool streaming = o.input == "-" || o.follow;
   const int code = is_http_url(o.input) ? decode_http(o, w) : streaming ? decode_stream(o, w) : decode_file(o, w);
   if (code != 0) return code;
-  if (o.output != "-" && !o.quiet) std::fprintf(stderr, "ultron decode: wrote %llu frames to %s\n", (unsigned long long)w.written, o.output.c_str());
-  if (!w.first_problem.ok()) return kExitFailure;  // already printed
-  if (w.written == 0 && !stopped_by_signal()) {
-    // A selection past the end is a mistake to say, not an empty success.
+  if (w.first_problem.ok() && w.written == 0 && !stopped_by_signal()) {
+    // A selection past the end is a mistake to say, not an empty success,
+    // and the one line said (QA: "wrote 0 frames" came first).
     std::string what;
     if (!o.segments.empty()) what += " --segments " + o.segments;
     if (!o.frames.empty()) what += " --frames " + o.frames;
     if (o.from_segment > 0) what += " --from-segment " + std::to_string(o.from_segment);
     if (!what.empty()) return report_error(what.substr(1) + ": no frame of " + o.input + " is selected");
   }
+  if (o.output != "-" && !o.quiet) std::fprintf(stderr, "ultron decode: wrote %llu frames to %s\n", (unsigned long long)w.written, o.output.c_str());
+  if (!w.first_problem.ok()) return kExitFailure;  // already printed
   return 0;
 }
 
