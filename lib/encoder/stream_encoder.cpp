@@ -26,6 +26,10 @@ uint64_t ply_size_estimate(const Mesh& m) {
 // Bounds tried for a simplified key (each half the one before) before it is
 // kept whole.
 constexpr int kSimplifyAttempts = 3;
+// Over this a frame is not tracked (triangle_box_overlap): 2.4 at most on
+// ../shared/data, 11 for a flat grid, 75 and more where a search's cost grows
+// with the frame's size.
+constexpr double kMaxTriangleBoxOverlap = 32;
 // A key alone in its segment is simplified again, from twice the tolerance
 // down by a factor of sqrt(2) while it measures over the tolerance (none at or
 // below the bound it has). From 2.83 times the tolerance tvm-collision at
@@ -353,8 +357,11 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
     // A frame that merging leaves without a triangle (all its corners at one
     // point), or whose triangles all lack area (corners on one line), has no
     // surface to track or be tracked to: it is coded as it is, as without
-    // --tolerance (QA: the encode stopped at either).
-    if (!validate_mesh(welded).ok() || !has_area(welded)) tracking = false;
+    // --tolerance (QA: the encode stopped at either). So is a frame whose
+    // triangles' boxes overlap so much that every closest-point search would
+    // test hundreds of them (triangle_box_overlap; QA's fans to a stray vertex).
+    if (!validate_mesh(welded).ok() || !has_area(welded) || triangle_box_overlap(welded) > kMaxTriangleBoxOverlap)
+      tracking = false;
   }
   const Mesh& frame = tracking ? welded : mesh;
   // A frame that could not be a key is refused now, the stream as it was: its

@@ -62,6 +62,36 @@ bool has_area(const Mesh& mesh) {
   return false;
 }
 
+double triangle_box_overlap(const Mesh& mesh) {
+  const size_t n = mesh.triangle_count();
+  if (n == 0) return 0;
+  auto corner = [&](size_t t, int k) { return &mesh.positions[3 * size_t(mesh.triangles[3 * t + k])]; };
+  std::vector<double> edges(n);
+  for (size_t t = 0; t < n; ++t) {
+    const float* a = corner(t, 0);
+    const float* b = corner(t, 1);
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) d2 += (double(b[k]) - a[k]) * (double(b[k]) - a[k]);
+    edges[t] = d2;
+  }
+  std::nth_element(edges.begin(), edges.begin() + n / 2, edges.end());
+  const double grow = 0.5 * std::sqrt(edges[n / 2]);
+  const Bounds box = compute_bounds(mesh);
+  double boxes = 0;
+  for (size_t t = 0; t < n; ++t) {
+    double volume = 1;
+    for (int k = 0; k < 3; ++k) {
+      const double lo = std::min({corner(t, 0)[k], corner(t, 1)[k], corner(t, 2)[k]});
+      const double hi = std::max({corner(t, 0)[k], corner(t, 1)[k], corner(t, 2)[k]});
+      volume *= hi - lo + 2 * grow;
+    }
+    boxes += volume;
+  }
+  double whole = 1;
+  for (int k = 0; k < 3; ++k) whole *= box.max[k] - box.min[k] + 2 * grow;
+  return whole > 0 ? boxes / whole : 0;
+}
+
 double Bounds::diagonal() const {
   double s = 0;
   for (int k = 0; k < 3; ++k) s += (max[k] - min[k]) * (max[k] - min[k]);

@@ -155,5 +155,27 @@ TEST(Mesh, HasAreaUnlessEveryTriangleIsALineOrAPoint) {
   EXPECT_TRUE(has_area(m));
 }
 
+// Triangles' boxes (grown by half the median edge) over the mesh's box:
+// on a flat grid any point is in about 11 of them, whatever the resolution;
+// triangles fanned out from the grid to one vertex above it put every point
+// in a good share of all of them.
+TEST(Mesh, TriangleBoxOverlapCountsTheBoxesAPointIsIn) {
+  Mesh m;
+  m.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  m.triangles = {0, 1, 2};
+  EXPECT_DOUBLE_EQ(triangle_box_overlap(m), 1.0);  // one triangle: its box is the mesh's
+  for (int w : {20, 60}) {
+    const Mesh flat = test::grid(w, w);
+    EXPECT_NEAR(triangle_box_overlap(flat), 11.0, 1.0) << w;
+    Mesh fanned = flat;
+    const uint32_t apex = static_cast<uint32_t>(fanned.vertex_count());
+    fanned.positions.insert(fanned.positions.end(), {0.5f, 0.5f, 1.0f});
+    for (size_t t = 0; t < flat.triangle_count(); t += 3)
+      for (uint32_t c : {flat.triangles[3 * t], flat.triangles[3 * t + 1], apex}) fanned.triangles.push_back(c);
+    EXPECT_GT(triangle_box_overlap(fanned), 0.02 * double(flat.triangle_count())) << w;
+  }
+  EXPECT_EQ(triangle_box_overlap(Mesh{}), 0.0);
+}
+
 }  // namespace
 }  // namespace ultron

@@ -396,6 +396,36 @@ TEST(Tracking, AFrameOfCollinearCornersIsAKeyAndTheEncodeGoesOn) {
   }
 }
 
+// QA: a third of a frame's triangles fanned out to one stray vertex (a
+// broken reconstruction) put every closest-point search among hundreds of
+// overlapping triangles: 12 s to encode a 10k-vertex frame. Such a frame
+// (triangle_box_overlap) is now coded as it is, untracked, and nothing is
+// tracked onto it.
+TEST(Tracking, AFrameOfOverlappingTrianglesIsAnUntrackedKey) {
+  std::vector<Mesh> frames = {sample(SampleKind::kVarying, 0, 0.3), sample(SampleKind::kVarying, 1, 0.3),
+                              sample(SampleKind::kVarying, 2, 0.3)};
+  Mesh& fanned = frames[1];
+  const Bounds box = compute_bounds(fanned);
+  const uint32_t stray = static_cast<uint32_t>(fanned.vertex_count());
+  for (int k = 0; k < 3; ++k) fanned.positions.push_back(static_cast<float>(box.min[k]));
+  const size_t triangles = fanned.triangle_count();
+  for (size_t t = 0; t < triangles; t += 3)
+    for (uint32_t c : {fanned.triangles[3 * t], fanned.triangles[3 * t + 1], stray}) fanned.triangles.push_back(c);
+  ASSERT_GT(triangle_box_overlap(fanned), 32.0);
+  ASSERT_LT(triangle_box_overlap(frames[0]), 32.0);
+  StreamEncoderOptions o;
+  o.machine.tolerance = 3e-3;
+  o.key_error = 1.5e-3;
+  MeshTracker tracker;
+  std::vector<DecisionRecord> log;
+  auto bytes = test::encode_logged(frames, o, &tracker, &log);
+  ASSERT_TRUE(bytes.ok()) << bytes.status().message();
+  ASSERT_EQ(log.size(), 3u);
+  for (size_t f = 0; f < 3; ++f) EXPECT_EQ(log[f].role, FrameRole::kKey) << f << ": " << log[f].reason;
+  EXPECT_FALSE(log[1].distortion.has_value()) << "frame 1 was tracked: " << log[1].reason;
+  EXPECT_FALSE(log[2].distortion.has_value()) << "frame 2 was tracked onto the fanned key: " << log[2].reason;
+}
+
 std::vector<uint8_t> encode_varying(double tolerance, std::vector<DecisionRecord>* log) {
   StreamEncoderOptions o;
   o.machine.tolerance = tolerance;

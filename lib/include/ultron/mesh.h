@@ -54,6 +54,16 @@ Status validate_mesh(const Mesh& mesh);
 // corners all merge into one point). For a valid mesh.
 bool has_area(const Mesh& mesh);
 
+// In how many triangles' boxes (each grown by half the median edge on every
+// side) a point of the mesh's box so grown lies, on average: what a
+// closest-point search near the surface has to test. 0.2-2.4 on the captures
+// and animations in ../shared/data, 10-11 on a flat regular grid; a third of a
+// frame's triangles fanned out to one stray vertex (QA) gives 75-506, and
+// every search then tests hundreds of triangles (a 10k-vertex frame took 12 s
+// to encode with --tolerance, 0.05 s without the fans). For a valid mesh; 0
+// without triangles.
+double triangle_box_overlap(const Mesh& mesh);
+
 // Axis-aligned bounds of the positions; {0,0,0},{0,0,0} for an empty mesh.
 struct Bounds {
   double min[3] = {0, 0, 0};
