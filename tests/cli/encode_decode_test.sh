@@ -387,7 +387,8 @@ timeout 20 "$ultron" decode -q --follow -i unclosed.ult --frames 0:2 -o sel_fram
 [ "$(ls sel_frames)" = "$(printf 'frame_%05d.ply\n' 0 1 2)" ] || fail "decode --follow --frames 0:2 wrote $(ls sel_frames)"
 timeout 20 "$ultron" decode -q --follow -i unclosed.ult --segments 0:0 -o sel_segments ||
   fail "decode --follow --segments 0:0 of an unclosed file did not end once it was written"
-[ "$(ls sel_segments | wc -l)" -ge 1 ] || fail "decode --follow --segments 0:0 wrote nothing"
+seg0=$("$ultron" info seq.ult --json | python3 -c "import json, sys; print(json.load(sys.stdin)['segments'][0]['frames'])")
+[ "$(ls sel_segments | wc -l)" = "$seg0" ] || fail "decode --follow --segments 0:0 wrote $(ls sel_segments | wc -l) frames, segment 0 has $seg0"
 cmp -s sel_frames/frame_00000.ply sel_segments/frame_00000.ply || fail "the two selections decoded frame 0 differently"
 mkfifo idle.fifo
 exec 4<> idle.fifo  # held open past the footer, as a producer that has not gone away

@@ -92,17 +92,6 @@ struct Writer {
     return (s.last && last_segment_seen && *last_segment_seen >= *s.last) ||
            (f.last && last_frame_seen && *last_frame_seen >= *f.last);
   }
-  // Everything selected is written, so reading on would only wait for bytes
-  // no frame of the selection is in (QA: --follow --frames 0:2 waited for
-  // good). Frames are numbered across chained streams; segments are each
-  // stream's own, so a pipe (`cat a.ult b.ult |`) may bring the same segment
-  // numbers again: --segments ends the reading only of one followed file.
-  bool selection_written(bool one_stream) const {
-    const Range& s = selection.segments;
-    const Range& f = selection.frames;
-    return (f.last && last_frame_seen && *last_frame_seen >= *f.last) ||
-           (one_stream && s.last && last_segment_seen && *last_segment_seen >= *s.last);
-  }
   // Whether a missing footer is still news: nothing said already why the
   // input ended, and something selected may be missing.
   bool footer_matters() const { return first_problem.ok() && !selection_complete(); }
@@ -321,7 +310,12 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
       fatal = true;
       break;
     }
-    if (w.selection_written(o.follow)) {
+    // A followed file whose selection is all written is done with (QA:
+    // --follow --frames 0:2 of a file whose writer had stopped waited for
+    // good): the rest of it could only be later frames or a rewrite. A pipe
+    // is read to its end, as before: its writer would see the early close as
+    // an error, and a later chained stream numbers its segments anew.
+    if (o.follow && can_grow && w.selection_complete()) {
       stopped_after_selection = true;
       break;
     }
