@@ -1,6 +1,7 @@
 #include "ultron/stream_encoder.h"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -26,9 +27,9 @@ uint64_t ply_size_estimate(const Mesh& m) {
 // Bounds tried for a simplified key (each half the one before) before it is
 // kept whole.
 constexpr int kSimplifyAttempts = 3;
-// Over this a frame is not tracked (triangle_box_overlap): 2.4 at most on
-// ../shared/data, 11 for a flat grid, 75 and more where a search's cost grows
-// with the frame's size.
+// Over this a frame is not tracked (triangle_box_overlap): 2.5 at most on
+// ../shared/data, 7-8 for a flat grid, 76 and more where a search's cost
+// grows with the frame's size.
 constexpr double kMaxTriangleBoxOverlap = 32;
 // A key alone in its segment is simplified again, from twice the tolerance
 // down by a factor of sqrt(2) while it measures over the tolerance (none at or
@@ -108,25 +109,36 @@ struct StreamEncoder::Impl {
   // then whole; the tracker is started on it. Returns the log's note.
   Result<std::string> start_simplified_key(const Mesh& frame) {
     double bound = options.key_error;
-    const char* over = "";  // which tolerance the last bound's key missed
+    const char* over = "";  // which tolerance the last bound's key missed (null: not measurable)
     for (int attempt = 0;; ++attempt) {
       if (attempt == kSimplifyAttempts) bound = 0;
       SimplifiedKey simplified = simplify_key(frame, bound);
       tracker->start_segment(simplified.mesh, frame.vertex_count());
-      ULTRON_ASSIGN_OR_RETURN(const Distortion distortion, tracker->key_distortion(frame, simplified.source_vertices));
-      if (bound > 0 && !within_tolerance(options.machine, distortion)) {
-        over = distortion.geometry > *options.machine.tolerance ? "the tolerance" : "the colour tolerance";
-        bound /= 2;
-        continue;
+      // The whole key is the frame: nothing to measure, nothing to refuse it.
+      // A simplified one that cannot be measured (its tree refuses what the
+      // simplification left) is taken as over the tolerance.
+      Distortion distortion;
+      if (bound > 0) {
+        const Result<Distortion> measured = tracker->key_distortion(frame, simplified.source_vertices);
+        if (!measured.ok() || !within_tolerance(options.machine, *measured)) {
+          over = !measured.ok()                                     ? nullptr
+                 : measured->geometry > *options.machine.tolerance ? "the tolerance"
+                                                                   : "the colour tolerance";
+          bound /= 2;
+          continue;
+        }
+        distortion = *measured;
       }
       char note[224];
       if (bound == 0 && attempt > 0) {
-        std::snprintf(note, sizeof note, "; kept whole: simplified within each bound it measured over %s", over);
+        if (over) std::snprintf(note, sizeof note, "; kept whole: simplified within each bound it measured over %s", over);
+        else std::snprintf(note, sizeof note, "; kept whole: simplified within the last bound it could not be measured");
       } else {
         char color[48] = "";
         if (distortion.color) std::snprintf(color, sizeof color, ", colour %.3g", *distortion.color);
         char lowered[64] = "";
-        if (attempt) std::snprintf(lowered, sizeof lowered, ", bound lowered: over %s", over);
+        if (attempt)
+          std::snprintf(lowered, sizeof lowered, ", bound lowered: %s%s", over ? "over " : "", over ? over : "not measurable");
         std::snprintf(note, sizeof note, "; simplified to %zu of %zu vertices (error %.3g, measured %.3g%s%s)",
                       simplified.mesh.vertex_count(), frame.vertex_count(), simplified.error, distortion.geometry,
                       color, lowered);
@@ -340,9 +352,14 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   if (!s.stopped.ok()) return s.stopped;
   ULTRON_RETURN_IF_ERROR(validate_mesh(mesh).with_context("frame " + std::to_string(s.totals.frames)));
   if (!(std::fabs(time_seconds) <= kMaxFrameSeconds)) {
-    char time[64];
-    std::snprintf(time, sizeof time, ": time %.17g s is not within +-%g s", time_seconds, kMaxFrameSeconds);
-    return invalid_argument("frame " + std::to_string(s.totals.frames) + time);
+    // The shortest digits that read back as the time: %g rounded 1.0000001e9
+    // to the bound itself (QA), %.17g writes 1e300 as 1.0000000000000001e+300.
+    char time[32];
+    const auto end = std::to_chars(time, time + sizeof time, time_seconds).ptr;
+    char bound[32];
+    std::snprintf(bound, sizeof bound, "%g", kMaxFrameSeconds);
+    return invalid_argument("frame " + std::to_string(s.totals.frames) + ": time " + std::string(time, end) +
+                            " s is not within +-" + bound + " s");
   }
   const auto t0 = std::chrono::steady_clock::now();
   // Tracking follows the surface, so a frame's coincident copies of a vertex
@@ -376,6 +393,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
   record.frame = s.totals.frames;
   std::optional<FrameTracker::Tracked> tracked;
   std::string retry_note;  // a simplified key coded whole after all
+  std::string tracking_note;  // why the tracker could not take the frame
   if (s.segment_open()) {
     // A frame of the connectivity a simplified key came from is the key's
     // vertices already, but not its surface: measured, not registered.
@@ -391,14 +409,17 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
         s.machine.has_room(time_seconds)) {
       const bool measured = known.has_value();
       auto t = known ? s.tracker->measure(frame, std::move(*known)) : s.tracker->track(frame);
-      if (!t.ok()) return t.status().with_context("frame " + std::to_string(s.totals.frames) + ": tracking");
+      // A frame the tracker cannot take (its trees refuse what a degenerate
+      // frame or deformation leaves them) is a key, like one not tracked, and
+      // the stream goes on: it had stopped there, live input and all.
+      if (!t.ok()) tracking_note = "; not tracked: " + t.status().message();
       // A key simplified so far that the very next frame cannot be held to
       // the tolerance on it (near the tolerance, a simplified key's first
       // tracked frame starts closer to it) is not worth a segment of one
       // frame: the key is coded whole instead when that takes the frame. On
       // the varying sample at --tolerance 0.0002 every frame had become a key
       // (562922 bytes, 30 keys, against 485853 and 14 with whole keys).
-      if (s.whole_key && s.machine.open_length() == 1 &&
+      if (t.ok() && s.whole_key && s.machine.open_length() == 1 &&
           !within_tolerance(s.options.machine, Distortion{t->distortion, t->color_distortion})) {
         ULTRON_ASSIGN_OR_RETURN(std::optional<FrameTracker::Tracked> taken, s.try_whole_key(frame, measured));
         if (taken) {
@@ -413,7 +434,9 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
         }
       }
       ULTRON_RETURN_IF_ERROR(s.wait_for_segment());
-      if (facts.same_connectivity) {
+      if (!t.ok()) {
+        // Nothing measured: the machine makes it a key.
+      } else if (facts.same_connectivity) {
         facts.on_grid = s.segment->accepts(frame).ok();
       } else {
         facts.distortion = t->distortion;
@@ -480,7 +503,7 @@ Status StreamEncoder::add_frame(const Mesh& mesh, double time_seconds) {
 
   record.segment = s.totals.segments;
   record.role = d.role;
-  record.reason = d.reason + retry_note + key_note + lone_note;
+  record.reason = d.reason + tracking_note + retry_note + key_note + lone_note;
   record.milliseconds = milliseconds_since(t0);
   if (s.on_decision) s.on_decision(record);
   if (s.last_time && time_seconds > *s.last_time) s.last_interval = time_seconds - *s.last_time;

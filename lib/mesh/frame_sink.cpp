@@ -86,7 +86,7 @@ class PlyStreamSink : public FrameSink {
 
 // "%llu" so the pattern can be fed a 64-bit frame index (unsigned: a forged
 // file numbers frames up to 2^64 - 1, QA saw frame_-0030.ply): rewrite the one
-// integer conversion of a user pattern (%05d) into its long long form.
+// integer conversion of a user pattern (%05d) into its unsigned long long form.
 Result<std::string> widen_pattern(const std::string& pattern) {
   ULTRON_ASSIGN_OR_RETURN(const FrameConversion c, find_frame_conversion(pattern, "an output pattern"));
   return pattern.substr(0, c.conversion) + "llu" + pattern.substr(c.conversion + 1);

@@ -66,29 +66,40 @@ double triangle_box_overlap(const Mesh& mesh) {
   const size_t n = mesh.triangle_count();
   if (n == 0) return 0;
   auto corner = [&](size_t t, int k) { return &mesh.positions[3 * size_t(mesh.triangles[3 * t + k])]; };
-  std::vector<double> edges(n);
-  for (size_t t = 0; t < n; ++t) {
-    const float* a = corner(t, 0);
-    const float* b = corner(t, 1);
-    double d2 = 0;
-    for (int k = 0; k < 3; ++k) d2 += (double(b[k]) - a[k]) * (double(b[k]) - a[k]);
-    edges[t] = d2;
+  std::vector<double> values(3 * n);
+  for (size_t t = 0; t < n; ++t)
+    for (int e = 0; e < 3; ++e) {
+      const float* a = corner(t, e);
+      const float* b = corner(t, (e + 1) % 3);
+      double d2 = 0;
+      for (int k = 0; k < 3; ++k) d2 += (double(b[k]) - a[k]) * (double(b[k]) - a[k]);
+      values[3 * t + e] = d2;
+    }
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  const double grow = 0.5 * std::sqrt(values[values.size() / 2]);
+  // The box of the bulk of the surface, its corners' 1st to 99th percentile
+  // on each axis: a few triangles far off (a stray piece) neither widen it
+  // nor, clipped to it, add much, so they cannot hide the crowding in it.
+  double lo[3], hi[3];
+  for (int k = 0; k < 3; ++k) {
+    for (size_t i = 0; i < 3 * n; ++i) values[i] = mesh.positions[3 * size_t(mesh.triangles[i]) + k];
+    const size_t low = values.size() / 100, high = values.size() - 1 - values.size() / 100;
+    std::nth_element(values.begin(), values.begin() + low, values.end());
+    lo[k] = values[low] - grow;
+    std::nth_element(values.begin(), values.begin() + high, values.end());
+    hi[k] = values[high] + grow;
   }
-  std::nth_element(edges.begin(), edges.begin() + n / 2, edges.end());
-  const double grow = 0.5 * std::sqrt(edges[n / 2]);
-  const Bounds box = compute_bounds(mesh);
   double boxes = 0;
   for (size_t t = 0; t < n; ++t) {
     double volume = 1;
     for (int k = 0; k < 3; ++k) {
-      const double lo = std::min({corner(t, 0)[k], corner(t, 1)[k], corner(t, 2)[k]});
-      const double hi = std::max({corner(t, 0)[k], corner(t, 1)[k], corner(t, 2)[k]});
-      volume *= hi - lo + 2 * grow;
+      const double a = std::min({corner(t, 0)[k], corner(t, 1)[k], corner(t, 2)[k]}) - grow;
+      const double b = std::max({corner(t, 0)[k], corner(t, 1)[k], corner(t, 2)[k]}) + grow;
+      volume *= std::max(0.0, std::min(b, hi[k]) - std::max(a, lo[k]));
     }
     boxes += volume;
   }
-  double whole = 1;
-  for (int k = 0; k < 3; ++k) whole *= box.max[k] - box.min[k] + 2 * grow;
+  const double whole = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
   return whole > 0 ? boxes / whole : 0;
 }
 

@@ -127,12 +127,15 @@ class ScriptedTracker : public FrameTracker {
   // The colour term of key_distortion, when the frames are to have one.
   std::function<std::optional<double>(size_t kept)> key_color_of = [](size_t) { return std::nullopt; };
   float whole_scale = 1;
+  // What a real tracker's trees return on geometry they refuse.
+  bool fail_tracking = false, fail_key_distortion = false;
 
   void start_segment(const Mesh& key, size_t frame_vertices) override {
     key_ = key;
     whole_ = key.vertex_count() == frame_vertices;
   }
   Result<Tracked> track(const Mesh&) override {
+    if (fail_tracking) return invalid_argument("mesh has no non-degenerate triangle");
     Mesh deformed = key_;
     if (whole_)
       for (float& p : deformed.positions) p *= whole_scale;
@@ -142,6 +145,7 @@ class ScriptedTracker : public FrameTracker {
     return Tracked{std::move(known), distortion_(key_.vertex_count(), whole_), 0};
   }
   Result<Distortion> key_distortion(const Mesh& frame, const std::vector<uint32_t>& kept) override {
+    if (fail_key_distortion) return invalid_argument("mesh has no non-degenerate triangle");
     return Distortion{key_distortion_of(frame.vertex_count(), kept.size()), key_color_of(kept.size())};
   }
 
@@ -192,6 +196,36 @@ TEST(StreamEncoder, ASimplifiedKeyTheNextFrameMissesIsCodedWholeWhenThatTakesIt)
   EXPECT_EQ(log[2].segment, 0u);
   ASSERT_EQ(decoded.size(), 3u);
   for (const DecodedFrame& f : decoded) EXPECT_EQ(f.mesh.vertex_count(), frames[0].vertex_count());
+}
+
+// A frame the tracker cannot take, or a simplified key it cannot measure,
+// stopped the stream (review of the QA fixes: a frame of one real triangle
+// among collinear ones passes has_area, and the trees of its deformation or
+// simplification may have none). The frame is a key and the stream goes on;
+// an unmeasurable simplified key is lowered, then kept whole.
+TEST(StreamEncoder, WhatTheTrackerCannotTakeIsAKeyAndTheStreamGoesOn) {
+  const std::vector<Mesh> frames = sample(SampleKind::kVarying, 3, 0.1);
+  ScriptedTracker tracker = whole_or_simplified(0.0005, 0.0005);
+  tracker.fail_tracking = true;
+  std::vector<DecisionRecord> log;
+  std::vector<DecodedFrame> decoded = stream_decode(encode_simplified(frames, &tracker, &log), 4096);
+  ASSERT_EQ(log.size(), 3u);
+  for (size_t f = 1; f < 3; ++f) {
+    EXPECT_EQ(log[f].role, FrameRole::kKey) << f;
+    EXPECT_NE(log[f].reason.find("not tracked: mesh has no non-degenerate triangle"), std::string::npos) << log[f].reason;
+  }
+  EXPECT_EQ(decoded.size(), 3u);
+
+  ScriptedTracker unmeasurable = whole_or_simplified(0.0005, 0.0005);
+  unmeasurable.fail_key_distortion = true;
+  log.clear();
+  decoded = stream_decode(encode_simplified(frames, &unmeasurable, &log), 4096);
+  ASSERT_EQ(log.size(), 3u);
+  EXPECT_NE(log[0].reason.find("kept whole: simplified within the last bound it could not be measured"),
+            std::string::npos)
+      << log[0].reason;
+  ASSERT_EQ(decoded.size(), 3u);
+  EXPECT_EQ(decoded[0].mesh.vertex_count(), frames[0].vertex_count());
 }
 
 // QA: a frame whose corners all coincide has no triangle once merged, and

@@ -147,7 +147,7 @@ TEST(Mesh, HasAreaUnlessEveryTriangleIsALineOrAPoint) {
   m.positions = {0, 0, 0, 1, 0, 0, 3, 0, 0, 0.1f, 0.2f, 0.3f};
   m.triangles = {0, 1, 2, 3, 3, 3, 0, 0, 1};  // collinear, one point, a repeated corner
   EXPECT_FALSE(has_area(m));
-  // Far from the origin, where the corners' differences round: still a line.
+  // The same line far from the origin.
   m.positions = {1e6f, 1e6f, 1e6f, 1e6f + 1, 1e6f + 1, 1e6f + 1, 1e6f + 3, 1e6f + 3, 1e6f + 3, 0, 0, 0};
   EXPECT_FALSE(has_area(m));
   // A sliver has area: 1e-4 across a unit edge.
@@ -155,10 +155,11 @@ TEST(Mesh, HasAreaUnlessEveryTriangleIsALineOrAPoint) {
   EXPECT_TRUE(has_area(m));
 }
 
-// Triangles' boxes (grown by half the median edge) over the mesh's box:
-// on a flat grid any point is in about 11 of them, whatever the resolution;
-// triangles fanned out from the grid to one vertex above it put every point
-// in a good share of all of them.
+// Triangles' boxes (grown by half the median edge) over the box of the
+// bulk of the surface: on a flat grid any point is in 7-8 of them, whatever
+// the resolution; triangles fanned out from the grid to one vertex above it
+// put every point in a good share of all of them, and a stray triangle far
+// off does not hide that.
 TEST(Mesh, TriangleBoxOverlapCountsTheBoxesAPointIsIn) {
   Mesh m;
   m.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
@@ -166,13 +167,17 @@ TEST(Mesh, TriangleBoxOverlapCountsTheBoxesAPointIsIn) {
   EXPECT_DOUBLE_EQ(triangle_box_overlap(m), 1.0);  // one triangle: its box is the mesh's
   for (int w : {20, 60}) {
     const Mesh flat = test::grid(w, w);
-    EXPECT_NEAR(triangle_box_overlap(flat), 11.0, 1.0) << w;
+    EXPECT_NEAR(triangle_box_overlap(flat), 7.5, 1.0) << w;
     Mesh fanned = flat;
     const uint32_t apex = static_cast<uint32_t>(fanned.vertex_count());
     fanned.positions.insert(fanned.positions.end(), {0.5f, 0.5f, 1.0f});
     for (size_t t = 0; t < flat.triangle_count(); t += 3)
       for (uint32_t c : {flat.triangles[3 * t], flat.triangles[3 * t + 1], apex}) fanned.triangles.push_back(c);
     EXPECT_GT(triangle_box_overlap(fanned), 0.02 * double(flat.triangle_count())) << w;
+    const uint32_t far = static_cast<uint32_t>(fanned.vertex_count());
+    fanned.positions.insert(fanned.positions.end(), {100, 100, 100, 150, 100, 100, 100, 150, 100});
+    fanned.triangles.insert(fanned.triangles.end(), {far, far + 1, far + 2});
+    EXPECT_GT(triangle_box_overlap(fanned), 0.02 * double(flat.triangle_count())) << w << ", a stray triangle far off";
   }
   EXPECT_EQ(triangle_box_overlap(Mesh{}), 0.0);
 }

@@ -47,21 +47,23 @@ struct MeshLimits {
 // is not empty. Degenerate and duplicate triangles are legal (real captures have them).
 Status validate_mesh(const Mesh& mesh);
 
-// Whether some triangle has area: its corners not on one line, with a margin
-// for rounding, so that a mesh this calls flat has no triangle a closest-point
-// search could use either (QA: a frame of collinear corners stopped an encode
-// with --tolerance, where it is coded as it is, untracked, like a frame whose
-// corners all merge into one point). For a valid mesh.
+// Whether some triangle has area: its corners off one line by more than a
+// margin for rounding, so that a triangle this counts is one CGAL's exact
+// test counts too (it may also count a few this calls flat: corner angles
+// under about 1e-10). QA: a frame of collinear corners stopped an encode
+// with --tolerance; such a frame is coded as it is, untracked, like a frame
+// whose corners all merge into one point. For a valid mesh.
 bool has_area(const Mesh& mesh);
 
 // In how many triangles' boxes (each grown by half the median edge on every
-// side) a point of the mesh's box so grown lies, on average: what a
-// closest-point search near the surface has to test. 0.2-2.4 on the captures
-// and animations in ../shared/data, 10-11 on a flat regular grid; a third of a
-// frame's triangles fanned out to one stray vertex (QA) gives 75-506, and
-// every search then tests hundreds of triangles (a 10k-vertex frame took 12 s
-// to encode with --tolerance, 0.05 s without the fans). For a valid mesh; 0
-// without triangles.
+// side) a point of the bulk of the surface's box lies, on average (the box
+// of its corners' 1st to 99th percentiles, so grown; boxes clipped to it):
+// what a closest-point search near the surface has to test. 0.2-2.5 on the
+// captures and animations in ../shared/data, 7-8 on a flat regular grid; a
+// third of a frame's triangles fanned out to one stray vertex (QA) gives 76
+// and 569, and each search tests that many triangles (a 10k-vertex frame
+// took 12 s to encode with --tolerance, 0.18 s without the fans). For a valid
+// mesh; 0 without triangles.
 double triangle_box_overlap(const Mesh& mesh);
 
 // Axis-aligned bounds of the positions; {0,0,0},{0,0,0} for an empty mesh.
