@@ -48,12 +48,14 @@ int main(int argc, char** argv) {
   // A timeout of 0 let no connection live long enough for a request (QA:
   // --idle-timeout 0 closed each one before its answer), as a limit of 0
   // refused every request: refused at the start, like --max-connections 0.
+  // The timers count milliseconds, so less than one is one anyway.
   const CLI::Validator positive_seconds(
       [](std::string& text) {
         char* end = nullptr;
         const double v = std::strtod(text.c_str(), &end);
-        return end != text.c_str() && *end == '\0' && v > 0 && v <= 1e6 ? std::string()
-                                                                        : "seconds more than 0, at most 1000000, not " + text;
+        return end != text.c_str() && *end == '\0' && v >= 0.001 && v <= 1e6
+                   ? std::string()
+                   : "seconds from 0.001 to 1000000, not " + text;
       },
       "SECONDS");
   app.add_option("--root", o.root, "Directory whose .ult files are served")->required();
@@ -73,11 +75,13 @@ int main(int argc, char** argv) {
   app.add_option("--shutdown-timeout", o.shutdown_timeout_s, "Seconds responses get to finish after SIGTERM")->check(seconds);
   app.add_option("--chunk-size", o.chunk_size, "Bytes read and written at a time per connection")
       ->check(CLI::Range(size_t{4096}, size_t{16} << 20));
-  // "GET / HTTP/1.1" needs a target of 1 byte and a Host header of some.
+  // "GET / HTTP/1.1" needs a target of 1 byte. curl's own headers (Host,
+  // User-Agent, Accept) come to about 80 bytes, a Range or two more: below
+  // 256 a plain client would be refused.
   app.add_option("--max-target", o.limits.max_target, "Longest request target (414 beyond)")
       ->check(CLI::Range(size_t{1}, size_t{1} << 30));
   app.add_option("--max-header-bytes", o.limits.max_header_bytes, "Most header bytes (431 beyond)")
-      ->check(CLI::Range(size_t{64}, size_t{1} << 30));
+      ->check(CLI::Range(size_t{256}, size_t{1} << 30));
   app.add_option("--log", o.log, "Request log: - (stderr), none, or a file to append to");
   try {
     app.parse(argc, argv);

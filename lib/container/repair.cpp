@@ -22,9 +22,9 @@ Result<RepairOutcome> repair_file(const std::string& path, ContainerLimits limit
     // Cutting there would drop every later stream (QA: `cat a.ult b.ult`
     // repaired to a.ult's frames alone, exit 0).
     if (p.another_stream)
-      return invalid_argument("cannot repair " + path + ": another stream begins at byte " + std::to_string(p.offset) +
+      return unsupported("cannot repair " + path + ": another stream begins at byte " + std::to_string(p.offset) +
                               " (concatenated files), which repair would cut off; split the file there first (head -c " +
-                              std::to_string(p.offset) + ")");
+                              std::to_string(p.offset) + ", tail -c +" + std::to_string(p.offset + 1) + ")");
     if (p.offset < keep)
       return corrupt("cannot repair " + path + ": " + p.message + " (before the end of the data at byte " +
                      std::to_string(keep) + ", which appending an index cannot fix)");

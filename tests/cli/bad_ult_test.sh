@@ -211,7 +211,7 @@ cases["concatenated"] = (a + a,
          f"ultron: concatenated.ult: another stream begins at byte {len(a)} (concatenated files): only the first is read",
          "ultron decode: wrote 8 frames to out"]), frames(0, 1, 2),
     (1, [f"concatenated.ult: another stream begins at byte {len(a)} (concatenated files): only the first is read",
-         f"concatenated.ult: more than one stream; verify and --repair take one: split the file at byte {len(a)} (head -c {len(a)})"], []))
+         f"concatenated.ult: more than one stream; verify and --repair take one: split the file at byte {len(a)} (head -c {len(a)}, tail -c +{len(a) + 1})"], []))
 
 for name, case in cases.items():
     data, want_decode, want_frames, want_verify = case[:4]
@@ -233,7 +233,7 @@ for name, case in cases.items():
 
 # Repair of concatenated streams would cut every later one off (QA): refused, nothing touched.
 rc, out, err = run("verify", "--repair", "concatenated.ult")
-check((rc, out, err) == (2, [], [f"ultron: cannot repair concatenated.ult: another stream begins at byte {len(a)} (concatenated files), which repair would cut off; split the file there first (head -c {len(a)})"]),
+check((rc, out, err) == (1, [], [f"ultron: cannot repair concatenated.ult: another stream begins at byte {len(a)} (concatenated files), which repair would cut off; split the file there first (head -c {len(a)}, tail -c +{len(a) + 1})"]),
       f"concatenated.ult: verify --repair gave {(rc, out, err)}")
 check(open("concatenated.ult", "rb").read() == a + a, "concatenated.ult: verify --repair changed the file")
 

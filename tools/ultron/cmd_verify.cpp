@@ -20,9 +20,10 @@ Result<bool> check(const std::string& path) {
   const auto chained = std::find_if(r->problems().begin(), r->problems().end(),
                                     [](const ChunkProblem& p) { return p.another_stream; });
   if (chained != r->problems().end())
-    std::printf("%s: more than one stream; verify and --repair take one: split the file at byte %llu (head -c %llu)\n",
+    std::printf("%s: more than one stream; verify and --repair take one: split the file at byte %llu (head -c %llu, "
+                "tail -c +%llu)\n",
                 path.c_str(), static_cast<unsigned long long>(chained->offset),
-                static_cast<unsigned long long>(chained->offset));
+                static_cast<unsigned long long>(chained->offset), static_cast<unsigned long long>(chained->offset + 1));
   else if (!r->has_footer())
     std::printf("%s: no valid index and footer at its end (not closed by its writer, damaged, or followed by more "
                 "bytes); --repair adds them\n",
