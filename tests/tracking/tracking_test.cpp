@@ -363,6 +363,19 @@ TEST(Tracking, TopologyChangeForcesAKeyFrame) {
   EXPECT_EQ((*file)->segments().size(), 2u);
 }
 
+// Frames 0-2 of the varying sample, and their encode as `ultron encode
+// --tolerance` runs it (key frames simplified).
+std::vector<Mesh> three_varying_frames() {
+  return {sample(SampleKind::kVarying, 0, 0.3), sample(SampleKind::kVarying, 1, 0.3), sample(SampleKind::kVarying, 2, 0.3)};
+}
+Result<std::vector<uint8_t>> encode_simplifying(const std::vector<Mesh>& frames, std::vector<DecisionRecord>* log) {
+  StreamEncoderOptions o;
+  o.machine.tolerance = 3e-3;
+  o.key_error = 1.5e-3;
+  MeshTracker tracker;
+  return test::encode_logged(frames, o, &tracker, log);
+}
+
 // QA: a frame whose corners all lie on one line (every triangle without
 // area) stopped the encode with --tolerance ("mesh has no non-degenerate
 // triangle"), first frame or later; without a tolerance it is coded as it
@@ -371,18 +384,13 @@ TEST(Tracking, TopologyChangeForcesAKeyFrame) {
 // on, as `ultron encode --tolerance` runs).
 TEST(Tracking, AFrameOfCollinearCornersIsAKeyAndTheEncodeGoesOn) {
   for (size_t flat_at : {0, 1}) {
-    std::vector<Mesh> frames = {sample(SampleKind::kVarying, 0, 0.3), sample(SampleKind::kVarying, 1, 0.3),
-                                sample(SampleKind::kVarying, 2, 0.3)};
+    std::vector<Mesh> frames = three_varying_frames();
     Mesh& line = frames[flat_at];
     for (size_t v = 0; v < line.vertex_count(); ++v) line.positions[3 * v + 1] = line.positions[3 * v + 2] = 0;
     ASSERT_FALSE(has_area(line));
     ASSERT_TRUE(has_area(frames[2]));
-    StreamEncoderOptions o;
-    o.machine.tolerance = 3e-3;
-    o.key_error = 1.5e-3;
-    MeshTracker tracker;
     std::vector<DecisionRecord> log;
-    auto bytes = test::encode_logged(frames, o, &tracker, &log);
+    auto bytes = encode_simplifying(frames, &log);
     ASSERT_TRUE(bytes.ok()) << flat_at << ": " << bytes.status().message();
     ASSERT_EQ(log.size(), 3u);
     for (size_t f = 0; f <= flat_at + 1; ++f) EXPECT_EQ(log[f].role, FrameRole::kKey) << f << ": " << log[f].reason;
@@ -402,8 +410,7 @@ TEST(Tracking, AFrameOfCollinearCornersIsAKeyAndTheEncodeGoesOn) {
 // (triangle_box_overlap) is now coded as it is, untracked, and nothing is
 // tracked onto it.
 TEST(Tracking, AFrameOfOverlappingTrianglesIsAnUntrackedKey) {
-  std::vector<Mesh> frames = {sample(SampleKind::kVarying, 0, 0.3), sample(SampleKind::kVarying, 1, 0.3),
-                              sample(SampleKind::kVarying, 2, 0.3)};
+  std::vector<Mesh> frames = three_varying_frames();
   Mesh& fanned = frames[1];
   const Bounds box = compute_bounds(fanned);
   const uint32_t stray = static_cast<uint32_t>(fanned.vertex_count());
@@ -413,12 +420,8 @@ TEST(Tracking, AFrameOfOverlappingTrianglesIsAnUntrackedKey) {
     for (uint32_t c : {fanned.triangles[3 * t], fanned.triangles[3 * t + 1], stray}) fanned.triangles.push_back(c);
   ASSERT_GT(triangle_box_overlap(fanned), 32.0);
   ASSERT_LT(triangle_box_overlap(frames[0]), 32.0);
-  StreamEncoderOptions o;
-  o.machine.tolerance = 3e-3;
-  o.key_error = 1.5e-3;
-  MeshTracker tracker;
   std::vector<DecisionRecord> log;
-  auto bytes = test::encode_logged(frames, o, &tracker, &log);
+  auto bytes = encode_simplifying(frames, &log);
   ASSERT_TRUE(bytes.ok()) << bytes.status().message();
   ASSERT_EQ(log.size(), 3u);
   for (size_t f = 0; f < 3; ++f) EXPECT_EQ(log[f].role, FrameRole::kKey) << f << ": " << log[f].reason;
