@@ -67,6 +67,12 @@ size_t json_depth(std::string_view json) {
   return deepest;
 }
 
+Status not_closed(const std::string& name, const char* done) {
+  return truncated(name + ": no footer: the stream was not closed (its writer crashed, stopped or is still "
+                          "writing, or it was cut between chunks); the frames of its complete segments were " +
+                   done);
+}
+
 int report_error(const std::string& message) {
   std::fprintf(stderr, "ultron: %s\n", printable(message).c_str());
   return kExitFailure;

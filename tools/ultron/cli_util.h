@@ -15,6 +15,12 @@ namespace ultron::cli {
 int report(const Status& status);
 int report_error(const std::string& message);
 
+// A stream that ends without its footer was not closed by its writer (it
+// crashed, was stopped, or is still writing) or was cut: its complete
+// segments were decoded (and `done` with: "written", "measured"), but frames
+// after them may be missing, so it is not a clean end (exit 1).
+Status not_closed(const std::string& name, const char* done);
+
 // How deeply `json` nests arrays and objects (brackets outside strings).
 // Metadata is held to kMaxMetadataDepth: nlohmann's copies and printing
 // recurse, and 5000 levels overflowed the stack of `ultron info --json` (QA).

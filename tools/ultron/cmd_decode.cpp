@@ -97,15 +97,6 @@ struct Writer {
   bool footer_matters() const { return first_problem.ok() && !selection_complete(); }
 };
 
-// A stream that ends without its footer was not closed by its writer (it
-// crashed, was stopped, or is still writing) or was cut: its complete
-// segments were decoded, but frames after them may be missing, so it is not
-// a clean end (exit 1).
-Status not_closed(const std::string& name) {
-  return truncated(name + ": no footer: the stream was not closed (its writer crashed, stopped or is still "
-                          "writing, or it was cut between chunks); the frames of its complete segments were written");
-}
-
 int decode_file(const DecodeOptions& o, Writer& w) {
   DecoderOptions options;
   auto reader = SegmentReader::open(o.input, options);
@@ -152,7 +143,7 @@ int decode_file(const DecodeOptions& o, Writer& w) {
       if (!s.ok()) return report(s);
     }
   }
-  if (!(*reader)->container().has_footer() && w.footer_matters()) w.problem(not_closed(o.input));
+  if (!(*reader)->container().has_footer() && w.footer_matters()) w.problem(not_closed(o.input, "written"));
   return 0;
 }
 
@@ -330,7 +321,7 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
     if (!w.selection_complete()) w.problem(torn);
     else if (!o.quiet) std::fprintf(stderr, "ultron decode: past the selected segments: %s\n", printable(torn.message()).c_str());
   }
-  if (!stop.requested() && !decoder->ended() && w.footer_matters()) w.problem(not_closed(name));
+  if (!stop.requested() && !decoder->ended() && w.footer_matters()) w.problem(not_closed(name, "written"));
   return 0;
 }
 
@@ -379,7 +370,7 @@ int decode_http(const DecodeOptions& o, Writer& w) {
   if (!end.ok() && !stop.requested() && !fatal) w.problem(end.with_context(o.input));
   // Range requests leave out the index and footer, on purpose.
   if (!stop.requested() && !decoder.ended() && (*source)->ends_with_footer() && w.footer_matters())
-    w.problem(not_closed(o.input));
+    w.problem(not_closed(o.input, "written"));
   return 0;
 }
 

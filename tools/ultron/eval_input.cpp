@@ -2,6 +2,7 @@
 
 #include <deque>
 
+#include "cli_util.h"
 #include "ultron/decoder.h"
 
 namespace ultron::cli {
@@ -43,10 +44,7 @@ Result<std::unique_ptr<FrameSource>> open_eval_input(const std::string& spec, st
   if (is_ult(spec)) {
     ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SegmentReader> reader, SegmentReader::open(spec));
     for (const ChunkProblem& p : reader->container().problems()) problems->push_back(spec + ": " + p.message);
-    if (!reader->container().has_footer())
-      problems->push_back(spec + ": no footer: the stream was not closed (its writer crashed, stopped or is still "
-                                 "writing, or it was cut between chunks); the frames of its complete segments were "
-                                 "measured");
+    if (!reader->container().has_footer()) problems->push_back(not_closed(spec, "measured").message());
     return std::unique_ptr<FrameSource>(std::make_unique<UltFrameSource>(spec, std::move(reader)));
   }
   return open_frame_source({spec});
