@@ -36,28 +36,24 @@ int main(int argc, char** argv) {
   CLI::App app{"ultron-server: serves the .ult files under a directory over HTTP/1.1 (ranges, splices from a "
                "segment, index.json, live files as they grow)"};
   app.option_defaults()->always_capture_default();
-  // Durations in seconds: finite and not negative (CLI::Range lets nan through).
-  const CLI::Validator seconds(
-      [](std::string& text) {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        return end != text.c_str() && *end == '\0' && v >= 0 && v <= 1e6 ? std::string()
-                                                                         : "seconds from 0 to 1000000, not " + text;
-      },
-      "SECONDS");
+  // Durations in seconds from `least` to 1e6 (CLI::Range lets nan through).
+  const auto seconds_from = [](double least) {
+    char range[64];
+    std::snprintf(range, sizeof range, "seconds from %g to 1000000, not ", least);
+    return CLI::Validator(
+        [least, prefix = std::string(range)](std::string& text) {
+          char* end = nullptr;
+          const double v = std::strtod(text.c_str(), &end);
+          return end != text.c_str() && *end == '\0' && v >= least && v <= 1e6 ? std::string() : prefix + text;
+        },
+        "SECONDS");
+  };
+  const CLI::Validator seconds = seconds_from(0);
   // A timeout of 0 let no connection live long enough for a request (QA:
   // --idle-timeout 0 closed each one before its answer), as a limit of 0
   // refused every request: refused at the start, like --max-connections 0.
   // The timers count milliseconds, so less than one is one anyway.
-  const CLI::Validator positive_seconds(
-      [](std::string& text) {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        return end != text.c_str() && *end == '\0' && v >= 0.001 && v <= 1e6
-                   ? std::string()
-                   : "seconds from 0.001 to 1000000, not " + text;
-      },
-      "SECONDS");
+  const CLI::Validator positive_seconds = seconds_from(0.001);
   app.add_option("--root", o.root, "Directory whose .ult files are served")->required();
   app.add_option("--listen", listen, "HOST:PORT (a name or an address), [V6]:PORT or PORT; port 0 picks a free one (printed on stderr)");
   app.add_option("--max-connections", o.max_connections, "More connections are answered 503")
