@@ -1,5 +1,7 @@
 #include "request_target.h"
 
+#include <charconv>
+
 namespace ultron::server {
 namespace {
 
@@ -10,15 +12,11 @@ int hex_value(char c) {
   return -1;
 }
 
+// Decimal digits only, as `ultron cut --segments` takes them: every
+// segment number a file can hold (up to 2^64-1) can be asked for.
 bool parse_u64(std::string_view s, uint64_t* out) {
-  if (s.empty() || s.size() > 19) return false;  // 19 digits always fit
-  uint64_t v = 0;
-  for (char c : s) {
-    if (c < '0' || c > '9') return false;
-    v = v * 10 + static_cast<uint64_t>(c - '0');
-  }
-  *out = v;
-  return true;
+  const auto r = std::from_chars(s.data(), s.data() + s.size(), *out);
+  return !s.empty() && r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
 bool valid_component(std::string_view c) {

@@ -73,8 +73,14 @@ TEST(Targets, Selections) {
   r = target("/x.ult?cachebust=123&&from_segment=1");  // unknown keys and empty pairs are ignored
   EXPECT_EQ(r.selection->first, 1u);
   EXPECT_FALSE(target("/x.ult?other=1").selection);
+  // The largest segment number a file can hold, as `ultron cut --segments` takes it.
+  r = target("/x.ult?from_segment=18446744073709551615");
+  EXPECT_EQ(r.selection->first, 18446744073709551615u);
+  r = target("/x.ult?segments=18446744073709551614:18446744073709551615");
+  EXPECT_EQ(*r.selection->last, 18446744073709551615u);
   for (const char* bad : {"/x.ult?from_segment=", "/x.ult?from_segment=-1", "/x.ult?from_segment=1x",
-                          "/x.ult?from_segment=99999999999999999999", "/x.ult?segments=5:2", "/x.ult?segments=:3",
+                          "/x.ult?from_segment=99999999999999999999", "/x.ult?from_segment=18446744073709551616",
+                          "/x.ult?from_segment=+1", "/x.ult?from_segment=0x10", "/x.ult?segments=5:2", "/x.ult?segments=:3",
                           "/x.ult?segments=a:b", "/x.ult?from_segment=1&segments=2:3", "/x.ult?from_segment=1&from_segment=2",
                           "/x.ult?from_segment=%zz"})
     EXPECT_FALSE(parse_target(bad).ok()) << bad;
