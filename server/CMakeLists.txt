@@ -21,7 +21,7 @@ target_link_libraries(ultron_server_core PUBLIC ultron_container ultron_net ultr
                       PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(ultron-server main.cpp)
-target_link_libraries(ultron-server PRIVATE ultron_server_core CLI11::CLI11)
+target_link_libraries(ultron-server PRIVATE ultron_server_core ultron_cli_checks CLI11::CLI11)
 
 # The load client of bench/server_load.sh (not a test: it needs minutes and many sockets).
 if(ULTRON_BENCH AND EXISTS ${CMAKE_SOURCE_DIR}/bench/server_load.cpp)

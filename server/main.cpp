@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "cli_checks.h"
 #include "server.h"
 #include "ultron/standard_streams.h"
 
@@ -36,18 +37,8 @@ int main(int argc, char** argv) {
   CLI::App app{"ultron-server: serves the .ult files under a directory over HTTP/1.1 (ranges, splices from a "
                "segment, index.json, live files as they grow)"};
   app.option_defaults()->always_capture_default();
-  // Durations in seconds from `least` to 1e6 (CLI::Range lets nan through).
-  const auto seconds_from = [](double least) {
-    char range[64];
-    std::snprintf(range, sizeof range, "seconds from %g to 1000000, not ", least);
-    return CLI::Validator(
-        [least, prefix = std::string(range)](std::string& text) {
-          char* end = nullptr;
-          const double v = std::strtod(text.c_str(), &end);
-          return end != text.c_str() && *end == '\0' && v >= least && v <= 1e6 ? std::string() : prefix + text;
-        },
-        "SECONDS");
-  };
+  // Durations in seconds from `least` to 1e6.
+  const auto seconds_from = [](double least) { return ultron::cli::number_in(least, 1e6, "seconds"); };
   const CLI::Validator seconds = seconds_from(0);
   // A timeout of 0 let no connection live long enough for a request (QA:
   // --idle-timeout 0 closed each one before its answer), as a limit of 0
@@ -57,7 +48,7 @@ int main(int argc, char** argv) {
   app.add_option("--root", o.root, "Directory whose .ult files are served")->required();
   app.add_option("--listen", listen, "HOST:PORT (a name or an address), [V6]:PORT or PORT; port 0 picks a free one (printed on stderr)");
   app.add_option("--max-connections", o.max_connections, "More connections are answered 503")
-      ->check(CLI::Range(1, 1000000));
+      ->transform(ultron::cli::integer_in(1, 1000000));
   app.add_option("--header-timeout", o.header_timeout_s, "Seconds from a request's first byte to its last header")
       ->check(positive_seconds);
   app.add_option("--idle-timeout", o.idle_timeout_s,
@@ -70,14 +61,14 @@ int main(int argc, char** argv) {
                  "without growth")->check(seconds);
   app.add_option("--shutdown-timeout", o.shutdown_timeout_s, "Seconds responses get to finish after SIGTERM")->check(seconds);
   app.add_option("--chunk-size", o.chunk_size, "Bytes read and written at a time per connection")
-      ->check(CLI::Range(size_t{4096}, size_t{16} << 20));
+      ->transform(ultron::cli::integer_in(4096, uint64_t{16} << 20));
   // "GET / HTTP/1.1" needs a target of 1 byte. curl's own headers (Host,
   // User-Agent, Accept) come to about 80 bytes, a Range or two more: below
   // 256 a plain client would be refused.
   app.add_option("--max-target", o.limits.max_target, "Longest request target (414 beyond)")
-      ->check(CLI::Range(size_t{1}, size_t{1} << 30));
+      ->transform(ultron::cli::integer_in(1, uint64_t{1} << 30));
   app.add_option("--max-header-bytes", o.limits.max_header_bytes, "Most header bytes (431 beyond)")
-      ->check(CLI::Range(size_t{256}, size_t{1} << 30));
+      ->transform(ultron::cli::integer_in(256, uint64_t{1} << 30));
   app.add_option("--log", o.log, "Request log: - (stderr), none, or a file to append to");
   try {
     app.parse(argc, argv);

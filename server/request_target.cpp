@@ -1,6 +1,6 @@
 #include "request_target.h"
 
-#include <charconv>
+#include "ultron/plain_number.h"
 
 namespace ultron::server {
 namespace {
@@ -12,11 +12,12 @@ int hex_value(char c) {
   return -1;
 }
 
-// Decimal digits only, as `ultron cut --segments` takes them: every
-// segment number a file can hold (up to 2^64-1) can be asked for.
+// As `ultron cut --segments` reads them: every segment number a file can
+// hold (up to 2^64-1) can be asked for.
 bool parse_u64(std::string_view s, uint64_t* out) {
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), *out);
-  return !s.empty() && r.ec == std::errc() && r.ptr == s.data() + s.size();
+  const std::optional<uint64_t> v = plain_unsigned(s);
+  if (v) *out = *v;
+  return v.has_value();
 }
 
 bool valid_component(std::string_view c) {

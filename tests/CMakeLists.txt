@@ -22,7 +22,7 @@ function(ultron_cli_test name script)
   set_tests_properties(${name} PROPERTIES TIMEOUT 900)
 endfunction()
 
-ultron_test(common_test SOURCES common/byte_io_test.cpp common/status_test.cpp common/stop_signal_test.cpp DEPS ultron_common)
+ultron_test(common_test SOURCES common/byte_io_test.cpp common/status_test.cpp common/stop_signal_test.cpp common/plain_number_test.cpp DEPS ultron_common)
 ultron_test(mesh_test
   SOURCES mesh/ply_test.cpp mesh/weld_test.cpp mesh/ply_stream_test.cpp mesh/ply_errors_test.cpp mesh/obj_test.cpp
           mesh/frame_io_test.cpp mesh/frame_pump_test.cpp mesh/robustness_test.cpp mesh/test_meshes.cpp

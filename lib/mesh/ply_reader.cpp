@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "ultron/plain_number.h"
 #include "ultron/ply.h"
 
 namespace ultron {
@@ -229,9 +230,7 @@ Result<Header> PlyStreamReader::Impl::parse_header() {
     if (key == "end_header") break;
     if (key == "comment" || key == "obj_info") {
       if (w.size() >= 3 && w[1] == "time") {
-        char* stop = nullptr;
-        double t = std::strtod(w[2].c_str(), &stop);
-        if (stop && *stop == '\0' && std::isfinite(t)) h.time_seconds = t;
+        if (const std::optional<double> t = plain_double(w[2])) h.time_seconds = *t;
       }
       continue;
     }

@@ -189,7 +189,7 @@ set +e
 "$ultron" encode -i var4 -o x.ult --tolerance 0.002 --fit-rounds 9 2> rounds.err
 code=$?
 set -e
-[ $code = 2 ] && grep -q "^ultron: --fit-rounds: Value 9 not in range 0 to 8" rounds.err || fail "--fit-rounds 9: exit $code, $(cat rounds.err)"
+[ $code = 2 ] && grep -q "^ultron: --fit-rounds: an integer from 0 to 8, not 9" rounds.err || fail "--fit-rounds 9: exit $code, $(cat rounds.err)"
 
 # --key-error: key frames on fewer vertices (the log says how many), smaller,
 # every frame decoded with the key's smaller vertex count. 0 keeps them whole;
@@ -311,9 +311,17 @@ set +e; "$ultron" decode -i seq.ult -o 'patdir/f_%03d.stl' 2> stl.err; rc=$?; se
 set +e; "$ultron" decode -i seq.ult -o one/f.ply 2> one.err; rc=$?; set -e
 [ "$rc" = 2 ] && grep -q "one/f.ply: frames go to a directory or a pattern with %d (e.g. one/f_%05d.ply)" one.err &&
   [ ! -e one/f.ply ] || fail "-o one/f.ply: exit $rc, $(cat one.err)"
-for fps in 0 -5 nan inf 1e-300 1e9; do
+for fps in 0 -5 nan inf 1e-300 1e9 0x1e " 30" 30x; do
   set +e; "$ultron" encode -q -i input -o fps.ult --fps "$fps" 2> fps.err; rc=$?; set -e
   [ "$rc" = 2 ] && grep -q "frame rate from" fps.err || fail "--fps $fps: exit $rc, $(cat fps.err)"
+done
+# Integers are decimal: CLI11 alone read "010" as octal (--qp 010 coded at 8 bits) and took hex.
+"$ultron" encode -q -i input -o qp10.ult --qp 10
+"$ultron" encode -q -i input -o qp010.ult --qp 010
+cmp -s qp10.ult qp010.ult || fail "--qp 010 did not encode as --qp 10"
+for qp in 0x10 +10 10.0 " 10"; do
+  set +e; "$ultron" encode -q -i input -o qp.ult --qp "$qp" 2> qp.err; rc=$?; set -e
+  [ "$rc" = 2 ] && grep -q "an integer from 1 to 20, not" qp.err || fail "--qp $qp: exit $rc, $(cat qp.err)"
 done
 for metadata in '{bad' '5' '[1]'; do
   set +e; "$ultron" encode -q -i input -o meta.ult --metadata "$metadata" 2> meta.err; rc=$?; set -e
@@ -474,8 +482,8 @@ expect_code 2 "is the -o file" "$ultron" encode -q -i input -o fresh.ult --log-d
 expect_code 1 "https is not supported; use http://" "$ultron" decode -q -i https://127.0.0.1:1/x.ult -o never
 [ ! -e fresh.ult ] || fail "a refused log made fresh.ult"
 expect_code 2 "max-segment seconds must be at most 86400" "$ultron" encode -q -i input -o never.ult --max-segment 1e30s
-expect_code 2 "from-segment: a number from 0 to" "$ultron" decode -i seq.ult -o neg --from-segment -1
-expect_code 2 "segment: a number from 0 to" "$ultron" extract-key seq.ult --segment -1 -o neg.drc
+expect_code 2 "from-segment: an integer from 0 to" "$ultron" decode -i seq.ult -o neg --from-segment -1
+expect_code 2 "segment: an integer from 0 to" "$ultron" extract-key seq.ult --segment -1 -o neg.drc
 expect_code 2 "samples-per-triangle: a number from 0 to 64, not nan" "$ultron" eval input out --samples-per-triangle nan
 expect_code 1 "frame 0: test: mesh has no non-degenerate triangle" "$ultron" eval input/frame_00000.ply bad/degenerate.ply
 

@@ -41,6 +41,24 @@ TEST(Ply, AsciiRoundTripKeepsFloatsExactly) {
   EXPECT_DOUBLE_EQ(*f->time_seconds, 1.25);
 }
 
+// A time is a plain decimal, as the writer puts it: strtod read "0x10" as 16 s
+// and " 1" past its space; anything else is no time (the frame gets --fps's).
+TEST(Ply, CommentTimeIsAPlainDecimal) {
+  const auto time_of = [](const std::string& comment) {
+    const std::string ply = "ply\nformat ascii 1.0\ncomment time " + comment +
+                            "\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                            "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                            "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    auto f = read_ply(reinterpret_cast<const uint8_t*>(ply.data()), ply.size(), "t.ply");
+    EXPECT_TRUE(f.ok()) << f.status().message();
+    return f.ok() ? f->time_seconds : std::nullopt;
+  };
+  EXPECT_EQ(time_of("0.5").value_or(-1), 0.5);
+  EXPECT_EQ(time_of("-2e-3").value_or(-1), -2e-3);
+  for (const char* bad : {"0x10", "0x1p-4", "1.5s", "inf", "nan", "1e400", "+"})
+    EXPECT_FALSE(time_of(bad).has_value()) << bad;
+}
+
 TEST(Ply, RgbWithoutAlphaHasThreeChannels) {
   Mesh m = test::cube();
   m.color_channels = 3;

@@ -38,7 +38,7 @@ size=$(stat -c %s root/x.ult)
 for args in "--root root --no-such-option" "--root root --idle-timeout -1" "--listen 127.0.0.1:0" \
   "--root root --listen 127.0.0.1:99999" "--root root --max-connections 0" "--root root --idle-timeout 0" \
   "--root root --header-timeout 0" "--root root --idle-timeout 0.0000001" "--root root --max-target 0" \
-  "--root root --max-header-bytes 255"; do
+  "--root root --max-header-bytes 255" "--root root --max-connections 0x10" "--root root --idle-timeout 0x1p-4"; do
   rc=0
   # shellcheck disable=SC2086
   "$server" $args 2> bad.err || rc=$?

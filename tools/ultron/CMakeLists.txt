@@ -1,7 +1,12 @@
+# Numeric option checks, shared with ultron-server.
+add_library(ultron_cli_checks STATIC cli_checks.cpp)
+target_include_directories(ultron_cli_checks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ultron_cli_checks PUBLIC CLI11::CLI11 PRIVATE ultron_common)
+
 # The `ultron` command: one file per subcommand, registered in main.cpp.
 set(ULTRON_TOOL_SOURCES main.cpp cli_util.cpp stop_on_signals.cpp cmd_synth.cpp cmd_decode.cpp cmd_extract_key.cpp
                          codec_summary.cpp http_client.cpp http_ult_source.cpp index_json_table.cpp)
-set(ULTRON_TOOL_DEPS ultron_mesh ultron_sample CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+set(ULTRON_TOOL_DEPS ultron_cli_checks ultron_mesh ultron_sample CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
 if(ULTRON_ENCODER)
   list(APPEND ULTRON_TOOL_SOURCES cmd_eval.cpp eval_input.cpp cmd_encode.cpp encode_io.cpp)
   list(APPEND ULTRON_TOOL_DEPS ultron_metrics ultron_tracking)

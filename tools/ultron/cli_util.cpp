@@ -1,11 +1,10 @@
 #include "cli_util.h"
+#include "ultron/plain_number.h"
 
 #include <sys/stat.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cstdio>
-#include <cstdlib>
 
 namespace ultron::cli {
 
@@ -15,19 +14,6 @@ Status about_file(const std::string& path, const Status& s) {
 
 Status as_data_error(const Status& s) {
   return s.code() == ErrorCode::kInvalidArgument ? Status(ErrorCode::kCorrupt, s.message()) : s;
-}
-
-CLI::Validator number_in(double lo, double hi, const std::string& what) {
-  return CLI::Validator(
-      [lo, hi, what](std::string& text) {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        if (end != text.c_str() && *end == '\0' && v >= lo && v <= hi) return std::string();
-        char range[64];
-        std::snprintf(range, sizeof range, " from %.15g to %.15g, not ", lo, hi);
-        return what + range + text;
-      },
-      what == "seconds" ? "SECONDS" : "NUMBER");
 }
 
 CLI::Validator a_path() {
@@ -80,8 +66,9 @@ int report_error(const std::string& message) {
 
 Result<Range> parse_range(const std::string& text) {
   auto parse = [&](const std::string& s, uint64_t* out) {
-    auto r = std::from_chars(s.data(), s.data() + s.size(), *out);
-    return r.ec == std::errc() && r.ptr == s.data() + s.size() && !s.empty();
+    const std::optional<uint64_t> v = plain_unsigned(s);
+    if (v) *out = *v;
+    return v.has_value();
   };
   Range range;
   const size_t colon = text.find(':');

@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 
+#include "cli_checks.h"
 #include "ultron/status.h"
 
 namespace ultron::cli {
@@ -45,11 +46,6 @@ Status about_file(const std::string& path, const Status& s);
 
 // Both paths name one existing file (hard links and ./a against a too).
 bool same_file(const std::string& a, const std::string& b);
-
-// A number from lo to hi: CLI::Range lets nan through (every comparison with
-// it is false), which then reached the code as a value. `what` names it in
-// the error ("seconds from 0 to 1000000, not x").
-CLI::Validator number_in(double lo, double hi, const std::string& what = "a number");
 
 // A file or directory name: an empty one ("-o \"\"", an unset variable) is a
 // bad command line (exit 2), not a file that cannot be created.

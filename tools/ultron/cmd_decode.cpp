@@ -427,7 +427,7 @@ void register_decode(CLI::App& root, int& exit_code) {
   c->add_option("--frames", o->frames, "Only these frames, A:B (0-based, inclusive)")->check(a_range());
   // An unsigned option takes "-1" as 2^64-1: refused here instead.
   c->add_option("--from-segment", o->from_segment, "Start at segment N (skip the earlier ones undecoded)")
-      ->check(number_in(0, 1e18));
+      ->transform(integer_in(0, UINT64_MAX));
   c->add_flag("--follow", o->follow, "The file is still being written: decode segments as they are appended, until its footer");
   c->add_option("--idle-timeout", o->idle_timeout,
                 "With --follow or over HTTP: give up after this many seconds without new bytes (HTTP default 30); "

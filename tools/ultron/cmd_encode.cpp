@@ -34,7 +34,6 @@ struct EncodeOptions {
   std::string grid = "frame";
   std::string max_segment;
   double fps = 0;  // 0 when not given
-  bool fps_given = false;
   std::string tracking_only_given;  // a "With --tolerance" option given (its name), for the check
   std::string log_decisions;
   std::string metadata;
@@ -111,9 +110,8 @@ Status parse_max_segment(const std::string& text, double fps, MachineOptions* m)
     m->max_segment_frames = static_cast<uint32_t>(std::max(1.0, std::round(fps)));
     return ok_status();
   }
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  const std::string unit = end ? std::string(end) : "";
+  std::string unit;
+  const double v = leading_number(text, &unit).value_or(0);
   if (!(v > 0) || (unit != "" && unit != "s"))
     return invalid_argument("--max-segment takes a number of frames (30) or seconds (1.5s), not '" + text + "'");
   if (unit == "s") {
@@ -225,8 +223,6 @@ int run_encode(const EncodeOptions& o) {
   options.codec.surface_lambda = o.tracked_lambda;
   if (o.grid == "segment") options.codec.grid = GridMode::kSegmentBox;
   else if (o.grid != "frame") return report(invalid_argument("--grid is frame or segment, not '" + o.grid + "'"));
-  if (o.fps_given && !(std::isfinite(o.fps) && o.fps >= kMinFps && o.fps <= kMaxFps))
-    return report(invalid_argument("--fps is a frame rate from 0.001 to 1000000"));
   const double fps = o.fps > 0 ? o.fps : 30.0;
   if (Status s = parse_max_segment(o.max_segment, fps, &options.machine); !s.ok()) return report(s);
   if (o.fps > 0) options.frame_interval_seconds = 1.0 / o.fps;
@@ -362,14 +358,15 @@ void register_encode(CLI::App& root, int& exit_code) {
   c->add_option("-o,--output", o->output, "Output .ult file, - for stdout, or tcp://HOST:PORT (connect to a listener)")
       ->required()
       ->check(a_path());
-  c->add_option("--qp", o->qp, "Position quantization bits (as draco_encoder -qp)")->capture_default_str()->check(CLI::Range(1, 20));
-  c->add_option("--qt", o->qt, "Texture coordinate quantization bits")->capture_default_str()->check(CLI::Range(1, kMaxUvBits));
-  c->add_option("--qn", o->qn, "Normal quantization bits")->capture_default_str()->check(CLI::Range(2, 16));
-  c->add_option("--cl", o->cl, "Draco compression level of key frames (0-10)")->capture_default_str()->check(CLI::Range(0, 10));
+  c->add_option("--qp", o->qp, "Position quantization bits (as draco_encoder -qp)")->capture_default_str()->transform(integer_in(1, 20));
+  c->add_option("--qt", o->qt, "Texture coordinate quantization bits")->capture_default_str()->transform(integer_in(1, kMaxUvBits));
+  c->add_option("--qn", o->qn, "Normal quantization bits")->capture_default_str()->transform(integer_in(2, 16));
+  c->add_option("--cl", o->cl, "Draco compression level of key frames (0-10)")->capture_default_str()->transform(integer_in(0, 10));
   c->add_option("--grid", o->grid, "frame: step of per-frame Draco at --qp (finest frame); segment: --qp bits over the segment's box")
       ->capture_default_str();
   c->add_option("--max-segment", o->max_segment, "Longest segment: frames (30) or seconds (1.5s); default one second of frames");
-  CLI::Option* fps = c->add_option("--fps", o->fps, "Frame rate for frames without a time (default 30; streams default to arrival time)");
+  c->add_option("--fps", o->fps, "Frame rate for frames without a time (default 30; streams default to arrival time)")
+                         ->check(number_in(kMinFps, kMaxFps, "a frame rate"));
   c->add_option("--tolerance", o->tolerance,
                 "Track frames of other connectivity: accept the deformed key frame when its error is at most this "
                 "(relative to the bounding-box diagonal, e.g. 0.0005, or the same as a PSNR, e.g. 70dB; "
@@ -388,7 +385,7 @@ void register_encode(CLI::App& root, int& exit_code) {
   CLI::Option* fit_rounds = c->add_option("--fit-rounds", o->fit_rounds,
                  "With --tolerance: least-squares fits of each tracked frame to the real one (0: one cheaper pull step)")
       ->capture_default_str()
-      ->check(CLI::Range(0, 8));
+      ->transform(integer_in(0, 8));
   CLI::Option* tracked_lambda = c->add_option("--tracked-lambda", o->tracked_lambda,
                 "With --tolerance: coding of tracked frames, bits worth one square grid step of error along the "
                 "surface normal (larger: closer, more bytes; 0: every coordinate on its own grid cell)")
@@ -397,12 +394,11 @@ void register_encode(CLI::App& root, int& exit_code) {
   c->add_option("--log-decisions", o->log_decisions, "Write one line per frame: why it is a key frame or not (- for stdout)")
       ->check(a_path());
   c->add_option("--metadata", o->metadata, "JSON stored in a metadata chunk (source, rig, licence...)");
-  c->add_option("--queue", o->queue, "Frames read ahead of the encoder, at most")->capture_default_str()->check(CLI::Range(1, 1024));
+  c->add_option("--queue", o->queue, "Frames read ahead of the encoder, at most")->capture_default_str()->transform(integer_in(1, 1024));
   c->add_option("--on-overflow", o->on_overflow, "When the queue is full: block (slow the producer down) or drop (count and warn)")
       ->capture_default_str();
   c->add_flag("-q,--quiet", o->quiet, "No progress or summary on stderr");
-  c->callback([o, fps, color_tolerance, fit_rounds, tracked_lambda, &exit_code] {
-    o->fps_given = fps->count() > 0;
+  c->callback([o, color_tolerance, fit_rounds, tracked_lambda, &exit_code] {
     if (color_tolerance->count() > 0) o->tracking_only_given = "--color-tolerance";
     if (fit_rounds->count() > 0) o->tracking_only_given = "--fit-rounds";
     if (tracked_lambda->count() > 0) o->tracking_only_given = "--tracked-lambda";

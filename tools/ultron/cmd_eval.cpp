@@ -133,7 +133,7 @@ void register_eval(CLI::App& root, int& exit_code) {
   c->add_option("REF", o->reference, "Reference frames: directory, pattern, or .ult")->required()->check(a_path());
   c->add_option("TEST", o->test, "Frames to measure: directory, pattern, or .ult")->required()->check(a_path());
   c->add_flag("--json", o->json, "Print JSON instead of a table");
-  c->add_option("-j,--jobs", o->jobs, "Frames measured in parallel (default: one per core)")->check(CLI::Range(0, 1024));
+  c->add_option("-j,--jobs", o->jobs, "Frames measured in parallel (default: one per core)")->transform(integer_in(0, 1024));
   c->add_option("--samples-per-triangle", o->samples_per_triangle,
                 "Area-uniform surface samples per triangle, besides the vertices")
       ->capture_default_str()

@@ -51,7 +51,7 @@ void register_extract_key(CLI::App& root, int& exit_code) {
   auto o = std::make_shared<ExtractOptions>();
   CLI::App* c = root.add_subcommand("extract-key", "Write a segment's key frame as a Draco file (.drc) for draco_decoder");
   c->add_option("FILE", o->input, "The .ult")->required()->check(a_path());
-  c->add_option("--segment", o->segment, "Segment number")->required()->check(number_in(0, 1e18));
+  c->add_option("--segment", o->segment, "Segment number")->required()->transform(integer_in(0, UINT64_MAX));
   c->add_option("-o,--output", o->output, "Output .drc, or - for stdout")->required()->check(a_path());
   c->callback([o, &exit_code] { exit_code = run_extract(*o); });
 }

@@ -23,8 +23,6 @@ struct SynthOptions {
 int run_synth(const SynthOptions& o) {
   auto kind = parse_sample_kind(o.kind);
   if (!kind.ok()) return report(kind.status());
-  if (!(std::isfinite(o.fps) && o.fps >= kMinFps && o.fps <= kMaxFps))
-    return report(invalid_argument("--fps is a frame rate from 0.001 to 1000000"));
   if (!(o.detail > 0 && o.detail <= 16)) return report(invalid_argument("--detail must be in (0, 16]"));
   FrameSinkOptions sink_options;
   sink_options.ascii = o.ascii;
@@ -65,9 +63,13 @@ void register_synth(CLI::App& root, int& exit_code) {
   c->add_option("-o,--output", o->output, "Directory, pattern (frame_%05d.ply) or - for a PLY stream on stdout")
       ->required()
       ->check(a_path());
-  c->add_option("--frames", o->frames, "Number of frames")->capture_default_str()->check(CLI::Range(1, 1000000));
-  c->add_option("--fps", o->fps, "Frame rate; each frame carries its time")->capture_default_str();
-  c->add_option("--detail", o->detail, "Tessellation density (1 = about 10k vertices)")->capture_default_str();
+  c->add_option("--frames", o->frames, "Number of frames")->capture_default_str()->transform(integer_in(1, 1000000));
+  c->add_option("--fps", o->fps, "Frame rate; each frame carries its time")
+      ->capture_default_str()
+      ->check(number_in(kMinFps, kMaxFps, "a frame rate"));
+  c->add_option("--detail", o->detail, "Tessellation density (1 = about 10k vertices)")
+      ->capture_default_str()
+      ->check(number_in(0, 16, "a density"));
   c->add_flag("--ascii", o->ascii, "Write ascii PLY instead of binary little-endian");
   c->add_flag("--realtime", o->realtime, "Emit frames at the frame rate, like a live capture");
   c->callback([o, &exit_code] { exit_code = run_synth(*o); });
