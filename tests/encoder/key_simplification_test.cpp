@@ -85,7 +85,9 @@ TEST(KeySimplification, KeepsFewerOfTheFramesOwnVerticesWithinTheBound) {
   for (size_t v = 0; v < m.vertex_count(); ++v) {
     const uint32_t s = key.source_vertices[v];
     ASSERT_LT(s, frame.vertex_count());
-    if (v > 0) EXPECT_LT(key.source_vertices[v - 1], s);  // frame order
+    if (v > 0) {
+      EXPECT_LT(key.source_vertices[v - 1], s);  // frame order
+    }
     for (int c = 0; c < 3; ++c) {
       EXPECT_EQ(m.positions[3 * v + c], frame.positions[3 * s + c]);
       EXPECT_EQ(m.normals[3 * v + c], frame.normals[3 * s + c]);

@@ -139,10 +139,10 @@ class ScriptedTracker : public FrameTracker {
     Mesh deformed = key_;
     if (whole_)
       for (float& p : deformed.positions) p *= whole_scale;
-    return Tracked{std::move(deformed), distortion_(key_.vertex_count(), whole_), 1};
+    return Tracked{std::move(deformed), distortion_(key_.vertex_count(), whole_), 1, std::nullopt};
   }
   Result<Tracked> measure(const Mesh&, Mesh known) override {
-    return Tracked{std::move(known), distortion_(key_.vertex_count(), whole_), 0};
+    return Tracked{std::move(known), distortion_(key_.vertex_count(), whole_), 0, std::nullopt};
   }
   Result<Distortion> key_distortion(const Mesh& frame, const std::vector<uint32_t>& kept) override {
     if (fail_key_distortion) return invalid_argument("mesh has no non-degenerate triangle");

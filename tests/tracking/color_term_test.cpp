@@ -130,7 +130,9 @@ TEST(ColorTerm, AFrameWithColourDetailTheKeyCannotHoldBecomesAKey) {
     auto decoded = decoder.next_frame();
     ASSERT_TRUE(decoded.has_value()) << f;
     ASSERT_TRUE(decoded->mesh.has_colors()) << f;
-    if (log[f].role == FrameRole::kTracked) EXPECT_LE(eval_color(frames[f], decoded->mesh), 1.1 * 0.05) << f;
+    if (log[f].role == FrameRole::kTracked) {
+      EXPECT_LE(eval_color(frames[f], decoded->mesh), 1.1 * 0.05) << f;
+    }
   }
 }
 

@@ -49,6 +49,7 @@ struct Selection {
 
 // Frames out as their segment is decoded; the first problem is kept for the exit status.
 struct Writer {
+  Writer(FrameSink& to, const Selection& wanted, bool errors_only) : sink(to), selection(wanted), quiet(errors_only) {}
   FrameSink& sink;
   const Selection& selection;
   uint64_t written = 0;
@@ -394,7 +395,7 @@ int run_decode(const DecodeOptions& o) {
   sink_options.ascii = o.ascii;
   auto sink = open_frame_sink(o.output, sink_options);
   if (!sink.ok()) return report(sink.status());
-  Writer w{**sink, sel, 0, ok_status(), std::nullopt, 0, o.quiet};
+  Writer w(**sink, sel, o.quiet);
   const bool streaming = o.input == "-" || o.follow;
   const int code = is_http_url(o.input) ? decode_http(o, w) : streaming ? decode_stream(o, w) : decode_file(o, w);
   if (code != 0) return code;

@@ -12,8 +12,9 @@ void install_codec_summary() {
     SegmentSummary out;
     out.key_vertices = s.key_vertices;
     out.key_faces = s.key_triangles;
-    out.attributes = (s.uvs ? kAttributeUvs : 0) | (s.normals ? kAttributeNormals : 0) |
-                     (s.color_channels > 0 ? kAttributeColors : 0);
+    const auto bit = [](bool has, uint32_t attribute) { return has ? attribute : 0u; };
+    out.attributes = bit(s.uvs, kAttributeUvs) | bit(s.normals, kAttributeNormals) |
+                     bit(s.color_channels > 0, kAttributeColors);
     return out;
   });
 }
