@@ -117,6 +117,11 @@ const std::vector<IndexEntry>& UltReader::segments() const { return impl_->st.se
 std::vector<std::string> UltReader::metadata() const { return impl_->st.metadata; }
 bool UltReader::has_footer() const { return impl_->has_footer; }
 const std::vector<ChunkProblem>& UltReader::problems() const { return impl_->problems; }
+std::optional<uint64_t> UltReader::another_stream_at() const {
+  for (const ChunkProblem& p : impl_->problems)
+    if (p.another_stream) return p.offset;
+  return std::nullopt;
+}
 uint64_t UltReader::size() const { return impl_->src->size(); }
 uint64_t UltReader::data_end() const { return impl_->data_end; }
 uint16_t UltReader::format_minor_version() const { return impl_->st.file_minor; }

@@ -18,13 +18,13 @@ Result<RepairOutcome> repair_file(const std::string& path, ContainerLimits limit
   outcome.kept_bytes = reader->size();
   if (reader->has_footer() && reader->problems().empty()) return outcome;
   const uint64_t keep = reader->data_end();
+  // Cutting there would drop every later stream (QA: `cat a.ult b.ult`
+  // repaired to a.ult's frames alone, exit 0).
+  if (const std::optional<uint64_t> at = reader->another_stream_at())
+    return unsupported("cannot repair " + path + ": another stream begins at byte " + std::to_string(*at) +
+                       " (concatenated files), which repair would cut off; split the file there first (head -c " +
+                       std::to_string(*at) + ", tail -c +" + std::to_string(*at + 1) + ")");
   for (const ChunkProblem& p : reader->problems()) {
-    // Cutting there would drop every later stream (QA: `cat a.ult b.ult`
-    // repaired to a.ult's frames alone, exit 0).
-    if (p.another_stream)
-      return unsupported("cannot repair " + path + ": another stream begins at byte " + std::to_string(p.offset) +
-                              " (concatenated files), which repair would cut off; split the file there first (head -c " +
-                              std::to_string(p.offset) + ", tail -c +" + std::to_string(p.offset + 1) + ")");
     if (p.offset < keep)
       return corrupt("cannot repair " + path + ": " + p.message + " (before the end of the data at byte " +
                      std::to_string(keep) + ", which appending an index cannot fix)");

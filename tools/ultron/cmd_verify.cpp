@@ -17,13 +17,11 @@ struct VerifyOptions {
 Result<bool> check(const std::string& path) {
   ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<UltReader> r, UltReader::open_file(path, {}, OpenMode::kVerify));
   for (const ChunkProblem& p : r->problems()) std::printf("%s: %s\n", path.c_str(), printable(p.message).c_str());
-  const auto chained = std::find_if(r->problems().begin(), r->problems().end(),
-                                    [](const ChunkProblem& p) { return p.another_stream; });
-  if (chained != r->problems().end())
+  if (const std::optional<uint64_t> chained = r->another_stream_at())
     std::printf("%s: more than one stream; verify and --repair take one: split the file at byte %llu (head -c %llu, "
                 "tail -c +%llu)\n",
-                path.c_str(), static_cast<unsigned long long>(chained->offset),
-                static_cast<unsigned long long>(chained->offset), static_cast<unsigned long long>(chained->offset + 1));
+                path.c_str(), static_cast<unsigned long long>(*chained), static_cast<unsigned long long>(*chained),
+                static_cast<unsigned long long>(*chained + 1));
   else if (!r->has_footer())
     std::printf("%s: no valid index and footer at its end (not closed by its writer, damaged, or followed by more "
                 "bytes); --repair adds them\n",

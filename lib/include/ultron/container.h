@@ -193,6 +193,9 @@ class UltReader {
   // that disagrees with the chunks), then the unusable tail if any (an
   // incomplete last chunk: torn by a crash, or still being written).
   const std::vector<ChunkProblem>& problems() const;
+  // Where another stream begins in the file (concatenated files, a restarted
+  // live source), if one does: the problem whose another_stream is set.
+  std::optional<uint64_t> another_stream_at() const;
 
   // Reads and verifies segment `i` (position in segments()).
   Result<SegmentPacket> read_segment(size_t i) const;
