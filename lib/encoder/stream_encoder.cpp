@@ -27,6 +27,8 @@ uint64_t ply_size_estimate(const Mesh& m) {
 // Bounds tried for a simplified key (each half the one before) before it is
 // kept whole.
 constexpr int kSimplifyAttempts = 3;
+// The log's reason for a simplified key its tracker could not measure.
+constexpr const char kNotMeasurable[] = "not measurable";
 // Over this a frame is not tracked (triangle_box_overlap): 2.5 at most on
 // ../shared/data, 7-8 for a flat grid, 76 and more where a search's cost
 // grows with the frame's size.
@@ -109,7 +111,7 @@ struct StreamEncoder::Impl {
   // then whole; the tracker is started on it. Returns the log's note.
   Result<std::string> start_simplified_key(const Mesh& frame) {
     double bound = options.key_error;
-    const char* over = "";  // which tolerance the last bound's key missed (null: not measurable)
+    std::string missed;  // why the last bound's key was refused, for the log
     for (int attempt = 0;; ++attempt) {
       if (attempt == kSimplifyAttempts) bound = 0;
       SimplifiedKey simplified = simplify_key(frame, bound);
@@ -121,9 +123,9 @@ struct StreamEncoder::Impl {
       if (bound > 0) {
         const Result<Distortion> measured = tracker->key_distortion(frame, simplified.source_vertices);
         if (!measured.ok() || !within_tolerance(options.machine, *measured)) {
-          over = !measured.ok()                                     ? nullptr
-                 : measured->geometry > *options.machine.tolerance ? "the tolerance"
-                                                                   : "the colour tolerance";
+          missed = !measured.ok()                                     ? kNotMeasurable
+                   : measured->geometry > *options.machine.tolerance ? "over the tolerance"
+                                                                     : "over the colour tolerance";
           bound /= 2;
           continue;
         }
@@ -131,17 +133,16 @@ struct StreamEncoder::Impl {
       }
       char note[224];
       if (bound == 0 && attempt > 0) {
-        if (over) std::snprintf(note, sizeof note, "; kept whole: simplified within each bound it measured over %s", over);
-        else std::snprintf(note, sizeof note, "; kept whole: simplified within the last bound it could not be measured");
+        std::snprintf(note, sizeof note, "; kept whole: simplified within %s",
+                      missed == kNotMeasurable ? "the last bound it could not be measured"
+                                               : ("each bound it measured " + missed).c_str());
       } else {
         char color[48] = "";
         if (distortion.color) std::snprintf(color, sizeof color, ", colour %.3g", *distortion.color);
-        char lowered[64] = "";
-        if (attempt)
-          std::snprintf(lowered, sizeof lowered, ", bound lowered: %s%s", over ? "over " : "", over ? over : "not measurable");
+        const std::string lowered = attempt ? ", bound lowered: " + missed : "";
         std::snprintf(note, sizeof note, "; simplified to %zu of %zu vertices (error %.3g, measured %.3g%s%s)",
                       simplified.mesh.vertex_count(), frame.vertex_count(), simplified.error, distortion.geometry,
-                      color, lowered);
+                      color, lowered.c_str());
       }
       reduction = KeyReduction{frame.vertex_count(), frame.triangles, std::move(simplified.source_vertices)};
       key = std::move(simplified.mesh);
