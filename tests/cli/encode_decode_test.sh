@@ -456,6 +456,10 @@ expect_code() {  # expected exit, what the one-line error says, command...
     fail "$*: exit $rc (want $want): $(cat code.err)"
 }
 expect_code 2 "must not be the input file" "$ultron" extract-key keep.ult --segment 0 -o keep.ult
+# --follow of a directory or a device: the one line the file path gives, not a failed read's three (QA).
+mkdir -p adir
+expect_code 2 "adir is not a regular file" "$ultron" decode --follow -i adir -o never
+expect_code 2 "/dev/null is not a regular file" "$ultron" decode --follow -i /dev/null -o never --idle-timeout 1
 cmp -s seq.ult keep.ult || fail "extract-key -o its input changed it"
 python3 -c "
 b = bytearray(open('seq.ult', 'rb').read()); b[-200] ^= 1; open('late_damage.ult', 'wb').write(b)"

@@ -222,6 +222,13 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
       if (stop.requested()) return 0;
       return report(io_error(o.input + ": cannot open"));
     }
+    // A file that grows or a pipe; a directory or a device would only fail
+    // on its first read, in three lines (QA), where the file path says one.
+    struct stat st;
+    if (::fstat(fd, &st) == 0 && !S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode)) {
+      ::close(fd);
+      return report(invalid_argument(o.input + " is not a regular file"));
+    }
   }
   DecoderOptions options;
   options.from_segment = w.selection.from_segment;
