@@ -175,7 +175,17 @@ Status Demuxer::Impl::chunks(bool eof, bool* progress) {
     return ok_status();
   }
   if (ult::is_signature(at(chunk_at))) {
-    state = State::kSignature;  // another stream follows (chained files)
+    // Another stream follows (chained files, a restarted writer) where this
+    // one has no footer: it was not closed, and frames of its open segment
+    // may be missing, as at the end of a lone stream without one (QA: a
+    // crashed stream then a good one decoded with exit 0). A damaged chunk
+    // reported already says why.
+    if (!had_error)
+      error(chunk_at, truncated("the stream from byte " + byte_at(stream_start) + " has no footer: it was not closed "
+                                "(its writer crashed or stopped, or it was cut between chunks) before another "
+                                "stream begins at byte " + byte_at(chunk_at) +
+                                "; the frames of its complete segments were decoded"));
+    state = State::kSignature;
     *progress = true;
     return ok_status();
   }

@@ -305,7 +305,9 @@ wait_for 20 test -e rewritten3/frame_00002.ply || fail "tiny.ult was not followe
 sleep 0.2
 cp ref.ult rewritten3.ult  # in place, at once, longer than tiny.ult: no shorter moment to see
 wait_for 20 gone "$follower" || fail "decode --follow did not stop at ref.ult's footer: $(cat rewritten3.err)"
-wait "$follower" || true
+# tiny.ult had no footer: said, exit 1, as for the same file alone (QA: exit 0).
+wait "$follower" && rc=0 || rc=$?
+[ "$rc" = 1 ] && grep -q "rewritten3.ult (before it was rewritten): no footer: the stream was not closed" rewritten3.err || fail "the unclosed stream before the rewrite: exit $rc, $(cat rewritten3.err)"
 grep -q "was rewritten after" rewritten3.err || fail "a rewrite that grew past the old length was not noticed: $(cat rewritten3.err)"
 [ "$(ls rewritten3 | wc -l)" = 27 ] || fail "tiny.ult then ref.ult: $(ls rewritten3 | wc -l) frames, want 3 + 24"
 

@@ -44,6 +44,9 @@ std::vector<std::pair<std::string, std::vector<uint8_t>>> streams() {
   b = test::slice(f.bytes, 0, f.index[2].offset + 30);  // a crashed writer's file, then a new stream
   b.insert(b.end(), f.bytes.begin(), f.bytes.end());
   out.emplace_back("torn then chained", b);
+  b = test::slice(f.bytes, 0, f.index[2].offset);  // crashed between chunks, then a new stream
+  b.insert(b.end(), f.bytes.begin(), f.bytes.end());
+  out.emplace_back("unclosed then chained", b);
   return out;
 }
 
@@ -58,6 +61,37 @@ TEST(Demuxer, SameEventsWhateverTheChunking) {
       for (size_t& p : pieces) p = 1 + rng() % 97;
       ASSERT_EQ(demux_events(bytes, pieces), whole) << name << " trial " << trial;
     }
+  }
+}
+
+// A stream without its footer followed by another (a writer that crashed
+// between chunks, then restarted): said as an error where the new stream
+// begins, the frames of both streams given (QA: decoded with exit 0).
+TEST(Demuxer, AStreamWithoutFooterBeforeAnotherIsReported) {
+  const TestFile f = make_file();
+  std::vector<uint8_t> b = test::slice(f.bytes, 0, f.index[2].offset);
+  b.insert(b.end(), f.bytes.begin(), f.bytes.end());
+  const auto events = demux_events(b, {7});
+  const std::string at = std::to_string(f.index[2].offset);
+  std::vector<std::string> errors;
+  size_t segments = 0, headers = 0;
+  for (const std::string& e : events) {
+    if (e.find(" error ") != std::string::npos) errors.push_back(e);
+    else segments += e.find(" segment ") != std::string::npos;
+    headers += e.find(" header ") != std::string::npos;
+  }
+  ASSERT_EQ(errors.size(), 1u) << join(events);
+  EXPECT_EQ(errors[0], "@" + at + " error the stream from byte 0 has no footer: it was not closed (its writer crashed "
+                       "or stopped, or it was cut between chunks) before another stream begins at byte " + at +
+                       "; the frames of its complete segments were decoded");
+  EXPECT_EQ(segments, 2 + 4u);
+  EXPECT_EQ(headers, 2u);
+  EXPECT_EQ(events.back(), "status ok ");
+  // Closed streams chained, and a torn one whose chunk is reported already: no such error.
+  for (const auto& [name, bytes] : streams()) {
+    if (name != "chained" && name != "torn then chained") continue;
+    for (const std::string& e : demux_events(bytes, {}))
+      EXPECT_EQ(e.find("has no footer"), std::string::npos) << name << ": " << e;
   }
 }
 

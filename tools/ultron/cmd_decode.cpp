@@ -277,6 +277,9 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
         const Status end = decoder->finish();
         if (Status ws = drain(); !ws.ok()) return report(ws);
         if (!end.ok()) w.problem(end.with_context(name));
+        // Cut between chunks, the old stream lacks only its footer: said as
+        // for a stream that ends so (QA: exit 0).
+        if (!decoder->ended() && w.footer_matters()) w.problem(not_closed(name + " (before it was rewritten)", "written"));
         decoder = std::make_unique<StreamingDecoder>(options);
         last_growth = std::chrono::steady_clock::now();
       }
