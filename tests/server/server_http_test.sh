@@ -183,6 +183,13 @@ grep -q "index.json, then range requests" d.err || fail "--from-segment did not 
 for f in d_from2/*; do cmp -s "$f" "ref/$(basename "$f")" || fail "frame $f differs"; done
 "$ultron" decode -i "$url/x.ult" --segments 1:2 -o d_12 2> /dev/null
 [ "$(ls d_12 | wc -l)" = 16 ] || fail "--segments 1:2 over http"
+# A URL naming a splice is read as the server sends it, the selection taken
+# from it (QA: the file's index.json, then 200 to a range request, exit 1).
+"$ultron" decode -i "$url/x.ult?from_segment=1" --from-segment 2 -o d_splice_from2 2> d.err ||
+  fail "--from-segment 2 of ?from_segment=1: $(cat d.err)"
+diff -rq d_from2 d_splice_from2 > /dev/null || fail "--from-segment 2 of ?from_segment=1 differs from --from-segment 2"
+"$ultron" decode -i "$url/x.ult?segments=1:3" --segments 2:2 -o d_splice_2 2> d.err || fail "--segments 2:2 of ?segments=1:3: $(cat d.err)"
+[ "$(ls d_splice_2 | tr '\n' ' ')" = "$(ls d_from2 | head -8 | tr '\n' ' ')" ] || fail "--segments 2:2 of ?segments=1:3: $(ls d_splice_2)"
 # An empty file is a clean error, whole or seeked (QA: UBSan on the copy of
 # an empty body).
 for args in "" "--from-segment 1"; do

@@ -148,6 +148,17 @@ Result<std::unique_ptr<HttpUltSource>> whole(const HttpUrl& url, double timeout_
   return std::unique_ptr<HttpUltSource>(std::make_unique<BodySource>(std::move(g)));
 }
 
+// The URL asks ultron-server for a splice (?from_segment=N, ?segments=A:B):
+// a resource of its own, whose bytes no index.json or footer of the file
+// describes and which the server sends whole, ignoring Range (QA: seeking
+// in one fetched the file's index, then got 200 to its first range).
+bool names_a_splice(const HttpUrl& url) {
+  const size_t q = url.path.find('?');
+  if (q == std::string::npos) return false;
+  const std::string query = "&" + url.path.substr(q + 1);
+  return query.find("&from_segment=") != std::string::npos || query.find("&segments=") != std::string::npos;
+}
+
 }  // namespace
 
 Result<std::unique_ptr<HttpUltSource>> open_http_ult(const std::string& text, const HttpUltSelection& sel,
@@ -155,6 +166,10 @@ Result<std::unique_ptr<HttpUltSource>> open_http_ult(const std::string& text, co
   ULTRON_ASSIGN_OR_RETURN(const HttpUrl url, parse_http_url(text));
   if (sel.first_segment == 0 && !sel.last_segment) {
     *how = "the whole stream";
+    return whole(url, sel.timeout_s);
+  }
+  if (names_a_splice(url)) {
+    *how = "the server's splice the URL asks for, the segments selected as they come";
     return whole(url, sel.timeout_s);
   }
   if (std::optional<SeekTable> t = fetch_index_json(url, sel.timeout_s)) {

@@ -4,7 +4,8 @@
 // any static server (nginx, a CDN), the footer and the index by range
 // requests first (format-spec/ult.md §9); a live file through the server's
 // splice (?from_segment=N), which goes on as the file grows; and when none of
-// that is possible, the whole file (the decoder then skips what is before N).
+// that is possible, the whole file (the decoder then skips what is before N),
+// as for a URL that names a splice itself.
 #pragma once
 
 #include <cstdint>
