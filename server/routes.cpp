@@ -124,10 +124,17 @@ ResponsePlan splice_response(const HttpRequest& req, std::shared_ptr<ServedFile>
       if (!e.ok()) return error_response(422, e.status().message(), req.keep_alive);
     }
     plan.head.content_length = b.total_size();
-    const std::string etag = etag_of(st);
-    plan.head.add("ETag", etag.substr(0, etag.size() - 1) + "-s" + std::to_string(span->first) + "-" +
-                              std::to_string(r.segments()[p.end - 1].number) + "\"");
+    const std::string file_etag = etag_of(st);
+    const std::string etag = file_etag.substr(0, file_etag.size() - 1) + "-s" + std::to_string(span->first) + "-" +
+                             std::to_string(r.segments()[p.end - 1].number) + "\"";
+    plan.head.add("ETag", etag);
     plan.head.add("Last-Modified", http_date(seconds_of(st)));
+    // The tag it sends is honoured as the file's is (QA: 200 every time).
+    if (const std::string* inm = req.header("if-none-match"); inm && etag_listed(*inm, etag)) {
+      plan.head.status = 304;
+      plan.head.content_length.reset();
+      return plan;
+    }
   }
   plan.body = splice_body(file, std::move(prefix).value(), *span, live);
   plan.file = std::move(file);

@@ -98,6 +98,10 @@ grep -q "^HTTP/1.1 416 " r.h && [ "$(header content-range < r.h)" = "bytes */$si
 "$ultron" cut root/x.ult --segments 2: -o cut2.ult 2> /dev/null
 "${curl[@]}" -D s.h -o from2.ult "$url/x.ult?from_segment=2"
 cmp -s from2.ult cut2.ult || fail "?from_segment=2 differs from ultron cut --segments 2:"
+splice_etag=$(header etag < s.h)
+[ "$(status -H "If-None-Match: $splice_etag" "$url/x.ult?from_segment=2")" = 304 ] || fail "a splice's own ETag did not give 304"
+[ "$(status -H "If-None-Match: $splice_etag" "$url/x.ult?from_segment=1")" = 200 ] || fail "another splice's ETag gave $(status -H "If-None-Match: $splice_etag" "$url/x.ult?from_segment=1")"
+[ "$(status -H "If-None-Match: $etag" "$url/x.ult?from_segment=2")" = 200 ] || fail "the file's ETag matched a splice"
 [ "$(header content-length < s.h)" = "$(stat -c %s cut2.ult)" ] || fail "splice Content-Length"
 "$ultron" verify from2.ult > /dev/null || fail "the splice does not verify"
 "$ultron" cut root/x.ult --segments 1:2 -o cut12.ult 2> /dev/null
