@@ -75,6 +75,10 @@ class MemoryAccess : public RandomAccess {
 }  // namespace
 
 Result<std::unique_ptr<RandomAccess>> open_file_access(const std::string& path) {
+  // Before open, which waits for a writer on a FIFO (QA: info, verify, cut
+  // and extract-key of one hung).
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) return invalid_argument(path + " is not a regular file");
   errno = 0;
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return io_error("cannot open " + path);

@@ -140,7 +140,10 @@ Result<std::vector<std::string>> list_mesh_files(const std::string& directory) {
   std::sort(names.begin(), names.end(), natural_less);
   std::vector<std::string> paths;
   const std::string prefix = !directory.empty() && directory.back() == '/' ? directory : directory + "/";
-  for (const auto& n : names) paths.push_back(prefix + n);
+  // Files only: a directory (or a FIFO) named x.ply is not a frame, and
+  // reading it stopped the encode midway (QA).
+  for (const auto& n : names)
+    if (file_exists(prefix + n)) paths.push_back(prefix + n);
   return paths;
 }
 
@@ -168,7 +171,9 @@ Result<std::vector<std::string>> frame_files(const std::vector<std::string>& inp
     if (!kind && is_pattern(f)) kind = "a pattern";
     if (kind)
       return invalid_argument(f + (f == "-" ? " " : ": ") + kind + " must be the only input (several inputs are frame files, one a frame)");
-    if (!file_exists(f)) return Status(ErrorCode::kIoError, f + ": no such file");
+    struct stat st;
+    if (::stat(f.c_str(), &st) != 0) return Status(ErrorCode::kIoError, f + ": no such file");
+    if (!S_ISREG(st.st_mode)) return invalid_argument(f + ": not a regular file");
   }
   return inputs;
 }

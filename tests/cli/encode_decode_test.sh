@@ -460,6 +460,19 @@ expect_code 2 "must not be the input file" "$ultron" extract-key keep.ult --segm
 mkdir -p adir
 expect_code 2 "adir is not a regular file" "$ultron" decode --follow -i adir -o never
 expect_code 2 "/dev/null is not a regular file" "$ultron" decode --follow -i /dev/null -o never --idle-timeout 1
+# A FIFO without a writer: refused at once, not waited on by open (QA: info, verify, cut, extract-key hung).
+mkfifo a.fifo
+expect_code 2 "a.fifo is not a regular file" "$ultron" info a.fifo
+expect_code 2 "a.fifo is not a regular file" "$ultron" verify a.fifo
+expect_code 2 "a.fifo is not a regular file" "$ultron" verify --repair a.fifo
+expect_code 2 "^ultron: a.fifo is not a regular file$" "$ultron" cut a.fifo --segments 0 -o never.ult
+expect_code 2 "a.fifo is not a regular file" "$ultron" extract-key a.fifo --segment 0 -o never.drc
+expect_code 2 "a.fifo: not a regular file" "$ultron" eval a.fifo a.fifo
+# A directory named like a frame in an input directory is not a frame (QA: the encode stopped at it, exit 2).
+mkdir -p withdir/zz.ply && cp input/frame_00000.ply input/frame_00001.ply withdir/
+"$ultron" encode -q -i withdir -o withdir.ult || fail "a directory named zz.ply stopped the encode"
+[ "$("$ultron" info --json withdir.ult | python3 -c 'import json,sys; print(sum(s["frames"] for s in json.load(sys.stdin)["segments"]))')" = 2 ] ||
+  fail "withdir.ult does not hold the two frames"
 cmp -s seq.ult keep.ult || fail "extract-key -o its input changed it"
 python3 -c "
 b = bytearray(open('seq.ult', 'rb').read()); b[-200] ^= 1; open('late_damage.ult', 'wb').write(b)"

@@ -121,7 +121,7 @@ int run_cut(const CutOptions& o) {
   if (!range.ok()) return report(range.status().with_context("--segments"));
   if (o.output != "-" && same_file(o.input, o.output)) return report(invalid_argument("-o must not be the input file"));
   auto reader = UltReader::open_file(o.input);
-  if (!reader.ok()) return report(reader.status().with_context(o.input));
+  if (!reader.ok()) return report(about_file(o.input, reader.status()));
   // A damaged chunk (not the torn end of a crashed or growing file) would be
   // left out of the cut without a word: a segment the index lists, metadata.
   for (const ChunkProblem& p : (*reader)->problems())
