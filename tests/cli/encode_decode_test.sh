@@ -162,6 +162,12 @@ diff <(cut -f1-5 decisions.tsv) <(cut -f1-5 decisions_stdout.tsv) > /dev/null ||
 set +e; "$ultron" encode -i var -o - --log-decisions - -q > /dev/null 2> both.err; rc=$?; set -e
 [ "$rc" = 2 ] && [ "$(cat both.err)" = "ultron: --log-decisions - and -o - would both write to stdout" ] ||
   fail "--log-decisions - with -o -: exit $rc, $(cat both.err)"
+# Other names of stdout too (QA: -o - --log-decisions /dev/stdout wrote a .ult that began with the log).
+for pair in "- /dev/stdout" "/dev/stdout -" "/dev/stdout /proc/self/fd/1"; do
+  set -- $pair
+  set +e; "$ultron" encode -i var -o "$1" --log-decisions "$2" -q > both.out 2> both.err; rc=$?; set -e
+  [ "$rc" = 2 ] && [ ! -s both.out ] && grep -q "are the same file" both.err || fail "-o $1 --log-decisions $2: exit $rc, $(cat both.err)"
+done
 
 # With --tolerance the same frames are tracked onto the key; the surface fit
 # (default) and the pull (--fit-rounds 0) both decode to every frame.
@@ -447,7 +453,7 @@ expect_kept 1 "bad/degenerate.ply: frame 0: key frame has no non-degenerate tria
 expect_kept 2 "tracked-lambda: a number from 0 to" -q -i input -o keep.ult --tracked-lambda nan
 expect_kept 1 "cannot connect: connection refused" -q -i tcp-connect://127.0.0.1:1 -o keep.ult
 expect_kept 2 "log-decisions own/frame_00002.ply is one of the input frames" -q -i own -o keep.ult --log-decisions own/frame_00002.ply
-expect_kept 2 "log-decisions keep.ult is the -o file" -q -i own -o keep.ult --log-decisions keep.ult
+expect_kept 2 "log-decisions keep.ult and -o keep.ult are the same file" -q -i own -o keep.ult --log-decisions keep.ult
 for f in input/*.ply; do cmp -s "$f" "own/$(basename "$f")" || fail "own/$(basename "$f") was written over by a log"; done
 expect_code() {  # expected exit, what the one-line error says, command...
   local want=$1 says=$2; shift 2
@@ -495,7 +501,7 @@ head -c 1500 seq.ult | expect_code 1 "the stream ends inside a chunk" "$ultron" 
 "$ultron" decode -q -i seq.ult -o deep/er/dir
 "$ultron" decode -q -i seq.ult -o 'deep2/er/f_%03d.obj'
 [ "$(ls deep/er/dir | wc -l)" = 12 ] && [ "$(ls deep2/er | wc -l)" = 12 ] || fail "nested output directories: $(ls -R deep deep2)"
-expect_code 2 "is the -o file" "$ultron" encode -q -i input -o fresh.ult --log-decisions ./fresh.ult
+expect_code 2 "are the same file" "$ultron" encode -q -i input -o fresh.ult --log-decisions ./fresh.ult
 expect_code 1 "https is not supported; use http://" "$ultron" decode -q -i https://127.0.0.1:1/x.ult -o never
 [ ! -e fresh.ult ] || fail "a refused log made fresh.ult"
 expect_code 2 "max-segment seconds must be at most 86400" "$ultron" encode -q -i input -o never.ult --max-segment 1e30s

@@ -270,13 +270,18 @@ int run_encode(const EncodeOptions& o) {
   if (Status s = check_output_is_not_input(o.output, o.inputs); !s.ok()) return report(s);
   if (o.log_decisions == "-" && o.output == "-")
     return report(invalid_argument("--log-decisions - and -o - would both write to stdout"));
-  if (!o.log_decisions.empty() && o.log_decisions != "-") {
-    if (Status s = check_output_is_not_input(o.log_decisions, o.inputs, "--log-decisions"); !s.ok()) return report(s);
+  if (!o.log_decisions.empty()) {
+    if (o.log_decisions != "-") {
+      if (Status s = check_output_is_not_input(o.log_decisions, o.inputs, "--log-decisions"); !s.ok()) return report(s);
+    }
+    // "-" is stdout, which /dev/stdout (or /proc/self/fd/1) names too (QA:
+    // -o - --log-decisions /dev/stdout wrote the log into the .ult).
+    auto file_of = [](const std::string& name) { return name == "-" ? std::string("/dev/stdout") : name; };
     std::error_code e1, e2;  // paths that do not exist yet compare by their names made absolute
-    const std::filesystem::path log_path = std::filesystem::weakly_canonical(std::filesystem::absolute(o.log_decisions, e1), e1);
-    const std::filesystem::path out_path = std::filesystem::weakly_canonical(std::filesystem::absolute(o.output, e2), e2);
-    if (same_file(o.log_decisions, o.output) || (!e1 && !e2 && log_path == out_path))
-      return report(invalid_argument("--log-decisions " + o.log_decisions + " is the -o file"));
+    const std::filesystem::path log_path = std::filesystem::weakly_canonical(std::filesystem::absolute(file_of(o.log_decisions), e1), e1);
+    const std::filesystem::path out_path = std::filesystem::weakly_canonical(std::filesystem::absolute(file_of(o.output), e2), e2);
+    if (same_file(file_of(o.log_decisions), file_of(o.output)) || (!e1 && !e2 && log_path == out_path))
+      return report(invalid_argument("--log-decisions " + o.log_decisions + " and -o " + o.output + " are the same file"));
   }
   auto sink = EncodeOutput::open_spec(o.output);
   if (!sink.ok()) return report(sink.status());
