@@ -155,6 +155,13 @@ head -c $(( $(stat -c %s var.ult) - 32 )) var.ult > var_torn.ult
 set +e; "$ultron" eval var var_torn.ult > torn_eval.out 2> torn_eval.err; rc=$?; set -e
 [ "$rc" = 1 ] && grep -q "var_torn.ult: no footer" torn_eval.err && grep -q "^summary: 3 frames" torn_eval.out ||
   fail "eval of a .ult without footer: exit $rc: $(cat torn_eval.err)"
+# A damaged segment: the frames before it are measured (QA: nothing was printed).
+seg1=$("$ultron" info --json var.ult | python3 -c 'import json,sys; print(json.load(sys.stdin)["segments"][1]["offset"] + 60)')
+cp var.ult var_bad.ult && printf '\x55' | dd of=var_bad.ult bs=1 seek="$seg1" conv=notrunc 2> /dev/null
+first1=$("$ultron" info --json var.ult | python3 -c 'import json,sys; print(json.load(sys.stdin)["segments"][1]["first_frame"])')
+set +e; "$ultron" eval var var_bad.ult > bad_eval.out 2> bad_eval.err; rc=$?; set -e
+[ "$rc" = 1 ] && grep -q "var_bad.ult: segment 1 at byte [0-9]*: checksum mismatch" bad_eval.err &&
+  grep -q "^summary: $first1 frames" bad_eval.out || fail "eval of a damaged .ult: exit $rc: $(cat bad_eval.err), $(cat bad_eval.out)"
 # The same lines on stdout with `-`; stdout cannot carry both the log and the .ult.
 "$ultron" encode -i var -o var_stdout.ult --log-decisions - -q > decisions_stdout.tsv
 cmp -s var.ult var_stdout.ult && [ ! -e ./- ] || fail "--log-decisions - changed the .ult or wrote a file '-'"
@@ -508,6 +515,13 @@ expect_code 2 "max-segment seconds must be at most 86400" "$ultron" encode -q -i
 expect_code 2 "from-segment: an integer from 0 to" "$ultron" decode -i seq.ult -o neg --from-segment -1
 expect_code 2 "segment: an integer from 0 to" "$ultron" extract-key seq.ult --segment -1 -o neg.drc
 expect_code 2 "samples-per-triangle: a number from 0 to 64, not nan" "$ultron" eval input out --samples-per-triangle nan
-expect_code 1 "frame 0: test: mesh has no non-degenerate triangle" "$ultron" eval input/frame_00000.ply bad/degenerate.ply
+expect_code 1 "frame 0 not measured: test: mesh has no non-degenerate triangle" "$ultron" eval input/frame_00000.ply bad/degenerate.ply
+# A frame the metric cannot take is left out, the others measured (QA: no table at all).
+mkdir -p withflat && cp input/frame_00000.ply withflat/f0.ply && cp bad/degenerate.ply withflat/f1.ply &&
+  cp input/frame_00002.ply withflat/f2.ply
+set +e; "$ultron" eval withflat withflat > flat.out 2> flat.err; rc=$?; set -e
+[ "$rc" = 1 ] && grep -q "^ultron: frame 1 not measured: reference: mesh has no non-degenerate triangle$" flat.err &&
+  [ "$(awk '$1 ~ /^[0-9]+$/ {print $1}' flat.out | tr '\n' ' ')" = "0 2 " ] && grep -q "^summary: 2 frames" flat.out ||
+  fail "eval with an unmeasurable frame: exit $rc, $(cat flat.err), $(cat flat.out)"
 
 echo PASS

@@ -31,20 +31,31 @@ int run_eval(const EvalOptions& o) {
   const unsigned jobs = o.jobs ? o.jobs : std::max(1u, std::thread::hardware_concurrency());
 
   std::vector<FrameError> errors;
+  std::vector<size_t> numbers;  // of the frames in `errors`: a frame that cannot be measured has no row
+  size_t frames_read = 0;
+  bool failed = !problems.empty();
   KgErrorAccumulator kg;
   std::string count_mismatch;
   for (bool done = false; !done;) {
     // Read a batch of frame pairs, measure them in parallel, keep going.
+    // A frame that cannot be read (a damaged segment, a bad file) ends the
+    // comparison there: what was measured is printed, with exit 1 (QA: a
+    // damaged segment printed no table at all). Later frames would not pair
+    // with the right ones.
     std::vector<Frame> refs, tests;
     while (refs.size() < jobs) {
       auto r = (*ref)->next();
-      if (!r.ok()) return report(r.status());
-      auto t = (*test)->next();
-      if (!t.ok()) return report(t.status());
+      auto t = r.ok() ? (*test)->next() : Result<std::optional<Frame>>(std::optional<Frame>());
+      if (!r.ok() || !t.ok()) {
+        report(!r.ok() ? r.status() : t.status());
+        failed = true;
+        done = true;
+        break;
+      }
       if (!*r || !*t) {
         if (*r || *t) {
           count_mismatch = std::string(*r ? "TEST" : "REF") + " ends after " +
-                           std::to_string(errors.size() + refs.size()) + " frames, the other has more";
+                           std::to_string(frames_read + refs.size()) + " frames, the other has more";
         }
         done = true;
         break;
@@ -58,14 +69,20 @@ int run_eval(const EvalOptions& o) {
       threads.emplace_back([&, i] { batch[i] = measure_frame_error(refs[i].mesh, tests[i].mesh, sampling); });
     }
     for (auto& th : threads) th.join();
-    for (size_t i = 0; i < refs.size(); ++i) {
-      if (!batch[i].ok())
-        return report(as_data_error(batch[i].status()).with_context("frame " + std::to_string(errors.size())));
+    // A frame the metric cannot take (no triangle with area) is said and
+    // left out; the others are measured (QA: one such frame hid them all).
+    for (size_t i = 0; i < refs.size(); ++i, ++frames_read) {
+      if (!batch[i].ok()) {
+        report(as_data_error(batch[i].status()).with_context("frame " + std::to_string(frames_read) + " not measured"));
+        failed = true;
+        continue;
+      }
       errors.push_back(*batch[i]);
+      numbers.push_back(frames_read);
       kg.add(refs[i].mesh, tests[i].mesh);
     }
   }
-  if (errors.empty()) return report_error("no frames to compare");
+  if (errors.empty()) return failed ? kExitFailure : report_error("no frames to compare");  // (said already why)
   const SequenceSummary s = summarize(errors, kg.value());
 
   if (o.json) {
@@ -75,7 +92,7 @@ int run_eval(const EvalOptions& o) {
     out["psnr_cap_db"] = kPsnrCapDb;
     for (size_t i = 0; i < errors.size(); ++i) {
       const FrameError& e = errors[i];
-      out["frames"].push_back({{"frame", i},
+      out["frames"].push_back({{"frame", numbers[i]},
                                {"psnr_db", capped_psnr(e.psnr_db)},
                                {"rms", e.rms},
                                {"mean", e.mean},
@@ -110,7 +127,7 @@ int run_eval(const EvalOptions& o) {
       if (e.vertex_max) std::snprintf(vmax, sizeof vmax, "%.6g", *e.vertex_max);
       char color[64] = "";
       if (colors) std::snprintf(color, sizeof color, " %14.3f %12.6g", capped_psnr(*e.color_psnr_db), *e.color_rms);
-      std::printf("%6zu %10.3f %12.6g %12.6g %12.6g %12s%s\n", i, capped_psnr(e.psnr_db), e.rms, e.mean, e.hausdorff,
+      std::printf("%6zu %10.3f %12.6g %12.6g %12.6g %12s%s\n", numbers[i], capped_psnr(e.psnr_db), e.rms, e.mean, e.hausdorff,
                   vmax, color);
     }
     std::printf("summary: %zu frames, PSNR mean %.3f dB, min %.3f dB, RMS %.6g, Hausdorff max %.6g", s.frames,
@@ -122,7 +139,7 @@ int run_eval(const EvalOptions& o) {
                 colors ? ", colour PSNR peak = 255" : "", kPsnrCapDb);
   }
   if (!count_mismatch.empty()) return report_error(count_mismatch);
-  return problems.empty() ? 0 : kExitFailure;
+  return failed ? kExitFailure : 0;
 }
 
 }  // namespace
