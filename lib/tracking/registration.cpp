@@ -539,12 +539,26 @@ RegistrationResult Registrar::solve(const Target& target, std::vector<NodeTransf
     }
 
     // Assemble and solve; Levenberg damping keeps unconstrained nodes put.
-    double trace = 0;
+    // Rotations and translations each get their own share of their own
+    // curvature: the rotations' grows with the square of the model's size,
+    // the translations' does not, and one damping from their sum made the
+    // result depend on the units (QA: a capture in millimetres twice the
+    // key frames of the same in metres).
+    double trace_rotation = 0, trace_translation = 0;
     for (size_t b = 0; b < blocks.size(); ++b)
-      if (s.block_nodes[b].first == s.block_nodes[b].second) trace += blocks[b].trace();
-    const double damping = 1e-4 * trace / std::max<size_t>(1, unknowns) + 1e-12;
+      if (s.block_nodes[b].first == s.block_nodes[b].second) {
+        trace_rotation += blocks[b].topLeftCorner<3, 3>().trace();
+        trace_translation += blocks[b].bottomRightCorner<3, 3>().trace();
+      }
+    const auto damping_of = [&](double trace) {
+      return trace > 0 ? 1e-4 * trace / double(std::max<size_t>(1, unknowns)) : 1e-12;
+    };
+    const double damping_rotation = damping_of(trace_rotation), damping_translation = damping_of(trace_translation);
     for (size_t b = 0; b < blocks.size(); ++b)
-      if (s.block_nodes[b].first == s.block_nodes[b].second) blocks[b].diagonal().array() += damping;
+      if (s.block_nodes[b].first == s.block_nodes[b].second) {
+        blocks[b].diagonal().head<3>().array() += damping_rotation;
+        blocks[b].diagonal().tail<3>().array() += damping_translation;
+      }
     if (!s.analysed) {
       if (!s.cholesky.analyze(nodes, s.block_nodes).ok()) break;
       s.analysed = true;

@@ -57,6 +57,29 @@ TEST(Tracking, RegistrationRecoversAKnownSmoothDeformation) {
   EXPECT_EQ(tracker.last_report().bad_triangles, 0u);
 }
 
+// The tolerance is relative to the frame's size, so the units must not
+// matter: the same capture in millimetres had twice the key frames (QA; the
+// registration's damping mixed rotations, whose curvature grows with the
+// square of the size, with translations). 7-10% apart at a thousand times
+// or a thousandth of the size then, within 0.2% now.
+TEST(Tracking, TheSameFramesInOtherUnitsAreTrackedAlike) {
+  const Mesh key = sample(SampleKind::kVarying, 0, 0.3, 7), target = sample(SampleKind::kVarying, 1, 0.3, 8);
+  auto distortion_at = [&](double scale) {
+    Mesh k = key, t = target;
+    for (float& p : k.positions) p = static_cast<float>(p * scale);
+    for (float& p : t.positions) p = static_cast<float>(p * scale);
+    MeshTracker tracker;
+    tracker.start_segment(k);
+    auto tracked = tracker.track(t);
+    EXPECT_TRUE(tracked.ok()) << tracked.status().message();
+    return tracked.ok() ? tracked->distortion : -1.0;
+  };
+  const double at_one = distortion_at(1);
+  ASSERT_GT(at_one, 0);
+  for (double scale : {1000.0, 1024.0, 0.001})
+    EXPECT_NEAR(distortion_at(scale), at_one, 0.01 * at_one) << "scale " << scale;
+}
+
 TEST(Tracking, ReMeshedCopyOfAFrameIsTrackedClosely) {
   // The same pose meshed on two different grids: no vertex in common.
   const Mesh key = sample(SampleKind::kVarying, 2, 0.3, 0), copy = sample(SampleKind::kVarying, 2, 0.3, 1);
