@@ -480,6 +480,7 @@ expect_code 2 "a.fifo is not a regular file" "$ultron" verify a.fifo
 expect_code 2 "a.fifo is not a regular file" "$ultron" verify --repair a.fifo
 expect_code 2 "^ultron: a.fifo is not a regular file$" "$ultron" cut a.fifo --segments 0 -o never.ult
 expect_code 2 "a.fifo is not a regular file" "$ultron" extract-key a.fifo --segment 0 -o never.drc
+expect_code 2 "adir: is a directory; -o names the .drc file to write" "$ultron" extract-key seq.ult --segment 0 -o adir
 expect_code 2 "a.fifo: not a regular file" "$ultron" eval a.fifo a.fifo
 # A directory named like a frame in an input directory is not a frame (QA: the encode stopped at it, exit 2).
 mkdir -p withdir/zz.ply && cp input/frame_00000.ply input/frame_00001.ply withdir/

@@ -1,4 +1,5 @@
 // ultron extract-key: a segment's key frame as a plain Draco file.
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "cli_util.h"
@@ -17,6 +18,10 @@ struct ExtractOptions {
 
 int run_extract(const ExtractOptions& o) {
   if (o.output != "-" && same_file(o.input, o.output)) return report(invalid_argument("-o must not be the input file"));
+  // A bad -o is a bad command line (exit 2), as for encode and cut (QA: exit 1).
+  struct stat st;
+  if (o.output != "-" && ::stat(o.output.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    return report(invalid_argument(o.output + ": is a directory; -o names the .drc file to write"));
   auto reader = UltReader::open_file(o.input);
   if (!reader.ok()) return report(about_file(o.input, reader.status()));
   // Another codec's payload would be misread as a version number of ours.
