@@ -473,6 +473,8 @@ expect_code 2 "must not be the input file" "$ultron" extract-key keep.ult --segm
 mkdir -p adir
 expect_code 2 "adir is not a regular file" "$ultron" decode --follow -i adir -o never
 expect_code 2 "/dev/null is not a regular file" "$ultron" decode --follow -i /dev/null -o never --idle-timeout 1
+# Dropping frames is for live inputs; files wait (QA: frames of a directory dropped, exit 0).
+expect_code 2 "on-overflow drop is for live inputs" "$ultron" encode -q -i input -o never.ult --on-overflow drop
 # A FIFO without a writer: refused at once, not waited on by open (QA: info, verify, cut, extract-key hung).
 mkfifo a.fifo
 expect_code 2 "a.fifo is not a regular file" "$ultron" info a.fifo

@@ -267,6 +267,10 @@ int run_encode(const EncodeOptions& o) {
   StopSignal& stop = stop_on_signals();
   auto input = open_encode_input(o.inputs, stop);
   if (!input.ok()) return report(input.status());
+  // Files wait for the encoder: dropping would lose frames nothing was
+  // hurrying (QA: 14 of 40 dropped, exit 0).
+  if (pumping.overflow == OverflowPolicy::kDrop && !input->live)
+    return report(invalid_argument("--on-overflow drop is for live inputs (stdin, TCP); frame files wait for the encoder"));
   if (Status s = check_output_is_not_input(o.output, o.inputs); !s.ok()) return report(s);
   if (o.log_decisions == "-" && o.output == "-")
     return report(invalid_argument("--log-decisions - and -o - would both write to stdout"));
