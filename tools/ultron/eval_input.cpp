@@ -44,7 +44,10 @@ Result<std::unique_ptr<FrameSource>> open_eval_input(const std::string& spec, st
   if (is_ult(spec)) {
     ULTRON_ASSIGN_OR_RETURN(std::unique_ptr<SegmentReader> reader, SegmentReader::open(spec));
     for (const ChunkProblem& p : reader->container().problems()) problems->push_back(spec + ": " + p.message);
-    if (!reader->container().has_footer()) problems->push_back(not_closed(spec, "measured").message());
+    // As decode: a problem said already why there is no footer (another
+    // stream after the first, QA: "not closed" of a closed first stream).
+    if (!reader->container().has_footer() && reader->container().problems().empty())
+      problems->push_back(not_closed(spec, "measured").message());
     return std::unique_ptr<FrameSource>(std::make_unique<UltFrameSource>(spec, std::move(reader)));
   }
   return open_frame_source({spec});
