@@ -155,6 +155,11 @@ head -c $(( $(stat -c %s var.ult) - 32 )) var.ult > var_torn.ult
 set +e; "$ultron" eval var var_torn.ult > torn_eval.out 2> torn_eval.err; rc=$?; set -e
 [ "$rc" = 1 ] && grep -q "var_torn.ult: no footer" torn_eval.err && grep -q "^summary: 3 frames" torn_eval.out ||
   fail "eval of a .ult without footer: exit $rc: $(cat torn_eval.err)"
+# Two streams in one file: the second is said, not a missing footer (the first has one; QA).
+cat var.ult var.ult > var_twice.ult
+set +e; "$ultron" eval var var_twice.ult > /dev/null 2> twice_eval.err; rc=$?; set -e
+[ "$rc" = 1 ] && grep -q "another stream begins" twice_eval.err && ! grep -q "no footer" twice_eval.err ||
+  fail "eval of two streams: exit $rc: $(cat twice_eval.err)"
 # A damaged segment: the frames before it are measured (QA: nothing was printed).
 seg1=$("$ultron" info --json var.ult | python3 -c 'import json,sys; print(json.load(sys.stdin)["segments"][1]["offset"] + 60)')
 cp var.ult var_bad.ult && printf '\x55' | dd of=var_bad.ult bs=1 seek="$seg1" conv=notrunc 2> /dev/null
