@@ -63,16 +63,26 @@ Result<SegmentGrid> choose_grid(const SegmentBounds& b, int position_bits, GridM
                        "coordinates span less than Draco's six-decimal options can quantize at this --qp; scale the model up")
                  : invalid_argument("coordinates span more than Draco's float options can quantize at this --qp; "
                                     "scale the model down");
+  // A range that six decimals round by more than 1% of a step (a model of
+  // a few hundred-thousandths) takes more bits of the same step, until the
+  // range is long enough to round finely: else whether a tiny model encoded
+  // depended on where its range fell between two millionths, a coarser --qp
+  // failing where a finer one passed (QA).
+  bool rounded_off = false;  // the last bits tried failed on six decimals, not on the box
   for (g.bits = position_bits; g.bits <= 30; ++g.bits) {
+    rounded_off = false;
     if (step * double(g.max_value()) < reach - 0.25 * step) continue;
     g.range = draco_value_at_most(step * double(g.max_value()));
-    if (!(g.range > 0)) return unquantizable;
-    if (double(g.range) >= reach - 0.25 * double(g.delta())) break;
+    rounded_off = true;
+    if (!(g.range > 0)) continue;
+    if (double(g.range) < reach - 0.25 * double(g.delta())) continue;
+    if (std::fabs(double(g.delta()) - step) <= 0.01 * step) break;
   }
   // The origin too is six decimals: a model whose 30 bits of steps do not
   // reach across one millionth cannot have its origin placed.
-  if (g.bits > 30) return step * double(1u << 30) < 2e-6 ? unquantizable : invalid_argument("segment too large for a 30-bit grid");
-  if (std::fabs(double(g.delta()) - step) > 0.01 * step) return unquantizable;
+  if (g.bits > 30)
+    return rounded_off || step * double(1u << 30) < 2e-6 ? unquantizable
+                                                          : invalid_argument("segment too large for a 30-bit grid");
   return g;
 }
 

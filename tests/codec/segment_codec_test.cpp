@@ -159,7 +159,7 @@ TEST(SegmentCodec, GridStepIsTheFinestPerFrameDracoStep) {
 // Draco takes origin and range as six-decimal text: a model too small for
 // that is refused as such at every scale, never as "too large".
 TEST(SegmentCodec, ATinyModelIsRefusedAsTooSmall) {
-  for (float scale : {1e-5f, 1e-15f, 1e-30f}) {
+  for (float scale : {1e-12f, 1e-15f, 1e-30f}) {
     Mesh m = sample_frames(SampleKind::kConstant, 1)[0];
     for (float& x : m.positions) x *= scale;
     std::vector<const Mesh*> one{&m};
@@ -167,6 +167,30 @@ TEST(SegmentCodec, ATinyModelIsRefusedAsTooSmall) {
     ASSERT_FALSE(e.ok()) << scale;
     EXPECT_NE(e.status().message().find("coordinates span less than Draco's six-decimal options"), std::string::npos)
         << scale << ": " << e.status().message();
+  }
+}
+
+// A model of a few hundred-thousandths, whose range six decimals round by
+// more than 1% of a step, takes more bits of the same step (QA: refused or
+// not by where its range fell, a coarser --qp refused where a finer passed).
+TEST(SegmentCodec, ATinyModelTakesMoreBitsOfTheStepItAskedFor) {
+  for (float scale : {1e-5f, 1.3e-5f, 3e-5f}) {
+    for (int qp : {4, 6, 10}) {
+      Mesh m = sample_frames(SampleKind::kConstant, 1, 0.2)[0];
+      for (float& x : m.positions) x *= scale;
+      std::vector<const Mesh*> one{&m};
+      CodecOptions o;
+      o.position_bits = qp;
+      o.grid = GridMode::kSegmentBox;
+      auto e = encode_segment(one, o);
+      ASSERT_TRUE(e.ok()) << scale << " qp " << qp << ": " << e.status().message();
+      const Bounds b = compute_bounds(m);
+      const double extent = std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});
+      EXPECT_NEAR(e->stats.grid_step, extent / ((1 << qp) - 1), 0.011 * extent / ((1 << qp) - 1)) << scale << " qp " << qp;
+      auto d = decode_segment(e->payload.data(), e->payload.size(), 1);
+      ASSERT_TRUE(d.ok()) << d.status().message();
+      expect_exact_on_grid({m}, *e, *d);
+    }
   }
 }
 

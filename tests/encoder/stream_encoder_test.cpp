@@ -613,7 +613,7 @@ TEST(StreamEncoder, AFrameThatCannotBeAKeyIsRefusedAndTheStreamGoesOn) {
   EXPECT_NE(s.message().find("no non-degenerate triangle"), std::string::npos) << s.message();
   s = (*enc)->add_frame(huge, 0.1);
   EXPECT_EQ(s.message().rfind("frame 1: ", 0), 0u) << s.message();
-  EXPECT_NE(s.message().find("grid"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("scale the model down"), std::string::npos) << s.message();
   ASSERT_TRUE((*enc)->add_frame(frames[1], 0.1).ok());
   ASSERT_TRUE((*enc)->finish().ok());
   auto reader = UltReader::open_bytes(sink.bytes);
