@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "segment_format.h"
+
 namespace ultron::codec {
 
 namespace {
@@ -74,9 +76,12 @@ Result<SegmentGrid> choose_grid(const SegmentBounds& b, int position_bits, GridM
     if (step * double(g.max_value()) < reach - 0.25 * step) continue;
     g.range = draco_value_at_most(step * double(g.max_value()));
     rounded_off = true;
-    if (!(g.range > 0)) continue;
-    if (double(g.range) < reach - 0.25 * double(g.delta())) continue;
-    if (std::fabs(double(g.delta()) - step) <= 0.01 * step) break;
+    if (g.range > 0 && double(g.range) >= reach - 0.25 * double(g.delta()) &&
+        std::fabs(double(g.delta()) - step) <= 0.01 * step)
+      break;
+    // More bits for the rounding's sake only as far as a segment may have
+    // them: past that the model is too small, whatever --qp is.
+    if (g.bits >= kMaxGridBits) return unquantizable;
   }
   // The origin too is six decimals: a model whose 30 bits of steps do not
   // reach across one millionth cannot have its origin placed.

@@ -75,13 +75,13 @@ class MemoryAccess : public RandomAccess {
 }  // namespace
 
 Result<std::unique_ptr<RandomAccess>> open_file_access(const std::string& path) {
-  // Before open, which waits for a writer on a FIFO (QA: info, verify, cut
-  // and extract-key of one hung).
-  struct stat st;
-  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) return invalid_argument(path + " is not a regular file");
+  // Without blocking: open() of a FIFO waits for a writer (QA: info,
+  // verify, cut and extract-key of one hung); refresh() then refuses it.
   errno = 0;
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) return io_error("cannot open " + path);
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags >= 0) ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
   auto access = std::make_unique<FileAccess>(fd, path);
   ULTRON_RETURN_IF_ERROR(access->refresh());
   return std::unique_ptr<RandomAccess>(std::move(access));

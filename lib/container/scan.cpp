@@ -114,7 +114,10 @@ class Scanner {
     if (is_signature(chunk.data())) {
       // The end of this stream, not damage in it (ChunkProblem::tail).
       st_.problems.push_back(
-          ChunkProblem{at, "another stream begins" + at_byte(at) + " (concatenated files): only the first is read", true, true});
+          ChunkProblem{at, "another stream begins" + at_byte(at) +
+                               " (concatenated files) where the first has no footer (not closed by its writer): only "
+                               "the first is read",
+                           true, true});
       st_.done = true;
       return false;
     }

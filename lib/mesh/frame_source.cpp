@@ -41,6 +41,10 @@ class FileListSource : public FrameSource {
       : files_(std::move(files)), description_(std::move(description)), limits_(limits) {}
   Result<std::optional<Frame>> next() override {
     if (next_ >= files_.size()) return std::optional<Frame>();
+    // Not opened unless a file: opening a FIFO would wait for a writer.
+    struct stat st;
+    if (::stat(files_[next_].c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+      return Status(ErrorCode::kIoError, files_[next_] + ": not a regular file");
     ULTRON_ASSIGN_OR_RETURN(Frame f, read_mesh_file(files_[next_++], limits_));
     return std::optional<Frame>(std::move(f));
   }
@@ -140,10 +144,11 @@ Result<std::vector<std::string>> list_mesh_files(const std::string& directory) {
   std::sort(names.begin(), names.end(), natural_less);
   std::vector<std::string> paths;
   const std::string prefix = !directory.empty() && directory.back() == '/' ? directory : directory + "/";
-  // Files only: a directory (or a FIFO) named x.ply is not a frame, and
-  // reading it stopped the encode midway (QA).
+  // A directory named x.ply is not a frame, and reading it stopped the
+  // encode midway (QA); anything else named so (a dangling link, a FIFO)
+  // is kept, to fail on reading rather than leave a frame out unsaid.
   for (const auto& n : names)
-    if (file_exists(prefix + n)) paths.push_back(prefix + n);
+    if (!is_directory(prefix + n)) paths.push_back(prefix + n);
   return paths;
 }
 

@@ -167,6 +167,18 @@ first1=$("$ultron" info --json var.ult | python3 -c 'import json,sys; print(json
 set +e; "$ultron" eval var var_bad.ult > bad_eval.out 2> bad_eval.err; rc=$?; set -e
 [ "$rc" = 1 ] && grep -q "var_bad.ult: segment 1 at byte [0-9]*: checksum mismatch" bad_eval.err &&
   grep -q "^summary: $first1 frames" bad_eval.out || fail "eval of a damaged .ult: exit $rc: $(cat bad_eval.err), $(cat bad_eval.out)"
+# The same without index and footer (the segments found by a walk): it stops there too.
+ends=$("$ultron" info --json var.ult | python3 -c 'import json,sys; s=json.load(sys.stdin)["segments"][-1]; print(s["offset"] + s["size"])')
+head -c "$ends" var_bad.ult > var_bad_open.ult
+set +e; "$ultron" eval var var_bad_open.ult > bad_open.out 2> bad_open.err; rc=$?; set -e
+[ "$rc" = 1 ] && grep -Eq "var_bad_open.ult: (segment 1 at byte [0-9]*: checksum mismatch|frames $first1 to [0-9]* are missing)" bad_open.err &&
+  grep -q "^summary: $first1 frames" bad_open.out || fail "eval of a damaged .ult without footer: exit $rc: $(cat bad_open.err), $(cat bad_open.out)"
+# A damaged chunk header there: the walk skips the segment, whose frames are then missing.
+typeat=$("$ultron" info --json var.ult | python3 -c 'import json,sys; print(json.load(sys.stdin)["segments"][1]["offset"] + 5)')
+head -c "$ends" var.ult > var_gap.ult && printf '\x7f' | dd of=var_gap.ult bs=1 seek="$typeat" conv=notrunc 2> /dev/null
+set +e; "$ultron" eval var var_gap.ult > gap.out 2> gap.err; rc=$?; set -e
+[ "$rc" = 1 ] && grep -q "var_gap.ult: frames $first1 to [0-9]* are missing (a damaged segment)" gap.err &&
+  grep -q "^summary: $first1 frames" gap.out || fail "eval of a .ult missing a segment: exit $rc: $(cat gap.err), $(cat gap.out)"
 # The same lines on stdout with `-`; stdout cannot carry both the log and the .ult.
 "$ultron" encode -i var -o var_stdout.ult --log-decisions - -q > decisions_stdout.tsv
 cmp -s var.ult var_stdout.ult && [ ! -e ./- ] || fail "--log-decisions - changed the .ult or wrote a file '-'"
@@ -478,8 +490,12 @@ expect_code 2 "must not be the input file" "$ultron" extract-key keep.ult --segm
 mkdir -p adir
 expect_code 2 "adir is not a regular file" "$ultron" decode --follow -i adir -o never
 expect_code 2 "/dev/null is not a regular file" "$ultron" decode --follow -i /dev/null -o never --idle-timeout 1
-# Dropping frames is for live inputs; files wait (QA: frames of a directory dropped, exit 0).
+# Dropping frames is for live inputs; files wait (QA: frames of a directory dropped, exit 0),
+# stdin redirected from one too (review).
 expect_code 2 "on-overflow drop is for live inputs" "$ultron" encode -q -i input -o never.ult --on-overflow drop
+cat input/frame_00000.ply input/frame_00001.ply > two.plys
+set +e; "$ultron" encode -q -i - -o never.ult --on-overflow drop < two.plys 2> drop.err; rc=$?; set -e
+[ "$rc" = 2 ] && grep -q "on-overflow drop is for live inputs" drop.err || fail "drop with stdin from a file: exit $rc, $(cat drop.err)"
 # A FIFO without a writer: refused at once, not waited on by open (QA: info, verify, cut, extract-key hung).
 mkfifo a.fifo
 expect_code 2 "a.fifo is not a regular file" "$ultron" info a.fifo
@@ -492,6 +508,9 @@ expect_code 2 "a.fifo: not a regular file" "$ultron" eval a.fifo a.fifo
 # A directory named like a frame in an input directory is not a frame (QA: the encode stopped at it, exit 2).
 mkdir -p withdir/zz.ply && cp input/frame_00000.ply input/frame_00001.ply withdir/
 "$ultron" encode -q -i withdir -o withdir.ult || fail "a directory named zz.ply stopped the encode"
+# Anything else named like a frame is read, and fails as such: a FIFO without waiting on it (review).
+mkdir -p withfifo && cp input/frame_00000.ply withfifo/ && mkfifo withfifo/frame_00001.ply
+expect_code 1 "withfifo/frame_00001.ply: not a regular file" "$ultron" encode -q -i withfifo -o withfifo.ult
 [ "$("$ultron" info --json withdir.ult | python3 -c 'import json,sys; print(sum(s["frames"] for s in json.load(sys.stdin)["segments"]))')" = 2 ] ||
   fail "withdir.ult does not hold the two frames"
 cmp -s seq.ult keep.ult || fail "extract-key -o its input changed it"

@@ -157,9 +157,10 @@ TEST(SegmentCodec, GridStepIsTheFinestPerFrameDracoStep) {
 }
 
 // Draco takes origin and range as six-decimal text: a model too small for
-// that is refused as such at every scale, never as "too large".
+// that, even with the 22 bits a segment may have, is refused as such at
+// every scale, never as "too large" or told to lower --qp.
 TEST(SegmentCodec, ATinyModelIsRefusedAsTooSmall) {
-  for (float scale : {1e-12f, 1e-15f, 1e-30f}) {
+  for (float scale : {1e-9f, 1e-10f, 1e-12f, 1e-15f, 1e-30f}) {
     Mesh m = sample_frames(SampleKind::kConstant, 1)[0];
     for (float& x : m.positions) x *= scale;
     std::vector<const Mesh*> one{&m};
@@ -173,9 +174,11 @@ TEST(SegmentCodec, ATinyModelIsRefusedAsTooSmall) {
 // A model of a few hundred-thousandths, whose range six decimals round by
 // more than 1% of a step, takes more bits of the same step (QA: refused or
 // not by where its range fell, a coarser --qp refused where a finer passed).
+// Past the bits a segment may have (22) it is refused as too small, not
+// told to lower a --qp that is not the cause.
 TEST(SegmentCodec, ATinyModelTakesMoreBitsOfTheStepItAskedFor) {
   for (float scale : {1e-5f, 1.3e-5f, 3e-5f}) {
-    for (int qp : {4, 6, 10}) {
+    for (int qp : {4, 6, 10, 20}) {
       Mesh m = sample_frames(SampleKind::kConstant, 1, 0.2)[0];
       for (float& x : m.positions) x *= scale;
       std::vector<const Mesh*> one{&m};
@@ -183,6 +186,12 @@ TEST(SegmentCodec, ATinyModelTakesMoreBitsOfTheStepItAskedFor) {
       o.position_bits = qp;
       o.grid = GridMode::kSegmentBox;
       auto e = encode_segment(one, o);
+      if (qp == 20) {
+        if (!e.ok()) {
+          EXPECT_NE(e.status().message().find("scale the model up"), std::string::npos) << e.status().message();
+        }
+        continue;
+      }
       ASSERT_TRUE(e.ok()) << scale << " qp " << qp << ": " << e.status().message();
       const Bounds b = compute_bounds(m);
       const double extent = std::max({b.max[0] - b.min[0], b.max[1] - b.min[1], b.max[2] - b.min[2]});

@@ -61,7 +61,7 @@ TEST(Tracking, RegistrationRecoversAKnownSmoothDeformation) {
 // matter: the same capture in millimetres had twice the key frames (QA; the
 // registration's damping mixed rotations, whose curvature grows with the
 // square of the size, with translations). 7-10% apart at a thousand times
-// or a thousandth of the size then, within 0.2% now.
+// or a thousandth of the size then, 0.2% now (held to 1%).
 TEST(Tracking, TheSameFramesInOtherUnitsAreTrackedAlike) {
   const Mesh key = sample(SampleKind::kVarying, 0, 0.3, 7), target = sample(SampleKind::kVarying, 1, 0.3, 8);
   auto distortion_at = [&](double scale) {

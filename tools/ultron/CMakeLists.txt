@@ -1,8 +1,3 @@
-# Numeric option checks, shared with ultron-server.
-add_library(ultron_cli_checks STATIC cli_checks.cpp)
-target_include_directories(ultron_cli_checks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ultron_cli_checks PUBLIC CLI11::CLI11 PRIVATE ultron_common)
-
 # The `ultron` command: one file per subcommand, registered in main.cpp.
 set(ULTRON_TOOL_SOURCES main.cpp cli_util.cpp stop_on_signals.cpp cmd_synth.cpp cmd_decode.cpp cmd_extract_key.cpp
                          codec_summary.cpp http_client.cpp http_ult_source.cpp index_json_table.cpp)

@@ -183,6 +183,9 @@ Result<bool> follow_rewritten(const DecodeOptions& o, int* fd, uint64_t* bytes_r
   }
   if (!replaced && !rewritten) return false;
   if (replaced) {
+    // As at the start: a file or a FIFO is followed, nothing else.
+    if (!S_ISREG(named.st_mode) && !S_ISFIFO(named.st_mode))
+      return invalid_argument(o.input + " was replaced by something that is not a regular file");
     const int again = ::open(o.input.c_str(), O_RDONLY | O_CLOEXEC);
     if (again < 0) return false;  // gone again: keep waiting on the old one
     in->reset();

@@ -1,6 +1,9 @@
 // ultron encode: frames in, a .ult out, a segment written as soon as it closes.
 // The input is read on a thread of its own (FramePump) while this thread
 // encodes, so a live producer's frames are time-stamped when they arrive.
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <charconv>
 #include <chrono>
@@ -268,9 +271,12 @@ int run_encode(const EncodeOptions& o) {
   auto input = open_encode_input(o.inputs, stop);
   if (!input.ok()) return report(input.status());
   // Files wait for the encoder: dropping would lose frames nothing was
-  // hurrying (QA: 14 of 40 dropped, exit 0).
-  if (pumping.overflow == OverflowPolicy::kDrop && !input->live)
-    return report(invalid_argument("--on-overflow drop is for live inputs (stdin, TCP); frame files wait for the encoder"));
+  // hurrying (QA: 14 of 40 dropped, exit 0), stdin redirected from one too.
+  struct stat in_st;
+  const bool stdin_is_file = o.inputs.size() == 1 && o.inputs[0] == "-" && ::fstat(STDIN_FILENO, &in_st) == 0 &&
+                             S_ISREG(in_st.st_mode);
+  if (pumping.overflow == OverflowPolicy::kDrop && (!input->live || stdin_is_file))
+    return report(invalid_argument("--on-overflow drop is for live inputs (a pipe, TCP); frame files wait for the encoder"));
   if (Status s = check_output_is_not_input(o.output, o.inputs); !s.ok()) return report(s);
   if (o.log_decisions == "-" && o.output == "-")
     return report(invalid_argument("--log-decisions - and -o - would both write to stdout"));

@@ -20,6 +20,12 @@ class UltFrameSource : public FrameSource {
       if (!frames.ok()) return frames.status().with_context(path_);
       for (DecodedFrame& f : *frames) pending_.push_back(std::move(f));
     }
+    // A segment a scan found damaged is not in the list: its frames are
+    // missing, and the ones after it would pair with the wrong frames.
+    if (pending_.front().index != next_frame_)
+      return corrupt(path_ + ": frames " + std::to_string(next_frame_) + " to " +
+                     std::to_string(pending_.front().index - 1) + " are missing (a damaged segment)");
+    ++next_frame_;
     Frame out;
     out.mesh = std::move(pending_.front().mesh);
     out.time_seconds = pending_.front().time_seconds;
@@ -33,6 +39,7 @@ class UltFrameSource : public FrameSource {
   std::string path_;
   std::unique_ptr<SegmentReader> reader_;
   size_t next_segment_ = 0;
+  uint64_t next_frame_ = 0;
   std::deque<DecodedFrame> pending_;
 };
 

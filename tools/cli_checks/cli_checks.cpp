@@ -5,6 +5,16 @@
 #include "ultron/plain_number.h"
 
 namespace ultron::cli {
+namespace {
+
+// "INT in [1 - 20]", as CLI::Range shows a range in --help.
+std::string described(const char* kind, double lo, double hi) {
+  char text[96];
+  std::snprintf(text, sizeof text, "%s in [%.15g - %.15g]", kind, lo, hi);
+  return text;
+}
+
+}  // namespace
 
 CLI::Validator number_in(double lo, double hi, const std::string& what) {
   return CLI::Validator(
@@ -15,7 +25,7 @@ CLI::Validator number_in(double lo, double hi, const std::string& what) {
         std::snprintf(range, sizeof range, " from %.15g to %.15g, not ", lo, hi);
         return what + range + text;
       },
-      what == "seconds" ? "SECONDS" : "NUMBER");
+      described(what == "seconds" ? "SECONDS" : "NUMBER", lo, hi));
 }
 
 CLI::Validator integer_in(uint64_t lo, uint64_t hi, const std::string& what) {
@@ -28,7 +38,7 @@ CLI::Validator integer_in(uint64_t lo, uint64_t hi, const std::string& what) {
         }
         return what + " from " + std::to_string(lo) + " to " + std::to_string(hi) + ", not " + text;
       },
-      "INT");
+      described("INT", double(lo), double(hi)));
 }
 
 }  // namespace ultron::cli
