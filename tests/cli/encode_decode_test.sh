@@ -155,6 +155,11 @@ head -c $(( $(stat -c %s var.ult) - 32 )) var.ult > var_torn.ult
 set +e; "$ultron" eval var var_torn.ult > torn_eval.out 2> torn_eval.err; rc=$?; set -e
 [ "$rc" = 1 ] && grep -q "var_torn.ult: no footer" torn_eval.err && grep -q "^summary: 3 frames" torn_eval.out ||
   fail "eval of a .ult without footer: exit $rc: $(cat torn_eval.err)"
+# A cut keeps its frame numbers: its first frame is not 0, which is no gap (review).
+"$ultron" cut var.ult --segments 1: -o var_cut.ult 2> /dev/null
+mkdir -p var_tail && cp var/frame_00001.ply var/frame_00002.ply var_tail/
+"$ultron" eval var_tail var_cut.ult > cut_eval.out 2> cut_eval.err && grep -q "^summary: 2 frames" cut_eval.out ||
+  fail "eval of a cut .ult: $(cat cut_eval.err)"
 # Two streams in one file: the second is said, not a missing footer (the first has one; QA).
 cat var.ult var.ult > var_twice.ult
 set +e; "$ultron" eval var var_twice.ult > /dev/null 2> twice_eval.err; rc=$?; set -e

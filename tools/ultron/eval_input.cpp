@@ -1,6 +1,7 @@
 #include "eval_input.h"
 
 #include <deque>
+#include <optional>
 
 #include "cli_util.h"
 #include "ultron/decoder.h"
@@ -21,11 +22,13 @@ class UltFrameSource : public FrameSource {
       for (DecodedFrame& f : *frames) pending_.push_back(std::move(f));
     }
     // A segment a scan found damaged is not in the list: its frames are
-    // missing, and the ones after it would pair with the wrong frames.
-    if (pending_.front().index != next_frame_)
-      return corrupt(path_ + ": frames " + std::to_string(next_frame_) + " to " +
-                     std::to_string(pending_.front().index - 1) + " are missing (a damaged segment)");
-    ++next_frame_;
+    // missing, and the ones after it would pair with the wrong frames. (The
+    // first frame need not be 0: a cut keeps the numbers.)
+    const uint64_t index = pending_.front().index;
+    if (next_frame_ && index != *next_frame_)
+      return corrupt(path_ + ": frames " + std::to_string(*next_frame_) + " to " + std::to_string(index - 1) +
+                     " are missing (a damaged segment)");
+    next_frame_ = index + 1;
     Frame out;
     out.mesh = std::move(pending_.front().mesh);
     out.time_seconds = pending_.front().time_seconds;
@@ -39,7 +42,7 @@ class UltFrameSource : public FrameSource {
   std::string path_;
   std::unique_ptr<SegmentReader> reader_;
   size_t next_segment_ = 0;
-  uint64_t next_frame_ = 0;
+  std::optional<uint64_t> next_frame_;
   std::deque<DecodedFrame> pending_;
 };
 
