@@ -8,6 +8,7 @@
 
 #include "ultron/byte_source.h"
 #include "ultron/obj.h"
+#include "ultron/plain_number.h"
 
 namespace ultron {
 namespace {
@@ -35,9 +36,7 @@ bool parse_float(const char*& p, const char* end, double* out) {
   const char* start = p;
   while (p < end && *p != ' ' && *p != '\t' && *p != '\r') ++p;
   if (p == start) return false;
-  // from_chars takes no leading '+', strtod and every writer's "%+f" do.
-  const char* digits = start + (p - start > 1 && *start == '+' && start[1] != '-' && start[1] != '+' ? 1 : 0);
-  auto r = std::from_chars(digits, p, *out);
+  auto r = std::from_chars(past_plus(start, p), p, *out);
   if (r.ec == std::errc::result_out_of_range) {
     *out = HUGE_VAL;
     return true;

@@ -315,12 +315,11 @@ Result<double> PlyStreamReader::Impl::read_value(Format format, Scalar type, con
       if (++len > 64) return where(corrupt(std::string("number too long in ") + what));
     }
     const char* s = reinterpret_cast<const char*>(window.data() + pos);
-    // from_chars takes no leading '+' (strtod does; "%+f" writes one).
-    const size_t plus = len > 1 && s[0] == '+' && s[1] != '-' && s[1] != '+' ? 1 : 0;
+    const char* digits = past_plus(s, s + len);
     double v = 0;
     std::from_chars_result r{};
     if (is_float(type)) {
-      r = std::from_chars(s + plus, s + len, v);
+      r = std::from_chars(digits, s + len, v);
       if (r.ec == std::errc::result_out_of_range) {
         v = HUGE_VAL;  // reported as non-finite by validation
         r.ptr = s + len;
@@ -336,7 +335,7 @@ Result<double> PlyStreamReader::Impl::read_value(Format format, Scalar type, con
       }
     } else {
       int64_t iv = 0;
-      r = std::from_chars(s + plus, s + len, iv);
+      r = std::from_chars(digits, s + len, iv);
       if (r.ec == std::errc() && r.ptr == s + len && !fits(type, iv))
         return where(corrupt(std::string("number ") + std::string(s, len) + " in " + what + " does not fit its type"));
       v = static_cast<double>(iv);

@@ -17,4 +17,11 @@ std::optional<uint64_t> plain_unsigned(std::string_view text);
 // ("1.5", "-2e-3"); no hex, no spaces, nothing out of double's range.
 std::optional<double> plain_double(std::string_view text);
 
+// Where from_chars should start on a number a mesh file holds: past a
+// writer's leading '+' ("%+f" writes one, from_chars takes none), which
+// "+", "+-1" and "++1" keep, to fail as they should.
+inline const char* past_plus(const char* begin, const char* end) {
+  return end - begin > 1 && begin[0] == '+' && begin[1] != '-' && begin[1] != '+' ? begin + 1 : begin;
+}
+
 }  // namespace ultron
