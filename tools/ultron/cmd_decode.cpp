@@ -225,14 +225,18 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
       if (stop.requested()) return 0;
       return report(io_error(o.input + ": cannot open"));
     }
-    // A file that grows or a pipe; a directory or a device would only fail
-    // on its first read, in three lines (QA), where the file path says one.
-    struct stat st;
-    if (::fstat(fd, &st) == 0 && !S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode)) {
-      ::close(fd);
-      return report(invalid_argument(o.input + " is not a regular file"));
-    }
   }
+  struct stat st;
+  const bool stated = ::fstat(fd, &st) == 0;
+  // A file that grows or a pipe; a directory or a device would only fail on
+  // its first read, in three lines (QA), where the file path says one.
+  if (o.input != "-" && stated && !S_ISREG(st.st_mode) && !S_ISFIFO(st.st_mode)) {
+    ::close(fd);
+    return report(invalid_argument(o.input + " is not a regular file"));
+  }
+  // A pipe's or socket's end is final, --follow or not: only a file can grow
+  // after it (stdin redirected from one included).
+  const bool can_grow = stated && S_ISREG(st.st_mode);
   DecoderOptions options;
   options.from_segment = w.selection.from_segment;
   auto decoder = std::make_unique<StreamingDecoder>(options);
@@ -251,10 +255,6 @@ int decode_stream(const DecodeOptions& o, Writer& w) {
   uint64_t bytes_read = 0;  // from the followed file as it is now
   bool fatal = false;
   bool stopped_after_selection = false;  // the rest is unread, not torn
-  // A pipe's or socket's end is final, --follow or not: only a file can grow
-  // after it (stdin redirected from one included).
-  struct stat st;
-  const bool can_grow = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
   // Input is read to its end, past a stream's footer: another stream may
   // follow (concatenated files, a live source that restarted). Only a
   // followed file ends at its footer, when no more bytes come.
